@@ -1,0 +1,30 @@
+# The two commands of README.md: `make figures` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+PROFILE ?= quick
+
+.PHONY: env figures test lint clean
+
+env: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+figures: env
+	$(PY) -m hosekit.run --profile $(PROFILE)
+
+test: env
+	$(PY) -m pytest -n 2 --dist loadgroup
+
+lint: env
+	$(PY) -m ruff check hosekit tests benchmarks
+
+clean:
+	rm -rf build
