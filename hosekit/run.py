@@ -1,122 +1,334 @@
 """Execute the suite's notebooks with papermill: ``python -m hosekit.run``.
 
 Every notebook declares, in its cell tagged ``parameters``, at least ``profile``,
-``figures_dir``, ``data_dir`` and ``seed``. The runner executes the chosen notebooks at one
+``figures_dir``, ``data_dir`` and ``seed``. The runner checks every chosen notebook and every
+parameter before it starts anything, then executes the notebooks one after another at one
 profile, writes the executed copies to ``build/notebooks/`` (outside version control), and on a
-failing notebook names it and goes on with the others, exiting non-zero at the end.
+failing notebook names it, the failing cell and the parameters, goes on with the others, and
+exits non-zero at the end.
+
+Extra parameters come from ``-p name=value`` (a Python literal; a bare word is a string) and from
+a YAML file given with ``--params``. In the file, top-level keys are parameters for every chosen
+notebook, and a key naming a notebook holds a mapping of parameters for that notebook only;
+``-p`` overrides the file, a notebook's own section overrides the file's common keys::
+
+    seed: 3
+    ch5_deployment_learning:
+      n_seeds: 10
+
+A parameter a notebook does not declare, or a value whose type does not match the declared
+default (a string for a float, say), is an error.
+
+Sweeps inside the notebooks run on local processes unless ``--scheduler`` (or the environment
+variable ``HOSEKIT_SCHEDULER``) names a Dask scheduler; see :mod:`hosekit.sweeps`.
 
 Examples
 --------
 ``python -m hosekit.run`` (every notebook, profile ``quick``, outputs in ``figures/``, ``data/``)
 ``python -m hosekit.run ch2_hose_model --profile smoke --out /tmp/x -p seed=3``
+``python -m hosekit.run --profile full --params grid.yaml --scheduler tcp://10.0.0.5:8786``
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
+import os
 import sys
 import time
 from pathlib import Path
 
 from hosekit import PROFILES, check_profile
 from hosekit.report import REPO_ROOT, update_readme
+from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV
 
 NOTEBOOK_DIR = REPO_ROOT / "notebooks"
 BUILD_DIR = REPO_ROOT / "build" / "notebooks"
+NOTEBOOK_DIR_ENV = "HOSEKIT_NOTEBOOK_DIR"
+RUNNER_PARAMETERS = ("profile", "figures_dir", "data_dir")
+"""Set by the runner itself (``--profile``, ``--out``), never by ``-p`` or a YAML file."""
 
 
-def list_notebooks() -> list[str]:
+def notebook_folder(notebook_dir=None) -> Path:
+    """The notebooks' folder: ``notebook_dir``, else ``$HOSEKIT_NOTEBOOK_DIR``, else
+    ``notebooks/`` in the repository."""
+    return Path(notebook_dir or os.environ.get(NOTEBOOK_DIR_ENV) or NOTEBOOK_DIR)
+
+
+def list_notebooks(notebook_dir=None) -> list[str]:
     """Names (file stems) of the suite's notebooks, in chapter order."""
-    return sorted(p.stem for p in NOTEBOOK_DIR.glob("ch*.ipynb"))
+    return sorted(p.stem for p in notebook_folder(notebook_dir).glob("ch*.ipynb"))
 
 
 def parse_parameter(text: str) -> tuple[str, object]:
     """Parse ``name=value`` where value is a Python literal (bare words are strings)."""
     name, sep, raw = text.partition("=")
+    name = name.strip()
     if not sep or not name.isidentifier():
         raise ValueError(f"parameter must look like name=value, got {text!r}")
     try:
-        value = ast.literal_eval(raw)
+        value = ast.literal_eval(raw.strip())
     except (ValueError, SyntaxError):
         value = raw
     return name, value
 
 
-def declared_parameters(notebook: Path) -> set[str]:
-    """Names declared in the notebook's ``parameters`` cell."""
+def load_parameters(path, notebooks: list[str]) -> tuple[dict, dict[str, dict]]:
+    """Read a YAML parameter file: ``(common parameters, {notebook: its parameters})``.
+
+    ``notebooks`` are the names a section may carry. Raises ``ValueError`` naming the file for a
+    missing or malformed file, a top level that is not a mapping, or a key that is not a name.
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ValueError(f"cannot read parameter file {path}: {error.strerror}") from None
+    try:
+        content = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ValueError(f"malformed YAML in parameter file {path}: {error}") from None
+    if content is None:
+        return {}, {}
+    if not isinstance(content, dict):
+        raise ValueError(f"parameter file {path} must hold a mapping of name: value, "
+                         f"got a {type(content).__name__}")
+    common, sections = {}, {}
+    for key, value in content.items():
+        if not isinstance(key, str) or not key.isidentifier():
+            raise ValueError(f"parameter file {path}: {key!r} is not a parameter name")
+        if key in notebooks:
+            if not isinstance(value, dict) or not all(
+                    isinstance(k, str) and k.isidentifier() for k in value):
+                raise ValueError(f"parameter file {path}: the section for notebook {key!r} "
+                                 f"must be a mapping of name: value")
+            sections[key] = dict(value)
+        else:
+            common[key] = value
+    return common, sections
+
+
+def declared_parameters(notebook: Path) -> dict[str, dict]:
+    """Parameters declared in the notebook's ``parameters`` cell, as papermill reports them
+    (name -> ``{"default": source text, "inferred_type_name": ...}``)."""
     import papermill
 
-    return set(papermill.inspect_notebook(str(notebook)))
+    return dict(papermill.inspect_notebook(str(notebook)))
+
+
+def _type_mismatch(value, default_source: str) -> str | None:
+    """Why ``value`` cannot replace a default written as ``default_source``, or ``None``."""
+    try:
+        default = ast.literal_eval(default_source)
+    except (ValueError, SyntaxError, TypeError):
+        return None  # not a literal: nothing to compare with
+    if default is None or value is None:
+        return None
+    numbers = (int, float)
+    if isinstance(default, bool) or isinstance(value, bool):
+        ok = isinstance(default, bool) and isinstance(value, bool)
+    elif isinstance(default, float):
+        ok = isinstance(value, numbers)
+    elif isinstance(default, list | tuple):
+        ok = isinstance(value, list | tuple)
+    else:
+        ok = isinstance(value, type(default))
+    if ok:
+        return None
+    return (f"expects {type(default).__name__} (default {default_source}), got "
+            f"{type(value).__name__} {value!r}")
+
+
+def prepare(name: str, profile: str, figures_dir, data_dir, extra: dict | None = None,
+            notebook_dir=None) -> tuple[Path, dict]:
+    """Check one notebook run without running anything; return ``(notebook path, parameters)``.
+
+    Raises ``ValueError`` for an unknown notebook or profile, a parameter the notebook does not
+    declare, a runner parameter set through ``extra``, or a value of the wrong type.
+    """
+    check_profile(profile)
+    folder = notebook_folder(notebook_dir)
+    notebook = folder / f"{name}.ipynb"
+    if not notebook.exists():
+        known = ", ".join(list_notebooks(folder)) or "none"
+        raise ValueError(f"unknown notebook {name!r} in {folder}; known: {known}")
+    extra = dict(extra or {})
+    reserved = sorted(set(extra) & set(RUNNER_PARAMETERS))
+    if reserved:
+        raise ValueError(f"set {reserved} with --profile/--out (execute's arguments), "
+                         f"not as extra parameters")
+    params = {"profile": profile, "figures_dir": str(Path(figures_dir).resolve()),
+              "data_dir": str(Path(data_dir).resolve()), **extra}
+    declared = declared_parameters(notebook)
+    unknown = sorted(set(params) - set(declared))
+    if unknown:
+        raise ValueError(f"notebook {name!r} does not declare parameter(s) {unknown}; "
+                         f"it declares {sorted(declared)}")
+    for key, value in extra.items():
+        problem = _type_mismatch(value, declared[key].get("default", ""))
+        if problem:
+            raise ValueError(f"notebook {name!r}: parameter {key!r} {problem}")
+    return notebook, params
+
+
+@contextlib.contextmanager
+def _environment(variables: dict[str, str] | None):
+    """Set environment variables (inherited by the notebook's kernel) for the block's duration."""
+    saved = {key: os.environ.get(key) for key in (variables or {})}
+    os.environ.update(variables or {})
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
-            extra: dict | None = None, build_dir: Path = BUILD_DIR, progress: bool = True) -> Path:
+            extra: dict | None = None, build_dir: Path = BUILD_DIR, progress: bool = True,
+            notebook_dir=None, env: dict[str, str] | None = None) -> Path:
     """Execute one notebook at ``profile``; return the executed copy's path.
 
-    Raises ``ValueError`` for an unknown notebook or profile, or for a parameter the notebook
-    does not declare, before anything runs; papermill's ``PapermillExecutionError`` on failure.
+    Raises ``ValueError`` (see :func:`prepare`) before anything runs; papermill's
+    ``PapermillExecutionError`` (with ``cell_index``, ``ename``, ``evalue``) if a cell fails, in
+    which case the executed copy, with the traceback, is still written. ``env`` holds
+    environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``).
     """
     import papermill
 
-    check_profile(profile)
-    notebook = NOTEBOOK_DIR / f"{name}.ipynb"
-    if not notebook.exists():
-        raise ValueError(f"unknown notebook {name!r}; known: {', '.join(list_notebooks())}")
-    params = {"profile": profile, "figures_dir": str(Path(figures_dir).resolve()),
-              "data_dir": str(Path(data_dir).resolve()), **(extra or {})}
-    unknown = set(params) - declared_parameters(notebook)
-    if unknown:
-        raise ValueError(f"notebook {name!r} does not declare parameter(s) {sorted(unknown)}")
+    notebook, params = prepare(name, profile, figures_dir, data_dir, extra, notebook_dir)
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
     out = build_dir / f"{name}.{profile}.ipynb"
-    papermill.execute_notebook(str(notebook), str(out), parameters=params,
-                               cwd=str(NOTEBOOK_DIR), kernel_name="python3",
-                               progress_bar=progress)
+    with _environment(env):
+        papermill.execute_notebook(str(notebook), str(out), parameters=params,
+                                   cwd=str(notebook.parent), kernel_name="python3",
+                                   progress_bar=progress)
     return out
 
 
-def main(argv=None) -> int:
+def describe_failure(name: str, error: Exception, params: dict, out: Path) -> str:
+    """A failure report naming the notebook, the failing cell and the parameters."""
+    from papermill.exceptions import PapermillExecutionError
+
+    lines = [f"[hosekit.run] FAILED {name}"]
+    if isinstance(error, PapermillExecutionError):
+        source = [line for line in (error.source or "").splitlines() if line.strip()]
+        lines.append(f"  cell {error.cell_index} of the executed copy "
+                     f"(In [{error.exec_count}]) raised {error.ename}: {error.evalue}")
+        lines += [f"  | {line}" for line in source[:5]]
+        if len(source) > 5:
+            lines.append(f"  | ... ({len(source) - 5} more lines)")
+        lines.append(f"  executed copy with the traceback: {out}")
+    else:
+        lines.append(f"  {type(error).__name__}: {error}")
+    lines.append(f"  parameters: {params}")
+    return "\n".join(lines)
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m hosekit.run", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("notebooks", nargs="*", help="notebook names (default: all)")
     parser.add_argument("--profile", default="quick", help=f"one of {PROFILES}")
     parser.add_argument("--out", type=Path, default=None,
-                        help="folder holding figures/ and data/ (default: the repository)")
+                        help="folder holding figures/ and data/ (default: the repository, "
+                             "whose README replication block is then rewritten)")
     parser.add_argument("-p", "--param", action="append", default=[],
                         help="extra notebook parameter name=value (repeatable)")
+    parser.add_argument("--params", type=Path, default=None, metavar="FILE.yaml",
+                        help="YAML file of extra parameters (common and per-notebook)")
+    parser.add_argument("--build", type=Path, default=BUILD_DIR,
+                        help="folder for the executed notebooks (default: build/notebooks)")
+    parser.add_argument("--notebook-dir", type=Path, default=None,
+                        help=f"where the notebooks are (default: ${NOTEBOOK_DIR_ENV} or "
+                             f"notebooks/)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="Dask scheduler for the notebooks' sweeps (sets HOSEKIT_SCHEDULER)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local worker processes per sweep (sets HOSEKIT_WORKERS)")
+    parser.add_argument("--cache", type=Path, default=None,
+                        help="sweep result cache folder (sets HOSEKIT_CACHE; "
+                             "default build/cache)")
+    parser.add_argument("--list", action="store_true",
+                        help="list the notebooks and their parameters, run nothing")
+    return parser
+
+
+def _plan(args) -> list[tuple[str, Path, dict]]:
+    """Check everything the command line asks for; ``[(name, notebook, parameters)]``."""
+    check_profile(args.profile)
+    known = list_notebooks(args.notebook_dir)
+    names = args.notebooks or known
+    if not names:
+        raise ValueError(f"no notebooks found in {notebook_folder(args.notebook_dir)}")
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"unknown notebook(s) {unknown}; known: {known}")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be a positive integer, got {args.workers}")
+    if args.scheduler is not None and ":" not in args.scheduler:
+        raise ValueError(f"--scheduler must be an address like tcp://host:8786, "
+                         f"got {args.scheduler!r}")
+    common, sections = ({}, {}) if args.params is None else load_parameters(args.params, known)
+    command_line = dict(parse_parameter(p) for p in args.param)
+    root = args.out if args.out is not None else REPO_ROOT
+    plan = []
+    for name in names:
+        extra = {**common, **sections.get(name, {}), **command_line}
+        notebook, params = prepare(name, args.profile, Path(root) / "figures",
+                                   Path(root) / "data", extra, args.notebook_dir)
+        plan.append((name, extra, params))
+    return plan
+
+
+def main(argv=None) -> int:
+    parser = _parser()
     args = parser.parse_args(argv)
-
     try:
-        check_profile(args.profile)
-        names = args.notebooks or list_notebooks()
-        unknown = [n for n in names if n not in list_notebooks()]
-        if unknown:
-            raise ValueError(f"unknown notebook(s) {unknown}; known: {list_notebooks()}")
-        extra = dict(parse_parameter(p) for p in args.param)
+        plan = _plan(args)
     except ValueError as error:
-        parser.error(str(error))
+        parser.error(str(error))  # exits with status 2 before anything has run
+    if args.list:
+        for name, _, _ in plan:
+            declared = declared_parameters(notebook_folder(args.notebook_dir) / f"{name}.ipynb")
+            print(f"{name}: " + ", ".join(f"{k}={v.get('default')}" for k, v in declared.items()))
+        return 0
 
+    env = {key: str(value) for key, value in ((SCHEDULER_ENV, args.scheduler),
+                                              (WORKERS_ENV, args.workers),
+                                              (CACHE_ENV, args.cache))
+           if value is not None}
     root = args.out if args.out is not None else REPO_ROOT
     figures_dir, data_dir = Path(root) / "figures", Path(root) / "data"
-    failures = []
-    for name in names:
+    failures, started = [], time.perf_counter()
+    for number, (name, extra, params) in enumerate(plan, start=1):
         start = time.perf_counter()
-        print(f"[hosekit.run] {name} (profile={args.profile}) ...", flush=True)
+        print(f"[hosekit.run] [{number}/{len(plan)}] {name} (profile={args.profile}) ...",
+              flush=True)
+        out = Path(args.build) / f"{name}.{args.profile}.ipynb"
         try:
-            out = execute(name, args.profile, figures_dir, data_dir, extra)
+            out = execute(name, args.profile, figures_dir, data_dir, extra, build_dir=args.build,
+                          notebook_dir=args.notebook_dir, env=env)
         except Exception as error:  # report and go on with the others
             failures.append(name)
-            print(f"[hosekit.run] FAILED {name} with parameters {extra}: "
-                  f"{type(error).__name__}: {error}", file=sys.stderr, flush=True)
+            print(describe_failure(name, error, params, out), file=sys.stderr, flush=True)
             continue
-        print(f"[hosekit.run] {name} done in {time.perf_counter() - start:.0f} s -> {out}")
+        print(f"[hosekit.run] {name} done in {time.perf_counter() - start:.0f} s -> {out}",
+              flush=True)
     if args.out is None:
         update_readme(data_dir=data_dir)
+    elapsed = time.perf_counter() - started
     if failures:
-        print(f"[hosekit.run] {len(failures)} notebook(s) failed: {failures}", file=sys.stderr)
+        print(f"[hosekit.run] {len(failures)} of {len(plan)} notebook(s) failed in "
+              f"{elapsed:.0f} s: {failures}", file=sys.stderr)
         return 1
+    print(f"[hosekit.run] {len(plan)} notebook(s) done in {elapsed:.0f} s")
     return 0
 
 
