@@ -12,7 +12,9 @@ from pathlib import Path
 import pandas as pd
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-REPLICATION_COLUMNS = ["item", "quantity", "thesis", "ours", "ci_low", "ci_high", "n_seeds", "profile"]
+REPLICATION_COLUMNS = [
+    "item", "quantity", "thesis", "ours", "ci_low", "ci_high", "n_seeds", "profile",
+]
 README_BEGIN = "<!-- replication:begin -->"
 README_END = "<!-- replication:end -->"
 
@@ -45,8 +47,8 @@ def write_table(table, name: str, data_dir) -> Path:
     return path
 
 
-def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.nan, n_seeds=1,
-                    profile="quick") -> dict:
+def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.nan,
+                    n_seeds=1, profile="quick") -> dict:
     """One row of ``data/replication.csv``: a thesis number beside ours.
 
     ``thesis`` may be a number or a short text (for a qualitative claim); ``ours`` likewise.

@@ -1,0 +1,169 @@
+"""Potential energy of the planar GEDS hose and its exact derivatives (thesis eq. 2.5–2.11, 2.17).
+
+With ``u`` the rest arc length, ``a = q'(u)`` and ``b = q''(u)``, the strains of a planar
+Kirchhoff–Cosserat rod are
+
+- stretching ``eps_s = |a| - 1`` (eq. 2.6–2.8 per unit length), and
+- bending ``eps_b = (a x b) / |a|^2 = d(theta)/du``, the rate of turn of the tangent angle,
+
+and ``U = 1/2 int (eps - eps0)^T H (eps - eps0) du`` with ``H = diag(E A, E I)`` (eq. 2.9–2.11).
+
+Twisting is left out: for a hose lying in the plane with an isotropic (circular) section, the
+twist angle ``theta`` of the GEDS fourth coordinate does not couple to the centerline's in-plane
+stretching and bending (no term of U mixes them and nothing applies a torque about the axis), so
+``eps_t`` stays at its rest value and contributes neither energy nor force.
+
+The integrals are computed by Gauss–Legendre quadrature on each knot span; the kernels take the
+precomputed basis derivatives at the quadrature points (:class:`Quadrature`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from hosekit.bspline import DEGREE, _basis_derivatives, _find_span, gauss_points
+
+
+@dataclass(frozen=True)
+class Quadrature:
+    """Basis derivatives at the Gauss points: ``q'(u_j) = sum_a d1[j, a] p[first[j] + a]``."""
+
+    nodes: np.ndarray
+    weights: np.ndarray
+    first: np.ndarray
+    d0: np.ndarray
+    d1: np.ndarray
+    d2: np.ndarray
+
+    @classmethod
+    def build(cls, knots: np.ndarray, n_quad: int) -> Quadrature:
+        nodes, weights = gauss_points(knots, n_quad)
+        n_control = len(knots) - DEGREE - 1
+        first = np.empty(nodes.size, dtype=np.int64)
+        ders = np.empty((nodes.size, 3, DEGREE + 1))
+        values = np.empty((3, DEGREE + 1))
+        for j, u in enumerate(nodes):
+            span = _find_span(knots, n_control, u)
+            _basis_derivatives(knots, span, u, 2, values)
+            first[j] = span - DEGREE
+            ders[j] = values
+        return cls(nodes, weights, first, ders[:, 0].copy(), ders[:, 1].copy(), ders[:, 2].copy())
+
+
+@njit(cache=True)
+def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, hess, parts,
+               exact):
+    """Energy ``U`` (returned), and into ``grad``/``hess`` (added) its derivatives.
+
+    mode 0: energy only; 1: + gradient ``P = dU/dp`` (eq. 2.17); 2: + Hessian.
+    ``parts`` receives (stretching energy, bending energy, max |eps_s|).
+    ``exact=False`` keeps only the positive part of the axial strain in the geometric stiffness
+    term, a standard projection that keeps Newton's matrix positive under compression; the
+    energy and gradient are exact either way.
+    """
+    u_stretch = 0.0
+    u_bend = 0.0
+    max_strain = 0.0
+    gz = np.empty(4)
+    hz = np.empty((4, 4))
+    for j in range(first.shape[0]):
+        f = first[j]
+        ax = 0.0
+        ay = 0.0
+        bx = 0.0
+        by = 0.0
+        for a in range(4):
+            ax += d1[j, a] * p[f + a, 0]
+            ay += d1[j, a] * p[f + a, 1]
+            bx += d2[j, a] * p[f + a, 0]
+            by += d2[j, a] * p[f + a, 1]
+        w = weights[j]
+        s2 = ax * ax + ay * ay
+        s = np.sqrt(s2)
+        e = s - 1.0
+        c = ax * by - ay * bx
+        kappa = c / s2
+        r = kappa - kappa0
+        u_stretch += 0.5 * w * stretch_k * e * e
+        u_bend += 0.5 * w * bend_k * r * r
+        if abs(e) > max_strain:
+            max_strain = abs(e)
+        if mode == 0:
+            continue
+        # gradient of the density with respect to z = (ax, ay, bx, by)
+        tx = ax / s
+        ty = ay / s
+        k0 = by / s2 - 2.0 * c * ax / (s2 * s2)
+        k1 = -bx / s2 - 2.0 * c * ay / (s2 * s2)
+        k2 = -ay / s2
+        k3 = ax / s2
+        gz[0] = stretch_k * e * tx + bend_k * r * k0
+        gz[1] = stretch_k * e * ty + bend_k * r * k1
+        gz[2] = bend_k * r * k2
+        gz[3] = bend_k * r * k3
+        for a in range(4):
+            grad[2 * (f + a)] += w * (gz[0] * d1[j, a] + gz[2] * d2[j, a])
+            grad[2 * (f + a) + 1] += w * (gz[1] * d1[j, a] + gz[3] * d2[j, a])
+        if mode == 1:
+            continue
+        # Hessian of the density in z: stretching part
+        eg = e if (exact or e > 0.0) else 0.0
+        hz[0, 0] = stretch_k * (tx * tx + eg * (1.0 - tx * tx) / s)
+        hz[0, 1] = stretch_k * (tx * ty - eg * tx * ty / s)
+        hz[1, 0] = hz[0, 1]
+        hz[1, 1] = stretch_k * (ty * ty + eg * (1.0 - ty * ty) / s)
+        for m in range(4):
+            for n in range(4):
+                if m >= 2 or n >= 2:
+                    hz[m, n] = 0.0
+        # bending part: EI (grad k grad k^T + r hess k)
+        kg = (k0, k1, k2, k3)
+        gc = (by, -bx, -ay, ax)
+        gs = (2.0 * ax, 2.0 * ay, 0.0, 0.0)
+        inv = 1.0 / s2
+        inv2 = inv * inv
+        inv3 = inv2 * inv
+        for m in range(4):
+            for n in range(4):
+                hk = -(gc[m] * gs[n] + gs[m] * gc[n]) * inv2 + 2.0 * c * gs[m] * gs[n] * inv3
+                if m == n and m < 2:
+                    hk -= 2.0 * c * inv2
+                if (m == 0 and n == 3) or (m == 3 and n == 0):
+                    hk += inv
+                if (m == 1 and n == 2) or (m == 2 and n == 1):
+                    hk -= inv
+                hz[m, n] += bend_k * (kg[m] * kg[n] + r * hk)
+        for a in range(4):
+            for b in range(4):
+                p11 = w * d1[j, a] * d1[j, b]
+                p12 = w * d1[j, a] * d2[j, b]
+                p21 = w * d2[j, a] * d1[j, b]
+                p22 = w * d2[j, a] * d2[j, b]
+                for ca in range(2):
+                    row = 2 * (f + a) + ca
+                    for cb in range(2):
+                        hess[row, 2 * (f + b) + cb] += (p11 * hz[ca, cb] + p12 * hz[ca, 2 + cb]
+                                                        + p21 * hz[2 + ca, cb]
+                                                        + p22 * hz[2 + ca, 2 + cb])
+    parts[0] = u_stretch
+    parts[1] = u_bend
+    parts[2] = max_strain
+    return u_stretch + u_bend
+
+
+def mass_matrix(knots: np.ndarray, linear_density: float) -> np.ndarray:
+    """Consistent mass matrix ``M_ij = mu int N_i N_j du`` (eq. 2.18–2.19), expanded to the
+    ``(2n, 2n)`` layout of the flattened control points ``[x0, y0, x1, y1, ...]``.
+
+    Gauss–Legendre with 4 points per span integrates the degree-6 products exactly.
+    """
+    quad = Quadrature.build(knots, 4)
+    n_control = len(knots) - DEGREE - 1
+    scalar = np.zeros((n_control, n_control))
+    for j in range(quad.nodes.size):
+        idx = quad.first[j] + np.arange(DEGREE + 1)
+        scalar[np.ix_(idx, idx)] += quad.weights[j] * np.outer(quad.d0[j], quad.d0[j])
+    return np.kron(linear_density * scalar, np.eye(2))

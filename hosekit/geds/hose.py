@@ -1,0 +1,417 @@
+"""The :class:`Hose` users hold: a planar GEDS hose on the floor, pinned (or clamped) at the
+source, with robots attached at knots ``u_r`` (thesis §2.3, eq. 2.1–2.27)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hosekit import bspline
+from hosekit.geds import dynamics
+from hosekit.geds.dynamics import _move, _step
+from hosekit.geds.energy import Quadrature, _potential, mass_matrix
+from hosekit.geds.params import HoseParams, SolverParams
+
+SOURCES = ("pinned", "clamped", "free")
+
+
+class SimulationError(RuntimeError):
+    """The simulator found its own state invalid (no convergence, NaN, exploding length)."""
+
+
+@dataclass
+class MoveResult:
+    """What :meth:`Hose.move_robots` returns."""
+
+    times: np.ndarray
+    """Times of the steps' ends, s, shape ``(n_steps,)`` (relative to the move's start)."""
+    robot_forces: np.ndarray
+    """Force each robot exerts on the hose at the end of each step, N, ``(n_steps, n_robots, 2)``
+    (eq. 2.23, 2.27: the Lagrange multipliers of the attachment constraints)."""
+    source_force: np.ndarray
+    """Force of the source attachment on the hose, N, ``(n_steps, 2)``."""
+    snapshots: np.ndarray | None
+    """Control points at the start and after each step, ``(n_steps + 1, n, 2)``, if recorded."""
+    newton_iterations: int
+    """Newton iterations used by the whole move."""
+
+
+class Hose:
+    """A planar GEDS hose: cubic B-spline control points with Cosserat stretching and bending.
+
+    Parameters
+    ----------
+    control_points : array (n, 2)
+        Initial control points, m. The rest length is ``params.length``; the curve parameter
+        ``u in [0, L]`` is the rest arc length.
+    params : HoseParams
+        Material, geometry and friction.
+    solver : SolverParams
+        Integrator settings. ``solver.n_control`` is ignored here (the number of control points
+        is that of ``control_points``).
+    robot_knots : sequence of float
+        Knots ``u_r in (0, L]`` where robots hold the hose (eq. 2.21); ``L`` is the tip.
+    source : {'pinned', 'clamped', 'free'}
+        The end ``u = 0`` is fixed at its initial position; 'clamped' also fixes the tangent
+        direction there (along ``p_1 - p_0``); 'free' leaves it loose (a cable carried only by
+        robots, as in §2.2).
+    velocities : array (n, 2), optional
+        Initial control-point velocities, m/s (default zero).
+
+    Notes
+    -----
+    Build hoses with :meth:`straight` or :meth:`from_centerline`. Robots are moved with
+    :meth:`move_robots`, which integrates eq. 2.20 with the constraints of eq. 2.26 and returns
+    the force each robot exerts (eq. 2.23, 2.27).
+    """
+
+    def __init__(self, control_points, params: HoseParams | None = None,
+                 solver: SolverParams | None = None, robot_knots=(), source: str = "pinned",
+                 velocities=None):
+        self.params = HoseParams() if params is None else params
+        self.solver = SolverParams() if solver is None else solver
+        points = np.array(control_points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 4:
+            raise ValueError("control_points must have shape (n >= 4, 2), got "
+                             f"{np.shape(control_points)}")
+        if not np.all(np.isfinite(points)):
+            raise ValueError("control_points must be finite")
+        if source not in SOURCES:
+            raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
+        length = self.params.length
+        knots_r = np.atleast_1d(np.asarray(robot_knots, dtype=float))
+        lowest = 0.0 if source == "free" else 1e-12 * length
+        if knots_r.size and (not np.all(np.isfinite(knots_r)) or knots_r.min() < lowest
+                             or knots_r.max() > length * (1 + 1e-12)):
+            raise ValueError(f"robot_knots must lie in (0, {length:g}] (0 is the source, "
+                             f"{length:g} the tip; [0, {length:g}] with a free source), got "
+                             f"{knots_r.tolist()}")
+        if len(np.unique(knots_r)) != knots_r.size:
+            raise ValueError(f"robot_knots must be distinct, got {knots_r.tolist()}")
+        self.control_points = points
+        self.velocities = np.zeros_like(points) if velocities is None else np.array(
+            velocities, dtype=float).reshape(points.shape)
+        self.robot_knots = np.minimum(knots_r, length)
+        self.source = source
+        self.knots = bspline.clamped_knots(points.shape[0], length)
+        self.quadrature = Quadrature.build(self.knots, self.solver.n_quad)
+        self.mass = mass_matrix(self.knots, self.params.linear_density)
+        self.lumped_mass = self.mass[::2, ::2].sum(axis=1)
+        self.time = 0.0
+        self._build_constraints()
+        self._allocate()
+
+    # ----------------------------------------------------------------- construction
+    @classmethod
+    def straight(cls, params: HoseParams | None = None, solver: SolverParams | None = None,
+                 angle: float = 0.0, origin=(0.0, 0.0), **kwargs) -> Hose:
+        """A straight hose at rest from ``origin`` in direction ``angle`` (rad)."""
+        params = HoseParams() if params is None else params
+        solver = SolverParams() if solver is None else solver
+        direction = np.array([math.cos(angle), math.sin(angle)])
+        u = np.linspace(0.0, params.length, solver.n_control)
+        samples = np.asarray(origin, dtype=float) + u[:, None] * direction
+        _, control = bspline.interpolate(samples, params.length)
+        return cls(control, params, solver, **kwargs)
+
+    @classmethod
+    def from_centerline(cls, points, params: HoseParams | None = None,
+                        solver: SolverParams | None = None, snap: bool = False,
+                        **kwargs) -> Hose:
+        """A hose through a sampled centerline (§2.3.6, Fig. 2.12).
+
+        The centerline is sampled at ``solver.n_control`` points uniformly spread by arc length
+        and the cubic spline interpolating them at uniform parameters is built. The centerline's
+        length must be within 5 % of ``params.length`` (the rest length).
+        """
+        params = HoseParams() if params is None else params
+        solver = SolverParams() if solver is None else solver
+        length = bspline.polyline_length(points)
+        if abs(length - params.length) > 0.05 * params.length:
+            raise ValueError(f"centerline length {length:.4g} m differs from params.length "
+                             f"{params.length:.4g} m by more than 5 %")
+        samples = bspline.uniform_samples(points, solver.n_control, snap=snap)
+        _, control = bspline.interpolate(samples, params.length)
+        return cls(control, params, solver, **kwargs)
+
+    def _build_constraints(self):
+        n = self.control_points.shape[0]
+        rows, targets = [], []
+        source_rows = bspline.basis_matrix(self.knots, [0.0])[0]
+        for c in range(2 if self.source != "free" else 0):
+            row = np.zeros(2 * n)
+            row[c::2] = source_rows
+            rows.append(row)
+            targets.append(self.control_points[0, c])
+        if self.source == "clamped":
+            tangent = self.control_points[1] - self.control_points[0]
+            normal = np.array([-tangent[1], tangent[0]]) / np.linalg.norm(tangent)
+            row = np.zeros(2 * n)
+            row[0:2] = -normal
+            row[2:4] = normal
+            rows.append(row)
+            targets.append(0.0)
+        self._n_source_rows = len(rows)
+        basis = bspline.basis_matrix(self.knots, self.robot_knots) if self.robot_knots.size \
+            else np.zeros((0, n))
+        for r in range(self.robot_knots.size):
+            position = basis[r] @ self.control_points
+            for c in range(2):
+                row = np.zeros(2 * n)
+                row[c::2] = basis[r]
+                rows.append(row)
+                targets.append(position[c])
+        self.constraints = np.array(rows)
+        self.targets = np.array(targets)
+
+    def _allocate(self):
+        n = self.control_points.shape[0]
+        size = 2 * n + self.constraints.shape[0]
+        self._kkt = np.zeros((size, size))
+        self._rhs = np.zeros(size)
+        self._grad = np.zeros(2 * n)
+        self._hess = np.zeros((2 * n, 2 * n))
+        self._p_theta = np.zeros((n, 2))
+        self._parts = np.zeros(3)
+        self._p_new = np.zeros((n, 2))
+        self._v_new = np.zeros((n, 2))
+        self._damping = np.zeros(n)
+        self._b = np.zeros(self.constraints.shape[0])
+        self._p_save = np.zeros((n, 2))
+        self._v_save = np.zeros((n, 2))
+        self._lam = np.zeros(self.constraints.shape[0])
+        self._no_force = np.zeros(2 * n)
+        self._no_snapshots = np.zeros((0, n, 2))
+
+    # ----------------------------------------------------------------- geometry
+    @property
+    def n_control(self) -> int:
+        """Number of control points."""
+        return self.control_points.shape[0]
+
+    @property
+    def n_robots(self) -> int:
+        """Number of attached robots."""
+        return self.robot_knots.size
+
+    def points(self, n_points: int = 101) -> np.ndarray:
+        """The centerline as a polyline of ``n_points`` points at uniform rest arc length."""
+        u = np.linspace(0.0, self.params.length, int(n_points))
+        return bspline.evaluate(self.knots, self.control_points, u)
+
+    def evaluate(self, u, deriv: int = 0) -> np.ndarray:
+        """``q(u)`` or its derivatives at rest arc lengths ``u`` (eq. 2.3)."""
+        return bspline.evaluate(self.knots, self.control_points, u, deriv)
+
+    def arc_length(self) -> float:
+        """Current (stretched) length of the centerline, m."""
+        return bspline.arc_length(self.knots, self.control_points)
+
+    def robot_positions(self) -> np.ndarray:
+        """Positions ``q(u_r)`` of the attachment points, m, shape ``(n_robots, 2)``."""
+        if not self.n_robots:
+            return np.zeros((0, 2))
+        return self.evaluate(self.robot_knots)
+
+    def tangents(self, u) -> np.ndarray:
+        """Unit tangents ``t = q'/|q'|`` at ``u`` (the director e3 of Fig. 2.8/2.10)."""
+        d = self.evaluate(u, 1)
+        return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+    def point_load(self, u: float, force) -> np.ndarray:
+        """Generalised forces ``f_i = f N_i(u)`` of a point force at ``u`` (eq. 2.25), (n, 2)."""
+        basis = bspline.basis_matrix(self.knots, [u])[0]
+        return basis[:, None] * np.asarray(force, dtype=float)[None, :]
+
+    # ----------------------------------------------------------------- energies
+    def _evaluate_potential(self, mode, exact=True):
+        grad = np.zeros(2 * self.n_control)
+        hess = np.zeros((2 * self.n_control, 2 * self.n_control)) if mode == 2 else self._hess
+        q = self.quadrature
+        energy = _potential(self.control_points, q.first, q.d1, q.d2, q.weights,
+                            self.params.stretching_stiffness, self.params.bending_stiffness, 0.0,
+                            mode, grad, hess, self._parts, exact)
+        return energy, grad, hess
+
+    def potential_energy(self) -> float:
+        """``U`` of eq. 2.11 (stretching + bending), J."""
+        return self._evaluate_potential(0)[0]
+
+    def energies(self) -> dict:
+        """Stretching, bending, kinetic and total energy, J, and the largest axial strain."""
+        total, _, _ = self._evaluate_potential(0)
+        stretching, bending, strain = self._parts
+        kinetic = self.kinetic_energy()
+        return {"stretching": stretching, "bending": bending, "kinetic": kinetic,
+                "total": total + kinetic, "max_strain": strain}
+
+    def kinetic_energy(self) -> float:
+        """``T = 1/2 v^T M v`` (eq. 2.15, 2.18), J."""
+        v = self.velocities.ravel()
+        return 0.5 * float(v @ self.mass @ v)
+
+    def energy_gradient(self) -> np.ndarray:
+        """``P = dU/dp`` (eq. 2.17), N, shape ``(n, 2)``."""
+        return self._evaluate_potential(1)[1].reshape(-1, 2)
+
+    def energy_hessian(self, exact: bool = True) -> np.ndarray:
+        """``d2U/dp2`` in the flattened layout ``[x0, y0, x1, ...]``, N/m."""
+        return self._evaluate_potential(2, exact)[2]
+
+    def stretching_force_density(self, u) -> np.ndarray:
+        """Axial force ``N = E A eps_s`` along the hose at ``u`` (Fig. 2.11a), N."""
+        d = np.linalg.norm(self.evaluate(u, 1), axis=1)
+        return self.params.stretching_stiffness * (d - 1.0)
+
+    def bending_moment(self, u) -> np.ndarray:
+        """Bending moment ``M = E I eps_b`` along the hose at ``u`` (Fig. 2.11c), N m."""
+        d1, d2 = self.evaluate(u, 1), self.evaluate(u, 2)
+        kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / np.sum(d1 * d1, axis=1)
+        return self.params.bending_stiffness * kappa
+
+    # ----------------------------------------------------------------- constraints
+    def constraint_residual(self) -> float:
+        """Largest violation of the source and robot attachment constraints, m."""
+        return float(np.max(np.abs(self.constraints @ self.control_points.ravel()
+                                   - self.targets)))
+
+    def _robot_targets(self, robot_positions) -> np.ndarray:
+        robot_positions = np.asarray(robot_positions, dtype=float)
+        if robot_positions.shape != (self.n_robots, 2):
+            raise ValueError(f"robot positions must have shape ({self.n_robots}, 2), got "
+                             f"{robot_positions.shape}")
+        if not np.all(np.isfinite(robot_positions)):
+            raise ValueError("robot positions must be finite")
+        targets = self.targets.copy()
+        targets[self._n_source_rows:] = robot_positions.ravel()
+        return targets
+
+    # ----------------------------------------------------------------- dynamics
+    def move_robots(self, robot_positions, duration: float, n_steps: int | None = None,
+                    smooth: bool = True, record: bool = False, external_forces=None) -> MoveResult:
+        """Move the robots from where they are to ``robot_positions`` in ``duration`` seconds.
+
+        Each robot follows a straight line with a smoothstep speed profile (zero speed at both
+        ends; ``smooth=False`` for constant speed) while the hose obeys eq. 2.20 with ground
+        friction. ``n_steps`` defaults to ``ceil(duration / solver.dt)``.
+        ``external_forces`` (n, 2) are extra generalised forces on the control points.
+
+        Raises :class:`SimulationError` if a step does not converge, the state becomes
+        non-finite or the hose stretches beyond ``solver.max_strain``.
+        """
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+        if n_steps is None:
+            n_steps = max(1, math.ceil(duration / self.solver.dt - 1e-9))
+        if int(n_steps) != n_steps or n_steps < 1:
+            raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+        n_steps = int(n_steps)
+        targets = self._robot_targets(robot_positions)
+        if external_forces is None:
+            f_ext = self._no_force
+        else:
+            f_ext = np.asarray(external_forces, dtype=float).reshape(-1)
+            if f_ext.shape != (2 * self.n_control,):
+                raise ValueError(f"external_forces must have shape ({self.n_control}, 2)")
+        forces = np.zeros((n_steps, self.constraints.shape[0]))
+        snapshots = (np.zeros((n_steps + 1, self.n_control, 2)) if record
+                     else self._no_snapshots)
+        status, iterations = self._run_move(self.targets.copy(), targets, f_ext, duration,
+                                            n_steps, smooth, forces, snapshots)
+        if status != dynamics.OK:
+            self._raise(status, duration)
+        self.targets = targets
+        self.time += duration
+        k = self._n_source_rows
+        return MoveResult(times=np.arange(1, n_steps + 1) * (duration / n_steps),
+                          robot_forces=forces[:, k:].reshape(n_steps, self.n_robots, 2),
+                          source_force=(forces[:, :2].copy() if self.source != "free"
+                                        else np.zeros((n_steps, 2))),
+                          snapshots=snapshots if record else None,
+                          newton_iterations=iterations)
+
+    def settle(self, duration: float, **kwargs) -> MoveResult:
+        """Let the hose evolve for ``duration`` seconds with the robots held still."""
+        return self.move_robots(self.targets[self._n_source_rows:].reshape(-1, 2), duration,
+                                **kwargs)
+
+    def _run_move(self, b_start, b_end, f_ext, duration, n_steps, smooth, forces, snapshots):
+        s, p, q = self.solver, self.params, self.quadrature
+        theta = 1.0 if s.scheme == "backward_euler" else 0.5
+        return _move(self.control_points, self.velocities, self._lam, self.mass,
+                     self.lumped_mass, self.constraints, b_start, b_end, f_ext, theta,
+                     float(duration), n_steps, smooth, q.first, q.d1, q.d2, q.weights,
+                     p.stretching_stiffness, p.bending_stiffness, 0.0,
+                     p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
+                     p.friction_regularisation, s.newton_tol, s.max_newton, s.max_strain, 4,
+                     forces, snapshots, self._kkt, self._rhs, self._grad, self._hess,
+                     self._p_theta, self._parts, self._p_new, self._v_new, self._damping,
+                     self._b, self._p_save, self._v_save)
+
+    def _raise(self, status, duration):
+        reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge even with 16 "
+                                          "sub-steps",
+                  dynamics.NOT_FINITE: "the state became non-finite (NaN or inf)",
+                  dynamics.OVERSTRETCHED: f"the axial strain |eps_s| exceeded max_strain="
+                                          f"{self.solver.max_strain:g} (robots pulled the hose "
+                                          "beyond its length, or pushed a perfectly straight "
+                                          "hose along its axis?)"}[status]
+        raise SimulationError(f"GEDS step failed at t={self.time:.4g} s during a "
+                              f"{duration:g} s move: {reason}")
+
+    def equilibrium(self, external_forces=None, robot_positions=None) -> np.ndarray:
+        """Static equilibrium ``P = F_e`` (eq. 2.20 with ``A = 0``) under ``external_forces``
+        (generalised, (n, 2), e.g. from :meth:`point_load`) with the robots at
+        ``robot_positions`` (default: where they are). Updates the hose; returns the constraint
+        forces (source rows first, then 2 per robot), N.
+
+        Needs a well-posed problem: a clamped source, or enough robots to fix rigid motions.
+        """
+        targets = self.targets if robot_positions is None else self._robot_targets(
+            robot_positions)
+        f_ext = self._no_force if external_forces is None else np.asarray(
+            external_forces, dtype=float).reshape(-1)
+        s, p, q = self.solver, self.params, self.quadrature
+        p_start = self.control_points.copy()
+        for _ in range(50):
+            status = _step(p_start, self.velocities, self._p_new, self._v_new, self._lam,
+                           self.mass, self._damping, self.constraints, targets, f_ext, 1.0, 1.0,
+                           True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
+                           p.bending_stiffness, 0.0, s.newton_tol, 200, s.max_strain,
+                           self._kkt, self._rhs, self._grad, self._hess, self._p_theta,
+                           self._parts)
+            if status >= 0:
+                break
+            raise SimulationError("static equilibrium: Newton's method did not converge "
+                                  f"(status {status}); is the problem well posed?")
+        self.control_points[:] = self._p_new
+        self.velocities[:] = 0.0
+        self.targets = np.array(targets, dtype=float)
+        return self._lam.copy()
+
+    # ----------------------------------------------------------------- state
+    def get_state(self) -> dict:
+        """A copy of the mutable state (control points, velocities, targets, time)."""
+        return {"control_points": self.control_points.copy(),
+                "velocities": self.velocities.copy(), "targets": self.targets.copy(),
+                "time": self.time}
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state returned by :meth:`get_state` (of a hose with the same layout)."""
+        if np.shape(state["control_points"]) != self.control_points.shape:
+            raise ValueError("state has a different number of control points")
+        self.control_points[:] = state["control_points"]
+        self.velocities[:] = state["velocities"]
+        self.targets = np.array(state["targets"], dtype=float)
+        self.time = float(state["time"])
+
+    def copy(self) -> Hose:
+        """An independent hose with the same parameters and state."""
+        other = Hose(self.control_points, self.params, self.solver, self.robot_knots,
+                     self.source, self.velocities)
+        other.constraints = self.constraints.copy()
+        other.targets = self.targets.copy()
+        other.time = self.time
+        return other

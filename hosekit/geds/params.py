@@ -1,0 +1,136 @@
+"""Physical and numerical parameters of the GEDS hose (thesis §2.3).
+
+The thesis gives no hose material, size or friction; every default below is our choice of a
+plausible small rubber hose about 1 m long, as fits the thesis's 2 x 2 m workspace (§5.1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+
+def _require(name, value, low=None, high=None, low_open=False, high_open=False):
+    """Raise ``ValueError`` naming ``name`` unless ``value`` is a finite number in the range."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    lo_ok = low is None or (number > low if low_open else number >= low)
+    hi_ok = high is None or (number < high if high_open else number <= high)
+    if not (lo_ok and hi_ok):
+        left = "(" if low_open else "["
+        right = ")" if high_open else "]"
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        raise ValueError(f"{name} must lie in {left}{lo}, {hi}{right}, got {value!r}")
+    return number
+
+
+@dataclass(frozen=True)
+class HoseParams:
+    """Material, geometry and ground-contact parameters of a planar hose (SI units)."""
+
+    length: float = 1.0
+    """Rest length L of the hose, m (our choice: fits the 2 x 2 m workspace of §5.1)."""
+    outer_radius: float = 0.01
+    """Outer radius of the cross-section, m (our choice: a 2 cm garden hose)."""
+    inner_radius: float = 0.006
+    """Inner radius (bore); 0 for a solid cable, m (our choice)."""
+    density: float = 1200.0
+    """Density of the wall material, kg/m^3 (our choice: rubber)."""
+    youngs_modulus: float = 5.0e6
+    """Young's modulus E, Pa, used for both stretching (Es = EA) and bending (Eb = EI) (eq. 2.9;
+    our choice: soft rubber)."""
+    coulomb_friction: float = 0.4
+    """Coulomb coefficient of the hose sliding on the floor, dimensionless (our choice)."""
+    viscous_friction: float = 0.5
+    """Viscous ground drag per unit length, N s/m per m of hose (our choice)."""
+    friction_regularisation: float = 0.01
+    """Speed below which Coulomb friction is smoothed (regularised), m/s (our choice)."""
+    gravity: float = 9.81
+    """Gravitational acceleration pressing the hose on the floor, m/s^2."""
+
+    def __post_init__(self):
+        _require("length", self.length, 0.0, low_open=True)
+        _require("outer_radius", self.outer_radius, 0.0, low_open=True)
+        _require("inner_radius", self.inner_radius, 0.0, self.outer_radius, high_open=True)
+        _require("density", self.density, 0.0, low_open=True)
+        _require("youngs_modulus", self.youngs_modulus, 0.0, low_open=True)
+        _require("coulomb_friction", self.coulomb_friction, 0.0)
+        _require("viscous_friction", self.viscous_friction, 0.0)
+        _require("friction_regularisation", self.friction_regularisation, 0.0, low_open=True)
+        _require("gravity", self.gravity, 0.0)
+
+    @property
+    def area(self) -> float:
+        """Cross-section area A, m^2."""
+        return math.pi * (self.outer_radius**2 - self.inner_radius**2)
+
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area I of the annulus, m^4."""
+        return math.pi * (self.outer_radius**4 - self.inner_radius**4) / 4.0
+
+    @property
+    def stretching_stiffness(self) -> float:
+        """Es = E A, N (eq. 2.6–2.9)."""
+        return self.youngs_modulus * self.area
+
+    @property
+    def bending_stiffness(self) -> float:
+        """Eb = E I, N m^2 (eq. 2.9)."""
+        return self.youngs_modulus * self.second_moment
+
+    @property
+    def linear_density(self) -> float:
+        """Mass per unit length mu, kg/m (the J of eq. 2.15 for the translations)."""
+        return self.density * self.area
+
+    def replace(self, **changes) -> HoseParams:
+        """A copy with some fields changed (validated again)."""
+        return HoseParams(**{**asdict(self), **changes})
+
+
+SCHEMES = ("backward_euler", "midpoint")
+
+
+@dataclass(frozen=True)
+class SolverParams:
+    """Numerical settings of the GEDS integrator."""
+
+    n_control: int = 10
+    """Number of B-spline control points n + 1 (thesis §2.3.6: 10)."""
+    n_quad: int = 4
+    """Gauss–Legendre points per knot span for the energy integrals (our choice)."""
+    dt: float = 0.05
+    """Time step, s (our choice: stable and accurate enough for 0.5 m/s robot moves)."""
+    scheme: str = "backward_euler"
+    """'backward_euler' (L-stable, dissipative: the default for the task) or 'midpoint'
+    (implicit midpoint: symplectic, conserves energy without friction)."""
+    newton_tol: float = 1e-9
+    """Newton convergence tolerance on the control-point update, m."""
+    max_newton: int = 25
+    """Newton iterations allowed per step before the step is split in halves."""
+    max_strain: float = 0.2
+    """Largest axial strain |eps_s| accepted before the state is declared invalid (a real hose
+    breaks or buckles long before 20 %; our choice)."""
+
+    def __post_init__(self):
+        if int(self.n_control) != self.n_control or self.n_control < 4:
+            raise ValueError(f"n_control must be an integer >= 4, got {self.n_control!r}")
+        if int(self.n_quad) != self.n_quad or not 1 <= self.n_quad <= 10:
+            raise ValueError(f"n_quad must be an integer in [1, 10], got {self.n_quad!r}")
+        _require("dt", self.dt, 0.0, 1.0, low_open=True)
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        _require("newton_tol", self.newton_tol, 0.0, low_open=True)
+        if int(self.max_newton) != self.max_newton or self.max_newton < 1:
+            raise ValueError(f"max_newton must be a positive integer, got {self.max_newton!r}")
+        _require("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
+
+    def replace(self, **changes) -> SolverParams:
+        """A copy with some fields changed (validated again)."""
+        return SolverParams(**{**asdict(self), **changes})

@@ -1,0 +1,122 @@
+"""Analytic reference solutions and the validation cases of the GEDS model (thesis §2.3).
+
+Used by the tests and by the chapter 2 notebook (``data/ch2_validation.csv``), so both check the
+same cases: axial stretch ``dL = F L / (E A)`` (eq. 2.6), the small-load cantilever
+``delta = F L^3 / (3 E I)``, the large-deflection elastica (convergence in the number of control
+points), and the steady force needed to drag a straight hose along its axis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_bvp
+
+from hosekit.bspline import gauss_points
+from hosekit.geds.hose import Hose
+from hosekit.geds.params import HoseParams, SolverParams
+
+
+def axial_stretch(params: HoseParams, force: float, n_control: int = 10) -> dict:
+    """Pull the tip of a clamped straight hose with ``force`` along its axis (static)."""
+    hose = Hose.straight(params, SolverParams(n_control=n_control), source="clamped")
+    hose.equilibrium(hose.point_load(params.length, [force, 0.0]))
+    simulated = hose.arc_length() - params.length
+    analytic = force * params.length / params.stretching_stiffness
+    return {"case": "axial stretch dL = F L/(EA)", "n_control": n_control,
+            "analytic": analytic, "simulated": simulated,
+            "rel_error": abs(simulated - analytic) / analytic}
+
+
+def cantilever_tip(params: HoseParams, force: float, n_control: int = 10) -> dict:
+    """Small transverse tip load on a clamped straight hose (static)."""
+    hose = Hose.straight(params, SolverParams(n_control=n_control), source="clamped")
+    hose.equilibrium(hose.point_load(params.length, [0.0, force]))
+    simulated = hose.evaluate([params.length])[0, 1]
+    analytic = force * params.length**3 / (3.0 * params.bending_stiffness)
+    return {"case": "cantilever delta = F L^3/(3EI)", "n_control": n_control,
+            "analytic": analytic, "simulated": simulated,
+            "rel_error": abs(simulated - analytic) / abs(analytic)}
+
+
+def elastica_tip(load_parameter: float) -> tuple[float, float]:
+    """Tip of an inextensible cantilever under a transverse dead tip load, exact elastica.
+
+    ``load_parameter = F L^2 / (E I)``. Returns ``(x_tip / L, y_tip / L)``, from
+    ``theta'' = -alpha cos(theta)``, ``theta(0) = 0``, ``theta'(1) = 0`` solved by collocation.
+    """
+    s = np.linspace(0.0, 1.0, 201)
+
+    def rhs(_, y):
+        return np.vstack([y[1], -load_parameter * np.cos(y[0]), np.cos(y[0]), np.sin(y[0])])
+
+    def bc(ya, yb):
+        return np.array([ya[0], yb[1], ya[2], ya[3]])
+
+    guess = np.vstack([0.5 * load_parameter * s * (2 - s), load_parameter * (1 - s), s,
+                       0.25 * load_parameter * s**2])
+    solution = solve_bvp(rhs, bc, s, guess, tol=1e-10, max_nodes=100000)
+    if not solution.success:
+        raise RuntimeError(f"elastica reference did not converge: {solution.message}")
+    return float(solution.y[2, -1]), float(solution.y[3, -1])
+
+
+def elastica_case(params: HoseParams, load_parameter: float, n_control: int) -> dict:
+    """Large-deflection cantilever against :func:`elastica_tip` (tip deflection, relative)."""
+    force = load_parameter * params.bending_stiffness / params.length**2
+    hose = Hose.straight(params, SolverParams(n_control=n_control), source="clamped")
+    steps = 10
+    for k in range(1, steps + 1):  # load stepping keeps Newton in its basin
+        hose.equilibrium(hose.point_load(params.length, [0.0, force * k / steps]))
+    simulated = hose.evaluate([params.length])[0, 1] / params.length
+    _, analytic = elastica_tip(load_parameter)
+    return {"case": f"elastica FL^2/EI={load_parameter:g}: y_tip/L", "n_control": n_control,
+            "analytic": analytic, "simulated": simulated,
+            "rel_error": abs(simulated - analytic) / abs(analytic)}
+
+
+def uniform_load_vector(hose: Hose, load_per_length) -> np.ndarray:
+    """Generalised forces of a uniform load per unit length (eq. 2.25 integrated)."""
+    nodes, weights = gauss_points(hose.knots, 4)
+    force = np.asarray(load_per_length, dtype=float)
+    return sum(w * hose.point_load(u, force) for u, w in zip(nodes, weights, strict=True))
+
+
+def drag_force(params: HoseParams, speed: float, duration: float = 2.0,
+               n_control: int = 10, dt: float = 0.01) -> dict:
+    """Pull a straight hose (free at the source end) along its axis at constant ``speed``.
+
+    At steady state the robot's force balances the ground friction on the whole hose:
+    ``F = mu L (mu_c g v / sqrt(v^2 + v_reg^2)) + c_v L v``.
+    """
+    solver = SolverParams(n_control=n_control, dt=dt)
+    hose = Hose.straight(params, solver, robot_knots=[params.length], source="free")
+    target = np.array([[params.length + speed * duration, 0.0]])
+    result = hose.move_robots(target, duration, smooth=False)
+    tail = result.times > 0.75 * duration
+    simulated = float(result.robot_forces[tail, 0, 0].mean())
+    v, vr = speed, params.friction_regularisation
+    analytic = params.length * (params.linear_density * params.coulomb_friction * params.gravity
+                                * v / np.sqrt(v * v + vr * vr) + params.viscous_friction * v)
+    return {"case": "drag force F = friction on the hose", "n_control": n_control,
+            "analytic": analytic, "simulated": simulated,
+            "rel_error": abs(simulated - analytic) / analytic}
+
+
+def free_motion_energy(params: HoseParams, duration: float = 1.0, dt: float = 0.002,
+                       n_control: int = 10, scheme: str = "midpoint") -> dict:
+    """Release a bent hose (pinned at the source) with friction off; total energy drift."""
+    frictionless = params.replace(coulomb_friction=0.0, viscous_friction=0.0)
+    theta = np.linspace(0.0, 1.0, 200)
+    arc = params.length * np.column_stack([np.sin(theta), 1.0 - np.cos(theta)])
+    hose = Hose.from_centerline(arc, frictionless, SolverParams(n_control=n_control, dt=dt,
+                                                                scheme=scheme))
+    hose.velocities[:] = 0.2 * np.column_stack([np.zeros(hose.n_control),
+                                                np.linspace(0, 1, hose.n_control)])
+    start = hose.energies()["total"]
+    totals = [start]
+    for _ in range(10):
+        hose.settle(duration / 10)
+        totals.append(hose.energies()["total"])
+    drift = max(abs(t - start) for t in totals) / start
+    return {"case": f"energy drift, no friction ({scheme}, dt={dt:g} s)", "n_control": n_control,
+            "analytic": 0.0, "simulated": drift, "rel_error": drift}

@@ -1,0 +1,140 @@
+"""Physics of the GEDS hose against analytic results (thesis §2.3)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams, validation
+
+PARAMS = HoseParams()
+
+
+def test_axial_stretch_matches_hooke_within_1_percent():
+    case = validation.axial_stretch(PARAMS, force=5.0)
+    assert case["rel_error"] < 0.01
+
+
+def test_cantilever_tip_deflection_within_2_percent():
+    case = validation.cantilever_tip(PARAMS, force=1e-3)
+    assert case["rel_error"] < 0.02
+
+
+def test_large_deflection_converges_in_the_number_of_control_points():
+    errors = [validation.elastica_case(PARAMS, 2.0, n)["rel_error"] for n in (5, 7, 10)]
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-3
+
+
+def test_energy_gradient_and_hessian_match_finite_differences():
+    rng = np.random.default_rng(0)
+    hose = Hose.straight(PARAMS)
+    hose.control_points += 0.05 * rng.standard_normal(hose.control_points.shape)
+    grad = hose.energy_gradient().ravel()
+    hess = hose.energy_hessian(exact=True)
+    start = hose.control_points.copy()
+    eps = 1e-6
+    fd_grad = np.zeros_like(grad)
+    fd_hess = np.zeros_like(hess)
+    for k in range(grad.size):
+        for sign in (1, -1):
+            hose.control_points[:] = start
+            hose.control_points.reshape(-1)[k] += sign * eps
+            fd_grad[k] += sign * hose.potential_energy() / (2 * eps)
+            fd_hess[:, k] += sign * hose.energy_gradient().ravel() / (2 * eps)
+    assert np.abs(fd_grad - grad).max() < 1e-6 * np.abs(grad).max()
+    assert np.abs(fd_hess - hess).max() < 1e-6 * np.abs(hess).max()
+
+
+def test_straight_unstretched_hose_has_zero_energy_and_force():
+    hose = Hose.straight(PARAMS, angle=0.7)
+    assert hose.potential_energy() < 1e-20
+    assert np.abs(hose.energy_gradient()).max() < 1e-10
+
+
+def test_drag_force_equals_ground_friction():
+    case = validation.drag_force(PARAMS, speed=0.5)
+    assert case["rel_error"] < 0.01
+
+
+def test_energy_is_conserved_without_friction():
+    case = validation.free_motion_energy(PARAMS, duration=1.0, scheme="midpoint")
+    assert case["simulated"] < 0.01
+    dissipative = validation.free_motion_energy(PARAMS, duration=1.0, scheme="backward_euler")
+    assert dissipative["simulated"] > case["simulated"]
+
+
+def test_robot_constraint_residual_and_forces_after_a_move():
+    hose = Hose.straight(PARAMS, robot_knots=[0.5, 1.0])
+    result = hose.move_robots([[0.45, 0.2], [0.8, 0.5]], duration=1.0)
+    assert hose.constraint_residual() < 1e-9
+    assert np.allclose(hose.robot_positions(), [[0.45, 0.2], [0.8, 0.5]], atol=1e-9)
+    assert result.robot_forces.shape == (20, 2, 2)
+    assert np.all(np.isfinite(result.robot_forces))
+    assert np.abs(result.robot_forces).max() > 1e-3
+
+
+def test_clamped_source_keeps_its_tangent():
+    hose = Hose.straight(PARAMS, source="clamped", robot_knots=[1.0])
+    hose.move_robots([[0.6, 0.6]], duration=1.0)
+    tangent = hose.tangents([0.0])[0]
+    assert np.allclose(tangent, [1.0, 0.0], atol=1e-9)
+
+
+def test_pulling_beyond_the_length_raises_instead_of_exploding():
+    hose = Hose.straight(PARAMS, robot_knots=[1.0])
+    with pytest.raises(SimulationError, match="strain"):
+        hose.move_robots([[3.0, 0.0]], duration=0.5)
+    assert np.all(np.isfinite(hose.control_points))
+
+
+def _gentle_arc(turn):
+    """A hose bent by ``turn`` radians in all: real hoses are never perfectly straight."""
+    theta = np.linspace(0.0, turn, 100)
+    return np.column_stack([np.sin(theta), 1.0 - np.cos(theta)]) / turn
+
+
+def test_pushing_the_tip_towards_the_source_buckles_the_hose_sideways():
+    hose = Hose.from_centerline(_gentle_arc(0.05), PARAMS, robot_knots=[1.0])
+    tip = hose.robot_positions()[0]
+    hose.move_robots([0.5 * tip], duration=1.0)
+    assert abs(hose.arc_length() - PARAMS.length) < 0.01
+    assert np.abs(hose.points()[:, 1]).max() > 0.2
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.25, 0.9), st.floats(-np.pi, np.pi)),
+                min_size=1, max_size=4))
+def test_random_moves_stay_finite_and_constrained(moves):
+    hose = Hose.from_centerline(_gentle_arc(0.2), PARAMS, robot_knots=[1.0])
+    for radius, angle in moves:
+        hose.move_robots([[radius * np.cos(angle), radius * np.sin(angle)]], duration=1.0)
+        assert np.all(np.isfinite(hose.control_points))
+        assert hose.constraint_residual() < 1e-9
+        assert abs(hose.arc_length() - PARAMS.length) < 0.05 * PARAMS.length
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("youngs_modulus", -1.0, "youngs_modulus must lie"),
+    ("length", 0.0, "length must lie"),
+    ("inner_radius", 0.02, "inner_radius must lie"),
+    ("coulomb_friction", float("nan"), "coulomb_friction must be finite"),
+])
+def test_invalid_hose_parameters_name_the_field(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        PARAMS.replace(**{field: value})
+
+
+def test_invalid_solver_and_attachment_arguments():
+    with pytest.raises(ValueError, match="n_control"):
+        SolverParams(n_control=3)
+    with pytest.raises(ValueError, match="scheme"):
+        SolverParams(scheme="rk4")
+    with pytest.raises(ValueError, match="robot_knots"):
+        Hose.straight(PARAMS, robot_knots=[1.5])
+    with pytest.raises(ValueError, match="robot_knots"):
+        Hose.straight(PARAMS, robot_knots=[0.0])
+    with pytest.raises(ValueError, match="source"):
+        Hose.straight(PARAMS, source="glued")
+    with pytest.raises(ValueError, match="robot positions"):
+        Hose.straight(PARAMS, robot_knots=[1.0]).move_robots([[np.nan, 0.0]], 1.0)
