@@ -425,9 +425,10 @@ class TabularAgent:
                 raise ValueError(f"{path} holds a {algorithm} agent, not {cls.algorithm}")
             settings = AgentSettings(**json.loads(str(data["settings"])))
             bit_generator = getattr(np.random, str(data["rng_kind"]))()
-            bit_generator.state = json.loads(str(data["rng_state"]))
             q = data["q"]
             agent = kind(q.shape[0], q.shape[1], settings, rng=np.random.Generator(bit_generator))
+            # after construction, which draws the first uniform buffer from the generator
+            bit_generator.state = json.loads(str(data["rng_state"]))
             agent.q[:] = q
             agent._uniforms[:] = data["uniforms"]
             agent._cursor[:] = data["cursor"]
