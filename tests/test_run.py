@@ -1,0 +1,145 @@
+"""The runner: parameters from -p and YAML reach the notebook, bad input stops it before
+anything runs, a failing notebook is named with its cell and the others still run."""
+
+import csv
+
+import nbformat
+import pytest
+
+from hosekit.run import execute, list_notebooks, load_parameters, main, parse_parameter
+
+PARAMETERS = '''profile = "quick"  # str: smoke, quick or full
+figures_dir = "../figures"  # str
+data_dir = "../data"  # str
+seed = 0  # int: root seed
+scale = 1.0  # float
+label = "a"  # str'''
+
+WRITE_PARAMETERS = '''import csv, os, pathlib
+folder = pathlib.Path(data_dir)
+folder.mkdir(parents=True, exist_ok=True)
+with open(folder / "seen.csv", "w", newline="") as file:
+    csv.writer(file).writerows([["profile", "seed", "scale", "label", "scheduler"],
+                                [profile, seed, scale, label,
+                                 os.environ.get("HOSEKIT_SCHEDULER", "")]])'''
+
+
+def _notebook(folder, name, body, parameters=PARAMETERS):
+    notebook = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell(parameters)
+    cell.metadata["tags"] = ["parameters"]
+    notebook.cells = [cell, nbformat.v4.new_code_cell("x = 1"), nbformat.v4.new_code_cell(body)]
+    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                       "language": "python"}
+    nbformat.write(notebook, folder / f"{name}.ipynb")
+
+
+@pytest.fixture
+def notebooks(tmp_path, monkeypatch):
+    """Throwaway notebooks; the runner finds them through $HOSEKIT_NOTEBOOK_DIR."""
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    _notebook(folder, "ch0_broken", "raise RuntimeError('deliberate failure')")
+    _notebook(folder, "ch1_writes", WRITE_PARAMETERS)
+    _notebook(folder, "ch2_minimal", "pass", parameters='profile = "quick"\n'
+              'figures_dir = "../figures"\ndata_dir = "../data"\nseed = 0')
+    monkeypatch.setenv("HOSEKIT_NOTEBOOK_DIR", str(folder))
+    monkeypatch.delenv("HOSEKIT_SCHEDULER", raising=False)
+    return folder
+
+
+def _run(tmp_path, *argv):
+    return main([*argv, "--out", str(tmp_path / "out"), "--build", str(tmp_path / "build")])
+
+
+def _seen(tmp_path):
+    with open(tmp_path / "out" / "data" / "seen.csv") as file:
+        return list(csv.DictReader(file))[0]
+
+
+def test_notebook_folder_is_overridable(notebooks, tmp_path):
+    assert list_notebooks() == ["ch0_broken", "ch1_writes", "ch2_minimal"]
+    assert list_notebooks(tmp_path) == []
+
+
+def test_parameter_text():
+    assert parse_parameter("seed=3") == ("seed", 3)
+    assert parse_parameter("label=hello world") == ("label", "hello world")
+    assert parse_parameter("scales=[1.0, 2.5]") == ("scales", [1.0, 2.5])
+    for bad in ("seed", "=3", "3x=1", "a b=1"):
+        with pytest.raises(ValueError, match="name=value"):
+            parse_parameter(bad)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["ch9_missing"], "unknown notebook"),
+    (["ch1_writes", "--profile", "huge"], "profile must be one of"),
+    (["ch1_writes", "-p", "undeclared=1"], "does not declare parameter"),
+    (["ch1_writes", "ch2_minimal", "-p", "scale=2.0"], "'ch2_minimal' does not declare"),
+    (["ch1_writes", "-p", "seed"], "name=value"),
+    (["ch1_writes", "-p", "scale=big"], "expects float"),
+    (["ch1_writes", "-p", "seed=1.5"], "expects int"),
+    (["ch1_writes", "-p", "profile=full"], "--profile"),
+    (["ch1_writes", "--workers", "0"], "--workers"),
+])
+def test_bad_input_stops_before_anything_runs(notebooks, tmp_path, capsys, argv, message):
+    with pytest.raises(SystemExit) as stopped:
+        _run(tmp_path, *argv)
+    assert stopped.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "build").exists() and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("text, message", [
+    ("seed: [1, 2\n", "malformed YAML"),
+    ("- seed\n- 3\n", "must hold a mapping"),
+    ("ch1_writes: 3\n", "section for notebook 'ch1_writes'"),
+    ("1: 2\n", "is not a parameter name"),
+    ("label: 1e-3\n", None),  # YAML 1.1 reads 1e-3 as a string: fine for a str parameter
+    ("scale: 1e-3\n", "expects float"),  # ...and refused for a float one
+    (None, "cannot read parameter file"),
+])
+def test_bad_yaml_stops_before_anything_runs(notebooks, tmp_path, capsys, text, message):
+    path = tmp_path / "params.yaml"
+    if text is not None:
+        path.write_text(text)
+    if message is None:
+        assert load_parameters(path, ["ch1_writes"]) == ({"label": "1e-3"}, {})
+        return
+    with pytest.raises(SystemExit) as stopped:
+        _run(tmp_path, "ch1_writes", "--params", str(path))
+    assert stopped.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "build").exists()
+
+
+def test_yaml_and_command_line_parameters_reach_the_notebook(notebooks, tmp_path):
+    params = tmp_path / "params.yaml"
+    params.write_text("seed: 5\nlabel: common\nch1_writes:\n  scale: 2.5\n  label: own\n"
+                      "ch2_minimal:\n  seed: 8\n")
+    assert _run(tmp_path, "ch1_writes", "--profile", "smoke", "--params", str(params),
+                "-p", "label=cli", "--scheduler", "tcp://127.0.0.1:9") == 0
+    assert _seen(tmp_path) == {"profile": "smoke", "seed": "5", "scale": "2.5", "label": "cli",
+                               "scheduler": "tcp://127.0.0.1:9"}
+    assert (tmp_path / "build" / "ch1_writes.smoke.ipynb").exists()
+
+
+def test_failing_notebook_is_named_and_the_others_still_run(notebooks, tmp_path, capsys):
+    assert _run(tmp_path, "ch0_broken", "ch1_writes", "--profile", "smoke", "-p", "seed=3") == 1
+    err = capsys.readouterr().err
+    assert "FAILED ch0_broken" in err and "RuntimeError: deliberate failure" in err
+    assert "cell 3 of the executed copy" in err and "raise RuntimeError" in err
+    assert "'seed': 3" in err and "'profile': 'smoke'" in err
+    assert "1 of 2 notebook(s) failed" in err and "FAILED ch1_writes" not in err
+    assert _seen(tmp_path)["seed"] == "3"
+    assert (tmp_path / "build" / "ch0_broken.smoke.ipynb").exists()  # with the traceback
+
+
+def test_execute_checks_before_running(notebooks, tmp_path):
+    with pytest.raises(ValueError, match="does not declare"):
+        execute("ch2_minimal", "smoke", tmp_path / "f", tmp_path / "d", {"scale": 1.0},
+                build_dir=tmp_path / "build", progress=False)
+    with pytest.raises(ValueError, match="unknown notebook"):
+        execute("ch1_writes", "smoke", tmp_path / "f", tmp_path / "d",
+                build_dir=tmp_path / "build", notebook_dir=tmp_path)
+    assert not (tmp_path / "build").exists()
