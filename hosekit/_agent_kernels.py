@@ -32,14 +32,18 @@ def _greedy_action(q, s, u):
     """Index of a maximal ``q[s, :]``, ties broken uniformly by the uniform ``u``."""
     n_actions = q.shape[1]
     best = q[s, 0]
+    arg = 0
     n_ties = 1
     for a in range(1, n_actions):
         value = q[s, a]
         if value > best:
             best = value
+            arg = a
             n_ties = 1
         elif value == best:
             n_ties += 1
+    if n_ties == 1:
+        return arg
     pick = min(int(u * n_ties), n_ties - 1)
     for a in range(n_actions):
         if q[s, a] == best:

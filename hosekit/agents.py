@@ -74,7 +74,7 @@ from hosekit import _agent_kernels as kernels
 
 FILE_FORMAT = "hosekit.agents/1"
 POLICIES = {"epsilon_greedy": kernels.EPSILON_GREEDY, "softmax": kernels.SOFTMAX}
-_MIN_UNIFORMS = 4096
+_MIN_UNIFORMS = 1 << 16
 _HISTORY_COLUMNS = ("return", "length", "env_steps", "cache_hits", "planning_updates",
                     "restores", "wall_time_s")
 
