@@ -1,0 +1,522 @@
+"""Chapter 3's experiments: the distributed consensus-based controller driving five robots along a
+path, with and without the spring-chain hose (thesis §3.4, Tables 3.1 and 3.2).
+
+One closed-loop step (Fig. 3.4), for every robot ``i``:
+
+1. Consensus module (eq. 3.5): update the local estimate ``xi_i`` of the coordination variable
+   from whatever messages arrived (:func:`hosekit.consensus._consensus_step`).
+2. Cooperation module (eq. 3.6): move the virtual robot ``s_i`` at
+   ``u_i = v + Kp e_i + Ki int e_i``, ``e_i = psi_H(xi_i, L, i) - s_i``.
+3. Reference tracker: PI force towards ``H(s_i)``, clamped to ``Fmax_i`` (§3.4).
+4. Spring chain (eq. 3.2) and dynamics (eq. 3.3, plus our viscous drag) advance ``P_i``.
+
+The measures of §3.2.3 are accumulated on the way: ``e_dis_i`` is the time mean of
+``(|P_i - P_{i+1}| - L)^2`` and ``e_pos_i`` the time mean of ``|P_i - H(s_i)|^2`` (m^2).
+
+Every value the thesis leaves unstated sits in :class:`ControlParams` with its unit and origin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pandas as pd
+from numba import njit
+from scipy import stats
+
+from hosekit.consensus import (
+    Path,
+    _consensus_step,
+    _formation_position,
+    _path_point,
+    check_consensus_gain,
+    check_loss_probability,
+    delivery_mask,
+)
+from hosekit.controllers import _cooperation_velocity, _tracker_force
+from hosekit.spring import _chain_step, check_force_bound
+
+# Tables 3.1 and 3.2 of the thesis, in units of 1e-3 m^2 (reference values, never outputs). The
+# thesis prints four e_dis values per row, for the pairs i = 0..3; totals are in m^2.
+THESIS_TABLE_3_1 = {
+    "e_dis": {0: [10.2, 0.0, 0.0, 0.0], 40: [0.0, 0.0, 0.0, 0.0]},
+    "e_pos": {0: [10.3, 0.2, 0.2, 0.1, 0.2], 40: [10.0, 6.9, 2.5, 1.5, 0.7]},
+    "e_dis_total": {0: 0.0104, 40: 0.0000},
+    "e_pos_total": {0: 0.0111, 40: 0.0216},
+}
+THESIS_TABLE_3_2 = {
+    "e_dis": {0: [0.0, 17.4, 9.5, 0.0], 40: [0.0, 16.1, 0.0, 0.0]},
+    "e_pos": {0: [0.2, 0.2, 8.0, 0.2, 0.3], 40: [1.0, 1.1, 8.4, 5.4, 1.8]},
+    "e_dis_total": {0: 0.0270, 40: 0.0161},
+    "e_pos_total": {0: 0.0090, 40: 0.0177},
+}
+THESIS_GROWTH_PERCENT = {"A": 95.0, "B": 96.7}
+"""e_pos growth with the hose quoted in §3.4.1 (0.0111 -> 0.0216) and §3.4.2 (0.0090 -> 0.0177)."""
+
+
+@dataclass(frozen=True)
+class ControlParams:
+    """Everything chapter 3 leaves unstated, plus the values it does state (SI units)."""
+
+    n_robots: int = 5
+    """Number of robots; thesis §3.4."""
+    spacing: float = 0.2
+    """Nominal hose segment length L between consecutive robots, m; thesis §3.4."""
+    mass: float = 10.0
+    """Robot mass m, kg; our choice (the thesis gives none): heavy enough that a 2.5 N robot is
+    force-limited while it accelerates (start-up, curves, consensus transients)."""
+    drag: float = 10.0
+    """Viscous drag b on each robot, N s/m; our choice: eq. 3.3 is undamped, and a PI force law
+    on an undamped mass is unstable (hosekit.spring). Cruising at v needs b v = 2 N, below every
+    Fmax, so each robot can keep pace on its own once up to speed (§3.4.1: the error decays)."""
+    speed: float = 0.2
+    """Desired formation speed v along the path (d xi / dt), m/s; our choice."""
+    dt: float = 0.01
+    """Time step of the discrete-time simulation, s; our choice."""
+    consensus_gain: float = 10.0
+    """Weight a_ij of a delivered message in eq. 3.5, 1/s; our choice (equal for all sources,
+    §3.3.4)."""
+    loss_probability: float = 0.95
+    """Probability that a consensus message is lost; our choice: the 95 % of §3.3.4 (the thesis
+    states no rate for Experiments A and B)."""
+    delay_steps: int = 0
+    """Communication delay in time steps; our choice (the thesis names delay, gives no value)."""
+    initial_spread: float = 0.05
+    """Std. dev. of the robots' initial estimates xi_i(0) around 0, m; our choice (the 'lack of
+    initial knowledge' of §3.3.4, and the only randomness besides message loss)."""
+    cooperation_kp: float = 2.0
+    """Proportional gain Kp of the cooperation law eq. 3.6, 1/s; our choice."""
+    cooperation_ki: float = 1.0
+    """Integral gain Ki of eq. 3.6, 1/s^2; our choice."""
+    tracker_kp: float = 100.0
+    """Proportional gain of the reference tracker (Fig. 3.4), N/m; our choice (5 N at 5 cm)."""
+    tracker_ki: float = 50.0
+    """Integral gain of the reference tracker, N/(m s); our choice (b Kp > m Ki: stable)."""
+    force_bound: str = "commanded"
+    """What Fmax_i bounds: "commanded" (the tracker's own force; the hose adds to it) or "net"
+    (own force plus hose); the thesis is ambiguous, see hosekit.spring.FORCE_BOUNDS."""
+
+    def __post_init__(self):
+        if int(self.n_robots) != self.n_robots or self.n_robots < 2:
+            raise ValueError(f"n_robots must be an integer >= 2, got {self.n_robots!r}")
+        positive = {"spacing": "m", "mass": "kg", "speed": "m/s", "dt": "s"}
+        for name, unit in positive.items():
+            value = getattr(self, name)
+            if not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
+        nonnegative = {"drag": "N s/m", "initial_spread": "m", "cooperation_kp": "1/s",
+                       "cooperation_ki": "1/s^2", "tracker_kp": "N/m", "tracker_ki": "N/(m s)"}
+        for name, unit in nonnegative.items():
+            value = getattr(self, name)
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
+        if int(self.delay_steps) != self.delay_steps or self.delay_steps < 0:
+            raise ValueError(f"delay_steps must be an integer >= 0, got {self.delay_steps!r}")
+        check_loss_probability(self.loss_probability)
+        check_force_bound(self.force_bound)
+        check_consensus_gain(self.consensus_gain, self.dt, self.n_robots)
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """One simulation of §3.4: a hose stiffness, a force bound per robot, the shared parameters.
+
+    ``duration=None`` runs until the rear reference ``xi`` has covered ``path.length - (n-1) L``,
+    i.e. until the front robot's reference is (about) at the goal ``H(path.length)``.
+    """
+
+    stiffness: float
+    """Hose spring constant Ks, N/m; thesis §3.4: 0 (no hose) or 40."""
+    fmax: tuple
+    """Force bound Fmax_i per robot, rear first, N; thesis §3.4.1, §3.4.2."""
+    params: ControlParams = field(default_factory=ControlParams)
+    """The unstated values."""
+    path: Path = field(default_factory=Path.s_curve)
+    """H(s); our choice of curve, Fig. 3.5 (see Path.s_curve)."""
+    duration: float | None = None
+    """Simulated time in s; None derives it from the path (see above)."""
+
+    def __post_init__(self):
+        if not math.isfinite(self.stiffness) or self.stiffness < 0:
+            raise ValueError(f"stiffness must be a finite number >= 0 N/m, got {self.stiffness!r}")
+        fmax = tuple(float(f) for f in self.fmax)
+        if len(fmax) != self.params.n_robots:
+            raise ValueError(f"fmax must hold one bound per robot ({self.params.n_robots}), "
+                             f"got {len(fmax)}")
+        if not all(math.isfinite(f) and f > 0 for f in fmax):
+            raise ValueError(f"fmax must be finite and > 0 N for every robot, got {fmax}")
+        object.__setattr__(self, "fmax", fmax)
+        if not isinstance(self.path, Path):
+            raise ValueError(f"path must be a hosekit.consensus.Path, got {type(self.path)}")
+        if self.params.spacing > self.path.min_radius:
+            raise ValueError(f"spacing must be <= the path's smallest radius "
+                             f"{self.path.min_radius:.3g} m, got {self.params.spacing}")
+        if self.duration is not None and (not math.isfinite(self.duration) or self.duration <= 0):
+            raise ValueError(f"duration must be None or a finite number > 0 s, "
+                             f"got {self.duration!r}")
+
+    @property
+    def steps(self) -> int:
+        """Number of time steps simulated."""
+        p = self.params
+        duration = self.duration
+        if duration is None:
+            duration = max(self.path.length - (p.n_robots - 1) * p.spacing, p.spacing) / p.speed
+        return max(1, int(round(duration / p.dt)))
+
+
+def weak_robot_config(weak_robot: int, stiffness: float, weak_fmax: float = 2.5,
+                      fmax: float = 5.0, params: ControlParams | None = None,
+                      **kwargs) -> ExperimentConfig:
+    """All robots bounded to ``fmax`` N except ``weak_robot`` (index from the rear), bounded to
+    ``weak_fmax`` N. Experiment A is ``weak_robot=0``, Experiment B ``weak_robot=2`` (§3.4)."""
+    params = params or ControlParams()
+    if int(weak_robot) != weak_robot or not 0 <= weak_robot < params.n_robots:
+        raise ValueError(f"weak_robot must be an integer in [0, {params.n_robots - 1}], "
+                         f"got {weak_robot!r}")
+    bounds = [float(fmax)] * params.n_robots
+    bounds[int(weak_robot)] = float(weak_fmax)
+    return ExperimentConfig(stiffness=stiffness, fmax=tuple(bounds), params=params, **kwargs)
+
+
+EXPERIMENT_WEAK_ROBOT = {"A": 0, "B": 2}
+"""Index of the weak (2.5 N) robot in Experiments A (rear) and B (third), thesis §3.4."""
+
+
+@dataclass(frozen=True)
+class Trace:
+    """Time series recorded by :func:`run_experiment` (every ``record_every`` steps)."""
+
+    times: np.ndarray
+    """s, shape (k,)."""
+    positions: np.ndarray
+    """Physical robots P_i, m, shape (k, n, 2)."""
+    references: np.ndarray
+    """Virtual robots H(s_i), m, shape (k, n, 2)."""
+    estimates: np.ndarray
+    """Local estimates xi_i, m, shape (k, n)."""
+    forces: np.ndarray
+    """Applied (clamped) force norms |F'_i|, N, shape (k, n)."""
+    delivered: np.ndarray
+    """Consensus messages delivered per step, shape (steps,)."""
+
+    @property
+    def reference_error(self) -> np.ndarray:
+        """|P_i - H(s_i)| in m, shape (k, n) (Figs. 3.6, 3.8)."""
+        return np.linalg.norm(self.positions - self.references, axis=2)
+
+    @property
+    def distances(self) -> np.ndarray:
+        """|P_i - P_{i+1}| in m, shape (k, n - 1) (Figs. 3.7, 3.9)."""
+        return np.linalg.norm(np.diff(self.positions, axis=1), axis=2)
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """The measures of §3.2.3 for one simulation, plus an optional :class:`Trace`."""
+
+    e_dis: np.ndarray
+    """Per pair i = 0 .. n-2, mean (|P_i - P_{i+1}| - L)^2, m^2."""
+    e_pos: np.ndarray
+    """Per robot i = 0 .. n-1, mean |P_i - H(s_i)|^2, m^2."""
+    trace: Trace | None = None
+    """Recorded time series, or None."""
+
+    @property
+    def e_dis_total(self) -> float:
+        """Sum of e_dis_i, m^2."""
+        return float(self.e_dis.sum())
+
+    @property
+    def e_pos_total(self) -> float:
+        """Sum of e_pos_i, m^2."""
+        return float(self.e_pos.sum())
+
+
+@njit(cache=True)
+def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, delay,
+                 coop_kp, coop_ki, track_kp, track_ki, bound_net, estimates0, delivered,
+                 record_every,
+                 e_pos, e_dis, rec_positions, rec_references, rec_estimates, rec_forces,
+                 rec_delivered):
+    """Fig. 3.4 for all robots over ``delivered.shape[0]`` steps; accumulates §3.2.3 in place.
+
+    Virtual robots start on the ideal formation ``psi_H(0, L, i)``, physical robots on them at
+    rest. Recording happens when ``record_every > 0``.
+    """
+    n = estimates0.shape[0]
+    steps = delivered.shape[0]
+    history = np.empty((delay + 1, n))
+    for row in range(delay + 1):
+        history[row] = estimates0
+    estimates = estimates0.copy()
+    updated = np.empty(n)
+    virtual = np.empty(n)
+    coop_integral = np.zeros((n, 1))
+    track_integral = np.zeros((n, 2))
+    positions = np.empty((n, 2))
+    velocities = np.zeros((n, 2))
+    references = np.empty((n, 2))
+    forces = np.empty((n, 2))
+    tractions = np.zeros((n - 1, 2))
+    for i in range(n):
+        virtual[i] = _formation_position(pieces, 0.0, spacing, i)
+        x, y, _, _ = _path_point(pieces, virtual[i])
+        positions[i, 0] = x
+        positions[i, 1] = y
+    e_pos[:] = 0.0
+    e_dis[:] = 0.0
+    row = 0
+    for step in range(steps):
+        # 1. consensus module, eq. 3.5
+        history[step % (delay + 1)] = estimates
+        rec_delivered[step] = _consensus_step(estimates, history, delivered[step], step, delay,
+                                              gain, speed, dt, updated)
+        estimates[:] = updated
+        for i in range(n):
+            # 2. cooperation module, eq. 3.6, then the path tracking module integrates s_i
+            error = _formation_position(pieces, estimates[i], spacing, i) - virtual[i]
+            virtual[i] += dt * _cooperation_velocity(error, coop_integral[i], speed, coop_kp,
+                                                     coop_ki, dt)
+            # 3. reference tracker (PI in x and y)
+            x, y, _, _ = _path_point(pieces, virtual[i])
+            references[i, 0] = x
+            references[i, 1] = y
+            _tracker_force(references[i], positions[i], track_integral[i], track_kp, track_ki,
+                           dt, forces[i])
+        # 4. clamp (§3.4), spring chain (eq. 3.2), dynamics (eq. 3.3)
+        _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
+                    tractions, bound_net)
+        for i in range(n):
+            dx = positions[i, 0] - references[i, 0]
+            dy = positions[i, 1] - references[i, 1]
+            e_pos[i] += dx * dx + dy * dy
+            if i < n - 1:
+                gx = positions[i + 1, 0] - positions[i, 0]
+                gy = positions[i + 1, 1] - positions[i, 1]
+                gap = math.sqrt(gx * gx + gy * gy) - spacing
+                e_dis[i] += gap * gap
+        if record_every > 0 and step % record_every == 0:
+            rec_positions[row] = positions
+            rec_references[row] = references
+            rec_estimates[row] = estimates
+            for i in range(n):
+                rec_forces[row, i] = math.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2)
+            row += 1
+    for i in range(n):
+        e_pos[i] /= steps
+        if i < n - 1:
+            e_dis[i] /= steps
+
+
+def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> ExperimentResult:
+    """Simulate one configuration; the network and initial estimates are drawn from ``rng``.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+    rng : numpy.random.Generator
+        The only source of randomness (initial estimates, then message losses).
+    record_every : int
+        Keep a :class:`Trace` sampled every this many steps (0: no trace).
+
+    Notes
+    -----
+    The closed loop is one numba kernel (:func:`_closed_loop`). Measured on this machine, a
+    default configuration (4 840 steps, 5 robots) takes about 3 ms.
+    """
+    if not isinstance(config, ExperimentConfig):
+        raise ValueError(f"config must be an ExperimentConfig, got {type(config).__name__}")
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if int(record_every) != record_every or record_every < 0:
+        raise ValueError(f"record_every must be an integer >= 0, got {record_every!r}")
+    p = config.params
+    n, steps = p.n_robots, config.steps
+    estimates0 = p.initial_spread * rng.standard_normal(n)
+    delivered = delivery_mask(steps, n, p.loss_probability, rng)
+    k = (steps + record_every - 1) // record_every if record_every else 0
+    rec_positions = np.zeros((k, n, 2))
+    rec_references = np.zeros((k, n, 2))
+    rec_estimates = np.zeros((k, n))
+    rec_forces = np.zeros((k, n))
+    rec_delivered = np.zeros(steps, dtype=np.int64)
+    e_pos = np.empty(n)
+    e_dis = np.empty(n - 1)
+    _closed_loop(config.path.pieces, p.spacing, float(config.stiffness), p.mass, p.drag,
+                 np.array(config.fmax), p.speed, p.dt, p.consensus_gain, int(p.delay_steps),
+                 p.cooperation_kp, p.cooperation_ki, p.tracker_kp, p.tracker_ki,
+                 p.force_bound == "net", estimates0,
+                 delivered, int(record_every), e_pos, e_dis, rec_positions, rec_references,
+                 rec_estimates, rec_forces, rec_delivered)
+    trace = None
+    if record_every:
+        times = (np.arange(k) * record_every + 1) * p.dt
+        trace = Trace(times, rec_positions, rec_references, rec_estimates, rec_forces,
+                      rec_delivered)
+    return ExperimentResult(e_dis, e_pos, trace)
+
+
+def seed_streams(root_seed: int, n: int) -> list[np.random.Generator]:
+    """``n`` independent generators from ``SeedSequence(root_seed).spawn(n)``."""
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    return [np.random.default_rng(s) for s in np.random.SeedSequence(root_seed).spawn(int(n))]
+
+
+@dataclass(frozen=True)
+class HoseEffect:
+    """Paired runs without (``Ks = 0``) and with the hose, one pair per seed; the two runs of a
+    pair share their random draws (initial estimates and lost messages)."""
+
+    without: list
+    """ExperimentResult per seed at Ks = 0."""
+    with_hose: list
+    """ExperimentResult per seed at the configured Ks."""
+
+    @property
+    def growth_percent(self) -> np.ndarray:
+        """Per seed, 100 (e_pos(Ks) - e_pos(0)) / e_pos(0)."""
+        base = np.array([r.e_pos_total for r in self.without])
+        hose = np.array([r.e_pos_total for r in self.with_hose])
+        return 100.0 * (hose - base) / base
+
+    def e_pos(self, hose: bool) -> np.ndarray:
+        """Per-robot e_pos, shape (seeds, n), m^2."""
+        return np.array([r.e_pos for r in (self.with_hose if hose else self.without)])
+
+    def e_dis(self, hose: bool) -> np.ndarray:
+        """Per-pair e_dis, shape (seeds, n - 1), m^2."""
+        return np.array([r.e_dis for r in (self.with_hose if hose else self.without)])
+
+
+def hose_effect(config: ExperimentConfig, rngs) -> HoseEffect:
+    """Run ``config`` and its ``Ks = 0`` twin once per generator in ``rngs``."""
+    rngs = list(rngs)
+    if not rngs:
+        raise ValueError("rngs must hold at least one numpy.random.Generator")
+    without, with_hose = [], []
+    for rng in rngs:
+        state = rng.bit_generator.state
+        without.append(run_experiment(replace(config, stiffness=0.0), rng))
+        rng.bit_generator.state = state
+        with_hose.append(run_experiment(config, rng))
+    return HoseEffect(without, with_hose)
+
+
+def mean_confidence_interval(values, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean and Student-t confidence interval ``(mean, low, high)``; NaN bounds for one value."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim != 1 or values.size < 1:
+        raise ValueError("values must be a non-empty 1-d array")
+    if not 0 < level < 1:
+        raise ValueError(f"level must be in (0, 1), got {level!r}")
+    mean = float(values.mean())
+    if values.size < 2:
+        return mean, math.nan, math.nan
+    half = stats.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / math.sqrt(
+        values.size)
+    return mean, mean - float(half), mean + float(half)
+
+
+def performance_table(effect: HoseEffect, thesis: dict, stiffness: float) -> pd.DataFrame:
+    """Tables 3.1/3.2 in long form: one row per (Ks, measure, robot or pair, or total), our seed
+    mean in units of 1e-3 m^2 beside the thesis's value (column ``thesis``)."""
+    rows = []
+    for ks, hose in ((0, False), (stiffness, True)):
+        key = 0 if not hose else 40
+        for measure in ("e_dis", "e_pos"):
+            values = (effect.e_dis if measure == "e_dis" else effect.e_pos)(hose) * 1e3
+            mean, sd = values.mean(axis=0), values.std(axis=0, ddof=1) if len(values) > 1 else \
+                np.full(values.shape[1], math.nan)
+            for i in range(values.shape[1]):
+                reference = thesis[measure][key]
+                rows.append({"Ks": ks, "measure": f"{measure}_i (1e-3 m^2)", "i": i,
+                             "ours": mean[i], "ours_sd": sd[i],
+                             "thesis": reference[i] if i < len(reference) else math.nan})
+            total = values.sum(axis=1)
+            rows.append({"Ks": ks, "measure": f"{measure} total (1e-3 m^2)", "i": "sum",
+                         "ours": total.mean(),
+                         "ours_sd": total.std(ddof=1) if len(total) > 1 else math.nan,
+                         "thesis": 1e3 * thesis[f"{measure}_total"][key]})
+    return pd.DataFrame(rows)
+
+
+def propagation_pattern(effect: HoseEffect, weak_robot: int) -> dict:
+    """The per-robot pattern §3.4.1 describes, measured per seed.
+
+    With ``increase_i = e_pos_i(hose) - e_pos_i(no hose)``:
+
+    - ``monotone_share``: share of seeds where the increase falls strictly with distance from
+      the weak robot on each side of it (the error 'is damped through the system');
+    - ``far_near_ratio``: per seed, the increase of the robot farthest ahead of the weak robot
+      divided by that of its neighbour ahead (thesis Table 3.1: (0.7-0.2)/(6.9-0.2) = 0.075).
+    - ``healthy_increase``: per seed, the summed increase of all robots but the weak one (m^2).
+    """
+    increase = effect.e_pos(True) - effect.e_pos(False)
+    n = increase.shape[1]
+    if not 0 <= weak_robot < n - 1:
+        raise ValueError(f"weak_robot must be in [0, {n - 2}] to have a robot ahead, "
+                         f"got {weak_robot!r}")
+    ahead = increase[:, weak_robot + 1:]
+    behind = increase[:, :weak_robot][:, ::-1]
+    monotone = np.all(np.diff(ahead, axis=1) < 0, axis=1)
+    if behind.shape[1] > 1:
+        monotone &= np.all(np.diff(behind, axis=1) < 0, axis=1)
+    healthy = np.delete(increase, weak_robot, axis=1).sum(axis=1)
+    return {"monotone_share": float(monotone.mean()),
+            "far_near_ratio": ahead[:, -1] / ahead[:, 0],
+            "healthy_increase": healthy}
+
+
+def thesis_pattern(thesis: dict, weak_robot: int) -> dict:
+    """:func:`propagation_pattern`'s quantities computed from a thesis table (reference only)."""
+    increase = np.array(thesis["e_pos"][40]) - np.array(thesis["e_pos"][0])
+    ahead = increase[weak_robot + 1:]
+    behind = increase[:weak_robot][::-1]
+    monotone = bool(np.all(np.diff(ahead) < 0) and (behind.size < 2 or
+                                                    np.all(np.diff(behind) < 0)))
+    return {"monotone_share": float(monotone), "far_near_ratio": float(ahead[-1] / ahead[0]),
+            "healthy_increase": 1e-3 * float(np.delete(increase, weak_robot).sum())}
+
+
+def sweep_stiffness_fmax(stiffnesses, weak_fmaxes, rngs, weak_robot: int = 0,
+                         params: ControlParams | None = None,
+                         progress: bool = True) -> pd.DataFrame:
+    """e_pos growth (%) over a grid of hose stiffness ``Ks`` (N/m) and weak-robot bound (N).
+
+    Each (Fmax, seed) has one ``Ks = 0`` baseline; every run of that seed reuses the same
+    random draws (common random numbers). Returns one row per (Ks, weak_fmax) with the seed mean
+    and standard deviation of the growth.
+    """
+    from tqdm.auto import tqdm
+
+    stiffnesses = [float(k) for k in stiffnesses]
+    weak_fmaxes = [float(f) for f in weak_fmaxes]
+    rngs = list(rngs)
+    if not stiffnesses or not weak_fmaxes or not rngs:
+        raise ValueError("stiffnesses, weak_fmaxes and rngs must be non-empty")
+    states = [rng.bit_generator.state for rng in rngs]
+    rows = []
+    bar = tqdm(total=len(weak_fmaxes) * len(rngs) * (len(stiffnesses) + 1), disable=not progress,
+               desc="Ks x Fmax sweep")
+    for fmax in weak_fmaxes:
+        growth = np.empty((len(stiffnesses), len(rngs)))
+        for seed, (rng, state) in enumerate(zip(rngs, states, strict=True)):
+            rng.bit_generator.state = state
+            base = run_experiment(weak_robot_config(weak_robot, 0.0, fmax, params=params), rng)
+            bar.update()
+            for k, ks in enumerate(stiffnesses):
+                rng.bit_generator.state = state
+                result = run_experiment(weak_robot_config(weak_robot, ks, fmax, params=params),
+                                        rng)
+                growth[k, seed] = 100.0 * (result.e_pos_total / base.e_pos_total - 1.0)
+                bar.update()
+        for k, ks in enumerate(stiffnesses):
+            rows.append({"Ks": ks, "weak_fmax": fmax, "growth_percent": growth[k].mean(),
+                         "growth_sd": growth[k].std(ddof=1) if len(rngs) > 1 else math.nan,
+                         "n_seeds": len(rngs)})
+    bar.close()
+    return pd.DataFrame(rows)
