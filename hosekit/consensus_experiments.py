@@ -90,10 +90,12 @@ class ControlParams:
     """Proportional gain Kp of the cooperation law eq. 3.6, 1/s; our choice."""
     cooperation_ki: float = 1.0
     """Integral gain Ki of eq. 3.6, 1/s^2; our choice."""
-    tracker_kp: float = 100.0
-    """Proportional gain of the reference tracker (Fig. 3.4), N/m; our choice (5 N at 5 cm)."""
-    tracker_ki: float = 50.0
-    """Integral gain of the reference tracker, N/(m s); our choice (b Kp > m Ki: stable)."""
+    tracker_kp: float = 40.0
+    """Proportional gain of the reference tracker (Fig. 3.4), N/m; our choice: with m, b it
+    puts the closed loop m s^3 + b s^2 + Kp s + Ki at poles -0.37 +- 1.92j and -0.26 1/s."""
+    tracker_ki: float = 10.0
+    """Integral gain of the reference tracker, N/(m s); our choice (Routh margin
+    b Kp / (m Ki) = 4; the integral removes the lag at constant speed)."""
     force_bound: str = "commanded"
     """What Fmax_i bounds: "commanded" (the tracker's own force; the hose adds to it) or "net"
     (own force plus hose); the thesis is ambiguous, see hosekit.spring.FORCE_BOUNDS."""
@@ -270,28 +272,13 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
     e_dis[:] = 0.0
     row = 0
     for step in range(steps):
-        # 1. consensus module, eq. 3.5
-        history[step % (delay + 1)] = estimates
-        rec_delivered[step] = _consensus_step(estimates, history, delivered[step], step, delay,
-                                              gain, speed, dt, updated)
-        estimates[:] = updated
+        # the measures of §3.2.3 and the trace sample the state at time step * dt
         for i in range(n):
-            # 2. cooperation module, eq. 3.6, then the path tracking module integrates s_i
-            error = _formation_position(pieces, estimates[i], spacing, i) - virtual[i]
-            virtual[i] += dt * _cooperation_velocity(error, coop_integral[i], speed, coop_kp,
-                                                     coop_ki, dt)
-            # 3. reference tracker (PI in x and y)
             x, y, _, _ = _path_point(pieces, virtual[i])
             references[i, 0] = x
             references[i, 1] = y
-            _tracker_force(references[i], positions[i], track_integral[i], track_kp, track_ki,
-                           dt, forces[i])
-        # 4. clamp (§3.4), spring chain (eq. 3.2), dynamics (eq. 3.3)
-        _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
-                    tractions, bound_net)
-        for i in range(n):
-            dx = positions[i, 0] - references[i, 0]
-            dy = positions[i, 1] - references[i, 1]
+            dx = positions[i, 0] - x
+            dy = positions[i, 1] - y
             e_pos[i] += dx * dx + dy * dy
             if i < n - 1:
                 gx = positions[i + 1, 0] - positions[i, 0]
@@ -302,6 +289,24 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
             rec_positions[row] = positions
             rec_references[row] = references
             rec_estimates[row] = estimates
+        # reference tracker (PI in x and y) on the current reference H(s_i)
+        for i in range(n):
+            _tracker_force(references[i], positions[i], track_integral[i], track_kp, track_ki,
+                           dt, forces[i])
+        # consensus module, eq. 3.5
+        history[step % (delay + 1)] = estimates
+        rec_delivered[step] = _consensus_step(estimates, history, delivered[step], step, delay,
+                                              gain, speed, dt, updated)
+        estimates[:] = updated
+        # cooperation module, eq. 3.6; the path tracking module integrates s_i
+        for i in range(n):
+            error = _formation_position(pieces, estimates[i], spacing, i) - virtual[i]
+            virtual[i] += dt * _cooperation_velocity(error, coop_integral[i], speed, coop_kp,
+                                                     coop_ki, dt)
+        # clamp (§3.4), spring chain (eq. 3.2) and dynamics (eq. 3.3) advance P_i
+        _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
+                    tractions, bound_net)
+        if record_every > 0 and step % record_every == 0:
             for i in range(n):
                 rec_forces[row, i] = math.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2)
             row += 1
@@ -353,7 +358,7 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
                  rec_estimates, rec_forces, rec_delivered)
     trace = None
     if record_every:
-        times = (np.arange(k) * record_every + 1) * p.dt
+        times = np.arange(k) * record_every * p.dt
         trace = Trace(times, rec_positions, rec_references, rec_estimates, rec_forces,
                       rec_delivered)
     return ExperimentResult(e_dis, e_pos, trace)
