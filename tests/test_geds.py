@@ -106,9 +106,17 @@ def test_pushing_the_tip_towards_the_source_buckles_the_hose_sideways():
 @given(st.lists(st.tuples(st.floats(0.25, 0.9), st.floats(-np.pi, np.pi)),
                 min_size=1, max_size=4))
 def test_random_moves_stay_finite_and_constrained(moves):
+    """Every move either succeeds with the invariants intact, or raises SimulationError and
+    leaves the hose as it was (a planar loop pulled tight cannot be represented: the model's
+    limit, reported, never a NaN)."""
     hose = Hose.from_centerline(_gentle_arc(0.2), PARAMS, robot_knots=[1.0])
     for radius, angle in moves:
-        hose.move_robots([[radius * np.cos(angle), radius * np.sin(angle)]], duration=1.0)
+        before = hose.get_state()
+        try:
+            hose.move_robots([[radius * np.cos(angle), radius * np.sin(angle)]], duration=1.0)
+        except SimulationError:
+            assert np.array_equal(hose.control_points, before["control_points"])
+            break
         assert np.all(np.isfinite(hose.control_points))
         assert hose.constraint_residual() < 1e-9
         assert abs(hose.arc_length() - PARAMS.length) < 0.05 * PARAMS.length

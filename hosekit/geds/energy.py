@@ -136,8 +136,8 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
                 if (m == 1 and n == 2) or (m == 2 and n == 1):
                     hk -= inv
                 hz[m, n] += bend_k * (kg[m] * kg[n] + r * hk)
-        for a in range(4):
-            for b in range(4):
+        for a in range(4):  # upper blocks b >= a, mirrored: the Hessian is symmetric
+            for b in range(a, 4):
                 p11 = w * d1[j, a] * d1[j, b]
                 p12 = w * d1[j, a] * d2[j, b]
                 p21 = w * d2[j, a] * d1[j, b]
@@ -145,9 +145,12 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
                 for ca in range(2):
                     row = 2 * (f + a) + ca
                     for cb in range(2):
-                        hess[row, 2 * (f + b) + cb] += (p11 * hz[ca, cb] + p12 * hz[ca, 2 + cb]
-                                                        + p21 * hz[2 + ca, cb]
-                                                        + p22 * hz[2 + ca, 2 + cb])
+                        col = 2 * (f + b) + cb
+                        value = (p11 * hz[ca, cb] + p12 * hz[ca, 2 + cb]
+                                 + p21 * hz[2 + ca, cb] + p22 * hz[2 + ca, 2 + cb])
+                        hess[row, col] += value
+                        if b != a:
+                            hess[col, row] += value
     parts[0] = u_stretch
     parts[1] = u_bend
     parts[2] = max_strain

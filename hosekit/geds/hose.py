@@ -299,7 +299,8 @@ class Hose:
         ``external_forces`` (n, 2) are extra generalised forces on the control points.
 
         Raises :class:`SimulationError` if a step does not converge, the state becomes
-        non-finite or the hose stretches beyond ``solver.max_strain``.
+        non-finite or the hose stretches beyond ``solver.max_strain``; the hose is then left as
+        it was before the move.
         """
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
@@ -318,9 +319,12 @@ class Hose:
         forces = np.zeros((n_steps, self.constraints.shape[0]))
         snapshots = (np.zeros((n_steps + 1, self.n_control, 2)) if record
                      else self._no_snapshots)
+        start_points, start_velocities = self.control_points.copy(), self.velocities.copy()
         status, iterations = self._run_move(self.targets.copy(), targets, f_ext, duration,
                                             n_steps, smooth, forces, snapshots)
-        if status != dynamics.OK:
+        if status != dynamics.OK:  # a failed move leaves the hose as it was before it
+            self.control_points[:] = start_points
+            self.velocities[:] = start_velocities
             self._raise(status, duration)
         self.targets = targets
         self.time += duration
@@ -356,8 +360,9 @@ class Hose:
                   dynamics.NOT_FINITE: "the state became non-finite (NaN or inf)",
                   dynamics.OVERSTRETCHED: f"the axial strain |eps_s| exceeded max_strain="
                                           f"{self.solver.max_strain:g} (robots pulled the hose "
-                                          "beyond its length, or pushed a perfectly straight "
-                                          "hose along its axis?)"}[status]
+                                          "beyond its length, pulled a loop of it tight, or "
+                                          "pushed a perfectly straight hose along its "
+                                          "axis?)"}[status]
         raise SimulationError(f"GEDS step failed at t={self.time:.4g} s during a "
                               f"{duration:g} s move: {reason}")
 
