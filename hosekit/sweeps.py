@@ -384,6 +384,7 @@ def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
     """Yield ``(key, outcome, seconds)`` as the executor finishes each task."""
     futures = {executor.submit(_run_job, job.fn, job.config, root_seed, job.replicate): key
                for key, job in tasks}
+    futures_job = dict(tasks)
     try:
         for future in as_completed(futures):
             key = futures[future]
@@ -392,8 +393,10 @@ def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
             except BrokenProcessPool as error:
                 outcome, seconds = _Raised(f"worker process died: {error}", ""), 0.0
             except Exception as error:  # lost by the executor, not raised by the job
-                outcome = _Raised(f"{type(error).__name__}: {error}",
-                                  "".join(traceback.format_exception(error)))
+                outcome = _Raised(f"{type(error).__name__} in the executor, the job did not run "
+                                  f"(on a cluster: do the workers have the same environment, "
+                                  f"and can they import {function_name(futures_job[key].fn)}?): "
+                                  f"{error}", "".join(traceback.format_exception(error)))
                 seconds = 0.0
             yield key, outcome, seconds
     finally:
