@@ -131,6 +131,16 @@ def _canonical(value, where: str) -> str:
                      f"value {value!r}; use plain values, dataclasses, dicts, lists or arrays")
 
 
+def _progress_bar():
+    """``tqdm.auto.tqdm``, quietly falling back to the text bar where ipywidgets is missing."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="IProgress not found")
+        from tqdm.auto import tqdm
+    return tqdm
+
+
 def _check_root_seed(root_seed) -> int:
     if isinstance(root_seed, bool) or not isinstance(root_seed, int | np.integer) or root_seed < 0:
         raise ValueError(f"root_seed must be a non-negative integer, got {root_seed!r}")
@@ -445,8 +455,6 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
     -----
     Results are cached as they arrive, so interrupting a sweep loses only the running jobs.
     """
-    from tqdm.auto import tqdm
-
     start = time.perf_counter()
     jobs = list(jobs)
     root_seed = _check_root_seed(root_seed)
@@ -471,7 +479,7 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
 
     failed: dict[str, JobFailure] = {}
     backend = "cache"
-    bar = tqdm(total=len(jobs), initial=cached, desc=description, disable=not progress,
+    bar = _progress_bar()(total=len(jobs), initial=cached, desc=description, disable=not progress,
                unit="job", file=sys.stderr)
     counts = {key: 0 for key in keys}
     for key in keys:
