@@ -397,18 +397,38 @@ class HoseEffect:
         return np.array([r.e_dis for r in (self.with_hose if hose else self.without)])
 
 
-def hose_effect(config: ExperimentConfig, rngs) -> HoseEffect:
-    """Run ``config`` and its ``Ks = 0`` twin once per generator in ``rngs``."""
+def hose_effect(config: ExperimentConfig, rngs, record_every: int = 0) -> HoseEffect:
+    """Run ``config`` and its ``Ks = 0`` twin once per generator in ``rngs`` (traces sampled
+    every ``record_every`` steps, 0 for none)."""
     rngs = list(rngs)
     if not rngs:
         raise ValueError("rngs must hold at least one numpy.random.Generator")
     without, with_hose = [], []
     for rng in rngs:
         state = rng.bit_generator.state
-        without.append(run_experiment(replace(config, stiffness=0.0), rng))
+        without.append(run_experiment(replace(config, stiffness=0.0), rng, record_every))
         rng.bit_generator.state = state
-        with_hose.append(run_experiment(config, rng))
+        with_hose.append(run_experiment(config, rng, record_every))
     return HoseEffect(without, with_hose)
+
+
+def parameter_table(params: ControlParams | None = None) -> pd.DataFrame:
+    """The fields of :class:`ControlParams` with their values and one-line docstrings (unit and
+    origin), for a notebook to show which values are the thesis's and which are ours."""
+    import ast
+    import inspect
+
+    params = params or ControlParams()
+    tree = ast.parse(inspect.getsource(ControlParams))
+    body = tree.body[0].body
+    docs = {}
+    for node, after in zip(body, body[1:], strict=False):
+        if isinstance(node, ast.AnnAssign) and isinstance(after, ast.Expr) and isinstance(
+                getattr(after, "value", None), ast.Constant):
+            docs[node.target.id] = " ".join(str(after.value.value).split())
+    return pd.DataFrame([{"parameter": name, "value": getattr(params, name),
+                          "meaning (unit; origin)": docs.get(name, "")}
+                         for name in params.__dataclass_fields__])
 
 
 def mean_confidence_interval(values, level: float = 0.95) -> tuple[float, float, float]:
@@ -447,6 +467,23 @@ def performance_table(effect: HoseEffect, thesis: dict, stiffness: float) -> pd.
                          "ours_sd": total.std(ddof=1) if len(total) > 1 else math.nan,
                          "thesis": 1e3 * thesis[f"{measure}_total"][key]})
     return pd.DataFrame(rows)
+
+
+def table_layout(frame: pd.DataFrame) -> pd.DataFrame:
+    """Tables 3.1/3.2 as printed in the thesis: rows ``(Ks, measure, source)`` with source
+    ``ours`` or ``thesis``, columns robot (or pair) ``0 .. 4`` and ``total``; 1e-3 m^2.
+
+    ``frame`` is one reading of :func:`performance_table`'s output.
+    """
+    rows = {}
+    for record in frame.itertuples(index=False):
+        measure = record.measure.split()[0].removesuffix("_i")
+        column = "total" if record.i == "sum" else int(record.i)
+        for source in ("ours", "thesis"):
+            rows.setdefault((record.Ks, measure, source), {})[column] = getattr(record, source)
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    table.index = pd.MultiIndex.from_tuples(table.index, names=["Ks", "measure", "source"])
+    return table[sorted(c for c in table.columns if c != "total") + ["total"]]
 
 
 def propagation_pattern(effect: HoseEffect, weak_robot: int) -> dict:

@@ -130,46 +130,55 @@ def plot_block_diagram():
     plt = _plt()
     from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-    fig, ax = plt.subplots(figsize=(10, 4.2))
-    ax.set_xlim(0, 10)
-    ax.set_ylim(0, 4.2)
+    fig, ax = plt.subplots(figsize=(11, 4.4))
+    ax.set_xlim(0, 11)
+    ax.set_ylim(0, 4.4)
     ax.axis("off")
+    width, height = 2.1, 1.1
     boxes = {
-        "network": (0.2, 3.0, "Communication\nnetwork\n(messages lost\nwith prob. p)"),
-        "consensus": (2.2, 3.0, "Consensus module i\neq. 3.5\nξ̇_i = v − Σ a_ij (ξ_i − ξ_j)"),
-        "cooperation": (4.6, 3.0, "Cooperation module i\neq. 3.6, PI\nu_i = v + Kp ê + Ki ∫ê"),
-        "path": (7.2, 3.0, "Path tracking i\nṡ_i = u_i\nreference H(s_i)"),
-        "tracker": (7.2, 0.7, "Reference tracker i\nPI in x, y\nF_i → clamp Fmax_i"),
-        "robot": (4.6, 0.7, "Robot i + hose\neq. 3.2, 3.3\nm V̇ = F'_i − T_{i−1} + T_i"),
+        "network": (0.1, 3.2, "Communication network\n(each message lost\nwith probability p)"),
+        "consensus": (2.9, 3.2, "Consensus module i\neq. 3.5\nξ̇_i = v − Σ_j a_ij (ξ_i − ξ_j)"),
+        "cooperation": (5.7, 3.2, "Cooperation module i\neq. 3.6 (PI)\nu_i = v + Kp ê_i + Ki ∫ê_i"),
+        "path": (8.5, 3.2, "Path tracking module i\nṡ_i = u_i\nvirtual robot H(s_i)"),
+        "tracker": (8.5, 0.8, "Reference tracker i\nPI in x and y\nF_i, clamped to Fmax_i"),
+        "robot": (5.7, 0.8, "Robot i on the hose\neq. 3.2, 3.3\nm V̇_i = F'_i − T_{i−1} + T_i"),
+        "neighbours": (2.9, 0.8, "Robots i − 1, i + 1\n(spring chain)"),
     }
-    width, height = 2.0, 1.05
     centers = {}
     for key, (x, y, text) in boxes.items():
+        color = "#f4f4f4" if key in ("network", "neighbours") else "#e8f0fa"
         ax.add_patch(FancyBboxPatch((x, y - height / 2), width, height,
-                                    boxstyle="round,pad=0.05", fc="#e8f0fa", ec="0.2"))
+                                    boxstyle="round,pad=0.05", fc=color, ec="0.2"))
         ax.text(x + width / 2, y, text, ha="center", va="center", fontsize=8)
         centers[key] = (x + width / 2, y)
 
-    def arrow(start, end, label, offset=(0, 0.12), **kw):
+    def arrow(start, end, label, dy=0.12):
         ax.add_patch(FancyArrowPatch(start, end, arrowstyle="-|>", mutation_scale=12,
-                                     color="0.15", **kw))
-        ax.text((start[0] + end[0]) / 2 + offset[0], (start[1] + end[1]) / 2 + offset[1],
-                label, ha="center", fontsize=7.5, color="0.1")
+                                     color="0.15", shrinkA=0, shrinkB=0))
+        ax.text((start[0] + end[0]) / 2, (start[1] + end[1]) / 2 + dy, label, ha="center",
+                va="center", fontsize=8, color="0.1")
 
-    arrow((centers["network"][0] + 1.0, 3.2), (centers["consensus"][0] - 1.0, 3.2), "ξ_j")
-    arrow((centers["consensus"][0] - 1.0, 2.8), (centers["network"][0] + 1.0, 2.8), "ξ_i",
-          offset=(0, -0.25))
-    arrow((centers["consensus"][0] + 1.0, 3.0), (centers["cooperation"][0] - 1.0, 3.0), "ξ_i")
-    arrow((centers["cooperation"][0] + 1.0, 3.15), (centers["path"][0] - 1.0, 3.15), "u_i")
-    arrow((centers["path"][0] - 1.0, 2.85), (centers["cooperation"][0] + 1.0, 2.85), "s_i",
-          offset=(0, -0.25))
-    arrow((centers["path"][0], 3.0 - height / 2), (centers["tracker"][0], 0.7 + height / 2),
-          "H(s_i)", offset=(0.35, 0))
-    arrow((centers["tracker"][0] - 1.0, 0.85), (centers["robot"][0] + 1.0, 0.85), "F_i")
-    arrow((centers["robot"][0] + 1.0, 0.55), (centers["tracker"][0] - 1.0, 0.55), "P_i",
-          offset=(0, -0.25))
-    arrow((centers["robot"][0] - 1.0, 0.7), (2.0, 0.7), "P_{i±1} (hose)", offset=(0, 0.12),
-          connectionstyle="arc3")
+    def right(key, dy=0.0):
+        return centers[key][0] + width / 2 + 0.05, centers[key][1] + dy
+
+    def left(key, dy=0.0):
+        return centers[key][0] - width / 2 - 0.05, centers[key][1] + dy
+
+    arrow(right("network", 0.2), left("consensus", 0.2), "ξ_j, j ≠ i")
+    arrow(left("consensus", -0.2), right("network", -0.2), "ξ_i", dy=-0.15)
+    arrow(right("consensus"), left("cooperation"), "ξ_i")
+    arrow(right("cooperation", 0.2), left("path", 0.2), "u_i")
+    arrow(left("path", -0.2), right("cooperation", -0.2), "s_i", dy=-0.15)
+    top = (centers["path"][0], centers["path"][1] - height / 2 - 0.05)
+    bottom = (centers["tracker"][0], centers["tracker"][1] + height / 2 + 0.05)
+    ax.add_patch(FancyArrowPatch(top, bottom, arrowstyle="-|>", mutation_scale=12,
+                                 color="0.15", shrinkA=0, shrinkB=0))
+    ax.text(top[0] + 0.1, (top[1] + bottom[1]) / 2, "reference H(s_i)", ha="left",
+            va="center", fontsize=8)
+    arrow(left("tracker", 0.2), right("robot", 0.2), "F_i")
+    arrow(right("robot", -0.2), left("tracker", -0.2), "P_i", dy=-0.15)
+    arrow(right("neighbours", 0.2), left("robot", 0.2), "hose")
+    arrow(left("robot", -0.2), right("neighbours", -0.2), "P_i", dy=-0.15)
     ax.set_title("Local control of robot i in the distributed asynchronous scheme (Fig. 3.4)")
     return fig, ax
 
