@@ -1,0 +1,204 @@
+"""The measured comparison of thesis §4.7: Q-learning, Dyna-Q and TRQ-learning side by side.
+
+:func:`run_comparison` trains every algorithm of a :class:`ComparisonConfig` on a Gymnasium task
+for several seeds and, every ``eval_every`` episodes, runs greedy test episodes from initial
+states drawn from a stream independent of training (thesis §5.3). It returns per-episode
+records (simulator calls, cache hits, planning updates, wall time) and the test curves.
+
+Seeding: ``SeedSequence(seed).spawn(2)`` gives a training root and a test root; seed ``i`` of
+the study uses child ``i`` of each. Every algorithm of seed ``i`` gets the same training stream
+and the same test initial states (common random numbers), so differences between algorithms
+are not differences of luck. On a deterministic task this makes TRQ-learning reproduce
+Q-learning's Q-table exactly: it only replaces simulator calls by table reads.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from hosekit import _agent_kernels
+from hosekit.agents import ALGORITHMS, AgentSettings, QLearning, make_agent, optimal_q_values
+
+LABELS = {"q_learning": "Q-learning", "dyna_q": "Dyna-Q", "trq": "TRQ-learning"}
+"""Display names of the algorithms."""
+
+
+@dataclass(frozen=True)
+class ComparisonConfig:
+    """One comparison study: a task, the algorithms, their settings and the protocol."""
+
+    env_id: str = "Taxi-v4"
+    """Gymnasium id of a deterministic task with Discrete spaces; our choice (Taxi: a 5x5 grid,
+    random initial states, 500 states x 6 actions)."""
+    env_kwargs: dict = field(default_factory=dict)
+    """Keyword arguments for ``gymnasium.make``; our choice."""
+    algorithms: tuple[str, ...] = ("q_learning", "dyna_q", "trq")
+    """Algorithms compared; thesis §4.7."""
+    settings: AgentSettings = AgentSettings()
+    """Learning parameters shared by all algorithms (see :class:`AgentSettings`)."""
+    n_episodes: int = 2000
+    """Training episodes per run; our choice."""
+    eval_every: int = 50
+    """Training episodes between greedy test evaluations; our choice."""
+    n_test_episodes: int = 50
+    """Greedy test episodes per evaluation, from independent initial states; our choice."""
+    n_seeds: int = 5
+    """Independent runs per algorithm; our choice."""
+    optimal_tolerance: float = 0.5
+    """A greedy policy counts as optimal when its mean test return is within this many reward
+    units of the optimal policy's on the same test states; our choice (0.5: less than one
+    extra step on average in Taxi and CliffWalking)."""
+
+    def __post_init__(self):
+        unknown = [a for a in self.algorithms if a not in ALGORITHMS]
+        if unknown or not self.algorithms:
+            raise ValueError(f"algorithms must be a non-empty subset of {sorted(ALGORITHMS)}, "
+                             f"got {self.algorithms!r}")
+        for name in ("n_episodes", "eval_every", "n_test_episodes", "n_seeds"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if self.n_episodes % self.eval_every:
+            raise ValueError(f"n_episodes ({self.n_episodes}) must be a multiple of eval_every "
+                             f"({self.eval_every})")
+
+
+@dataclass
+class ComparisonResult:
+    """What :func:`run_comparison` returns."""
+
+    config: ComparisonConfig
+    episodes: pd.DataFrame
+    """One row per training episode: algorithm, seed, episode, return, length, env_steps,
+    cache_hits, planning_updates, restores, wall_time_s, cum_env_steps, cum_wall_time_s."""
+    curves: pd.DataFrame
+    """One row per evaluation: algorithm, seed, episode, test_return, test_terminated,
+    cum_env_steps, cum_wall_time_s, optimal_test_return."""
+    q_tables: dict = field(default_factory=dict)
+    """Final Q-table of each (algorithm, seed)."""
+    optimal_q: np.ndarray | None = None
+    """Q* by value iteration (for the same γ), if the task exposes its table."""
+
+
+def make_env(config: ComparisonConfig):
+    import gymnasium as gym
+
+    return gym.make(config.env_id, **config.env_kwargs)
+
+
+def run_comparison(config: ComparisonConfig, seed: int = 0, progress: bool = True
+                   ) -> ComparisonResult:
+    """Train and test every algorithm of ``config`` for ``config.n_seeds`` seeds."""
+    _agent_kernels.warm_up()  # compile outside the timed episodes
+    train_root, test_root = np.random.SeedSequence(seed).spawn(2)
+    train_seeds = train_root.spawn(config.n_seeds)
+    test_seeds = test_root.spawn(config.n_seeds)
+    train_env, test_env = make_env(config), make_env(config)
+    optimal = optimal_q_values(train_env, config.settings.gamma)
+    oracle = QLearning.for_env(test_env, config.settings, rng=0)
+    oracle.q[:] = optimal
+    episode_frames, curve_rows, q_tables = [], [], {}
+    runs = [(i, a) for i in range(config.n_seeds) for a in config.algorithms]
+    for i, algorithm in tqdm(runs, desc="runs", disable=not progress):
+        optimal_return = oracle.evaluate(test_env, config.n_test_episodes,
+                                         seed=_copy(test_seeds[i])).mean_return
+        agent = make_agent(algorithm, train_env, config.settings, rng=_copy(train_seeds[i]))
+        for chunk in range(config.n_episodes // config.eval_every + 1):
+            if chunk:
+                agent.train(train_env, config.eval_every, progress=False)
+            test = agent.evaluate(test_env, config.n_test_episodes, seed=_copy(test_seeds[i]))
+            curve_rows.append({
+                "algorithm": algorithm, "seed": i, "episode": agent.counters.episodes,
+                "test_return": test.mean_return, "test_terminated": test.terminated_rate,
+                "cum_env_steps": agent.counters.env_steps,
+                "cum_wall_time_s": agent.counters.wall_time_s,
+                "cum_planning_updates": agent.counters.planning_updates,
+                "optimal_test_return": optimal_return})
+        history = agent.history()
+        history.insert(0, "seed", i)
+        history.insert(0, "algorithm", algorithm)
+        episode_frames.append(history)
+        q_tables[(algorithm, i)] = agent.q.copy()
+    return ComparisonResult(config, pd.concat(episode_frames, ignore_index=True),
+                            pd.DataFrame(curve_rows), q_tables, optimal)
+
+
+def _copy(sequence: np.random.SeedSequence) -> np.random.SeedSequence:
+    """A fresh SeedSequence with the same entropy and spawn key (so each use starts over)."""
+    return np.random.SeedSequence(sequence.entropy, spawn_key=sequence.spawn_key)
+
+
+def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Mean and Student-t confidence interval over seeds (NaNs dropped)."""
+    from scipy import stats
+
+    values = np.asarray(values, dtype=float)
+    values = values[~np.isnan(values)]
+    if values.size == 0:
+        return math.nan, math.nan, math.nan
+    mean = float(values.mean())
+    if values.size == 1:
+        return mean, math.nan, math.nan
+    half = float(stats.t.ppf(0.5 + confidence / 2, values.size - 1)
+                 * values.std(ddof=1) / math.sqrt(values.size))
+    return mean, mean - half, mean + half
+
+
+def cost_to_optimal(result: ComparisonResult) -> pd.DataFrame:
+    """Per (algorithm, seed): the first evaluation at which the greedy policy's test return
+    is within ``optimal_tolerance`` of the optimal policy's on the same test states, and the
+    training episodes, simulator steps, Dyna-Q planning updates and wall time spent until then
+    (NaN if never reached)."""
+    tol = result.config.optimal_tolerance
+    rows = []
+    for (algorithm, seed), curve in result.curves.groupby(["algorithm", "seed"], sort=False):
+        reached = curve[curve["test_return"] >= curve["optimal_test_return"] - tol]
+        first = reached.iloc[0] if len(reached) else None
+        rows.append({
+            "algorithm": algorithm, "seed": seed,
+            "episodes": first["episode"] if first is not None else math.nan,
+            "env_steps": first["cum_env_steps"] if first is not None else math.nan,
+            "planning_updates": first["cum_planning_updates"] if first is not None else math.nan,
+            "wall_time_s": first["cum_wall_time_s"] if first is not None else math.nan})
+    return pd.DataFrame(rows)
+
+
+def summary_table(result: ComparisonResult) -> pd.DataFrame:
+    """Per algorithm, mean and 95 % CI over seeds of the cost to reach the optimal test return
+    and of the totals over the whole training."""
+    costs = cost_to_optimal(result)
+    last = result.episodes.groupby(["algorithm", "seed"]).agg(
+        total_env_steps=("env_steps", "sum"), total_cache_hits=("cache_hits", "sum"),
+        total_agent_steps=("length", "sum"), total_planning=("planning_updates", "sum"),
+        total_wall_time_s=("wall_time_s", "sum")).reset_index()
+    last["cache_fraction"] = last["total_cache_hits"] / last["total_agent_steps"]
+    merged = costs.merge(last, on=["algorithm", "seed"])
+    rows = []
+    columns = {"episodes": "episodes_to_optimal", "env_steps": "sim_steps_to_optimal",
+               "wall_time_s": "wall_time_to_optimal_s", "total_env_steps": "total_sim_steps",
+               "total_planning": "total_planning_updates",
+               "total_wall_time_s": "total_wall_time_s", "cache_fraction": "cache_fraction"}
+    for algorithm in result.config.algorithms:
+        part = merged[merged["algorithm"] == algorithm]
+        row = {"algorithm": LABELS[algorithm], "n_seeds": len(part),
+               "seeds_reaching_optimal": int(part["episodes"].notna().sum())}
+        for column, name in columns.items():
+            mean, low, high = mean_ci(part[column])
+            row[name] = mean
+            row[f"{name}_ci_low"] = low
+            row[f"{name}_ci_high"] = high
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def paired_ratio(result: ComparisonResult, algorithm: str, baseline: str, column: str):
+    """Mean and 95 % CI over seeds of cost_to_optimal[column] of ``algorithm`` / ``baseline``."""
+    costs = cost_to_optimal(result).set_index(["algorithm", "seed"])[column]
+    ratios = [costs[(algorithm, s)] / costs[(baseline, s)]
+              for s in range(result.config.n_seeds)]
+    return mean_ci(ratios)
