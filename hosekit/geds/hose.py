@@ -226,13 +226,16 @@ class Hose:
         return basis[:, None] * np.asarray(force, dtype=float)[None, :]
 
     # ----------------------------------------------------------------- energies
-    def _evaluate_potential(self, mode, exact=True):
+    def _evaluate_potential(self, mode, exact=True, part="total"):
+        if part not in ("total", "stretching", "bending"):
+            raise ValueError(f"part must be 'total', 'stretching' or 'bending', got {part!r}")
         grad = np.zeros(2 * self.n_control)
         hess = np.zeros((2 * self.n_control, 2 * self.n_control)) if mode == 2 else self._hess
         q = self.quadrature
-        energy = _potential(self.control_points, q.first, q.d1, q.d2, q.weights,
-                            self.params.stretching_stiffness, self.params.bending_stiffness, 0.0,
-                            mode, grad, hess, self._parts, exact)
+        stretch = self.params.stretching_stiffness if part != "bending" else 0.0
+        bend = self.params.bending_stiffness if part != "stretching" else 0.0
+        energy = _potential(self.control_points, q.first, q.d1, q.d2, q.weights, stretch, bend,
+                            0.0, mode, grad, hess, self._parts, exact)
         return energy, grad, hess
 
     def potential_energy(self) -> float:
@@ -252,9 +255,10 @@ class Hose:
         v = self.velocities.ravel()
         return 0.5 * float(v @ self.mass @ v)
 
-    def energy_gradient(self) -> np.ndarray:
-        """``P = dU/dp`` (eq. 2.17), N, shape ``(n, 2)``."""
-        return self._evaluate_potential(1)[1].reshape(-1, 2)
+    def energy_gradient(self, part: str = "total") -> np.ndarray:
+        """``P = dU/dp`` (eq. 2.17), N, shape ``(n, 2)``; ``part`` 'stretching' or 'bending'
+        gives the gradient of that energy alone (the forces of Fig. 2.11 are ``-P``)."""
+        return self._evaluate_potential(1, part=part)[1].reshape(-1, 2)
 
     def energy_hessian(self, exact: bool = True) -> np.ndarray:
         """``d2U/dp2`` in the flattened layout ``[x0, y0, x1, ...]``, N/m."""

@@ -9,7 +9,9 @@ points), and the steady force needed to drag a straight hose along its axis.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 from scipy.integrate import solve_bvp
+from tqdm.auto import tqdm
 
 from hosekit.bspline import gauss_points
 from hosekit.geds.hose import Hose
@@ -120,3 +122,21 @@ def free_motion_energy(params: HoseParams, duration: float = 1.0, dt: float = 0.
     drift = max(abs(t - start) for t in totals) / start
     return {"case": f"energy drift, no friction ({scheme}, dt={dt:g} s)", "n_control": n_control,
             "analytic": 0.0, "simulated": drift, "rel_error": drift}
+
+
+def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 20),
+                     progress: bool = False) -> pd.DataFrame:
+    """Every validation case, at 10 control points and, for the convergence study, at each of
+    ``n_values``: columns ``case, n_control, analytic, simulated, rel_error, tolerance, passed``.
+    """
+    params = HoseParams() if params is None else params
+    rows = [dict(axial_stretch(params, 5.0), tolerance=0.01),
+            dict(cantilever_tip(params, 1e-3), tolerance=0.02),
+            dict(drag_force(params, 0.5), tolerance=0.01),
+            dict(free_motion_energy(params), tolerance=0.01)]
+    for n in tqdm(n_values, desc="control points", disable=not progress):
+        rows.append(dict(elastica_case(params, 2.0, n), tolerance=np.nan))
+        rows.append(dict(cantilever_tip(params, 1e-3, n), tolerance=0.02))
+    table = pd.DataFrame(rows)
+    table["passed"] = table["rel_error"] <= table["tolerance"].fillna(np.inf)
+    return table
