@@ -329,8 +329,10 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
 
     Notes
     -----
-    The closed loop is one numba kernel (:func:`_closed_loop`). Measured on this machine, a
-    default configuration (4 840 steps, 5 robots) takes about 3 ms.
+    The closed loop is one numba kernel (:func:`_closed_loop`). Measured on the shared 2-core
+    machine (load about 2), a default run (2 421 steps, 5 robots, random draws included) takes
+    13 ms; the same loop interpreted (``_closed_loop.py_func``, its helpers still compiled)
+    takes 186 ms. The notebook's quick profile runs about 1 600 simulations.
     """
     if not isinstance(config, ExperimentConfig):
         raise ValueError(f"config must be an ExperimentConfig, got {type(config).__name__}")
