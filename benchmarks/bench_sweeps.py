@@ -5,7 +5,8 @@ process pool with 2 workers against 1, all in one run and printed side by side.
 
 Every executor gets the same jobs without the cache (``use_cache=False``), after a warm-up so
 that worker start-up and first imports are not timed; the start-up costs are printed apart.
-The ideal ratio is 2.0; on a machine whose cores are busy with other work it is lower.
+The ideal ratio is 2.0; on a machine whose cores are busy with other work it is lower, and the
+last column (each job's CPU time over its wall time, averaged) shows by how much.
 """
 
 from __future__ import annotations
@@ -25,10 +26,14 @@ from hosekit.sweeps import jobs, run_sweep
 def spin(config, rng):
     """A CPU-bound job: ``config["rounds"]`` passes of elementwise maths over 200 000 numbers.
 
+    Returns the sum and the job's share of a core (CPU time over wall time): below 1 when other
+    processes on the machine compete for the cores.
+
     In place on preallocated arrays: Dask's workers set ``MALLOC_TRIM_THRESHOLD_``, which makes
     every fresh 1.6 MB temporary an ``mmap`` with its page faults, so an allocating loop runs
     about twice as slowly there and the benchmark would measure the allocator, not the executor.
     """
+    wall, cpu = time.perf_counter(), time.process_time()
     values = rng.random(200_000)
     sines, cosines = np.empty_like(values), np.empty_like(values)
     for _ in range(config["rounds"]):
@@ -36,7 +41,8 @@ def spin(config, rng):
         np.cos(values, out=cosines)
         np.multiply(sines, cosines, out=values)
         values += 0.5
-    return float(values.sum())
+    return {"value": float(values.sum()), "cpu_share":
+            (time.process_time() - cpu) / (time.perf_counter() - wall)}
 
 
 def _rounds_for(seconds: float) -> int:
@@ -84,21 +90,26 @@ def main(argv=None) -> None:
             executors[name] = {"scheduler": cluster.scheduler_address}
             started[name] = time.perf_counter() - start
 
-        best = dict.fromkeys(executors, float("inf"))
+        best, shares = dict.fromkeys(executors, float("inf")), {}
         reference = None
         for _ in range(args.repeats):  # interleaved, so a burst of load hits every executor
             for name, how in executors.items():
                 start = time.perf_counter()
                 sweep = run_sweep(todo, 0, use_cache=False, progress=False, **how)
-                best[name] = min(best[name], time.perf_counter() - start)
-                reference = reference or sweep.raise_if_failed().results
-                assert sweep.results == reference, f"{name} changed the numbers"
+                seconds = time.perf_counter() - start
+                values = [r["value"] for r in sweep.raise_if_failed().results]
+                reference = reference or values
+                assert values == reference, f"{name} changed the numbers"
+                if seconds < best[name]:
+                    best[name] = seconds
+                    shares[name] = np.mean([r["cpu_share"] for r in sweep.results])
 
     serial = best["serial, in process"]
-    print(f"{'executor':<32}{'sweep s':>9}{'start-up s':>12}{'vs serial':>11}")
+    print(f"{'executor':<32}{'sweep s':>9}{'start-up s':>12}{'vs serial':>11}"
+          f"{'core share/job':>16}")
     for name, seconds in best.items():
         print(f"{name:<32}{seconds:>9.2f}{started.get(name, 0.0):>12.2f}"
-              f"{serial / seconds:>11.2f}")
+              f"{serial / seconds:>11.2f}{shares[name]:>16.2f}")
     pool_1, pool_2, dask_1, dask_2 = (best[name] for name in list(best)[1:])
     print(f"speed-up 2 vs 1 worker:  Dask LocalCluster {dask_1 / dask_2:.2f}x   "
           f"process pool {pool_1 / pool_2:.2f}x   (ideal 2.00x)")
