@@ -336,19 +336,25 @@ def _load(path: Path, key: str):
     return True, record["result"]
 
 
-def _store(folder: Path, key: str, job: Job, root_seed: int, result, seconds: float) -> None:
+def _store(folder: Path, key: str, job: Job, root_seed: int, result, seconds: float) -> bool:
+    """Write the cache entry; ``False`` if the result cannot be pickled (nothing is written)."""
     record = {"key": key, "function": function_name(job.fn), "config": canonical(job.config),
               "replicate": job.replicate, "root_seed": root_seed,
               "version": hosekit.__version__, "seconds": seconds, "result": result}
+    try:
+        data = pickle.dumps(record, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return False
     folder.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{key}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as file:
-            pickle.dump(record, file, protocol=pickle.HIGHEST_PROTOCOL)
+            file.write(data)
         os.replace(temporary, folder / f"{key}.pkl")
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+    return True
 
 
 # --- running ---------------------------------------------------------------------------------
@@ -403,10 +409,11 @@ def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
             except BrokenProcessPool as error:
                 outcome, seconds = _Raised(f"worker process died: {error}", ""), 0.0
             except Exception as error:  # lost by the executor, not raised by the job
-                outcome = _Raised(f"{type(error).__name__} in the executor, the job did not run "
-                                  f"(on a cluster: do the workers have the same environment, "
-                                  f"and can they import {function_name(futures_job[key].fn)}?): "
-                                  f"{error}", "".join(traceback.format_exception(error)))
+                outcome = _Raised(f"{type(error).__name__} from the executor, not from the job "
+                                  f"(can the workers import {function_name(futures_job[key].fn)} "
+                                  f"and pickle its result? on a cluster, do they share this "
+                                  f"environment?): {error}",
+                                  "".join(traceback.format_exception(error)))
                 seconds = 0.0
             yield key, outcome, seconds
     finally:
@@ -492,10 +499,13 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
                     if isinstance(outcome, _Raised):
                         failed[key] = JobFailure(first_job[key], key, outcome.error,
                                                  outcome.traceback)
+                    elif use_cache and not _store(folder, key, first_job[key], root_seed,
+                                                  outcome, seconds):
+                        failed[key] = JobFailure(first_job[key], key, "TypeError: the job's "
+                                                 "result cannot be pickled, so it cannot be "
+                                                 "cached", "")
                     else:
                         results[key] = outcome
-                        if use_cache:
-                            _store(folder, key, first_job[key], root_seed, outcome, seconds)
                     bar.update(counts[key])
                     bar.set_postfix(failed=len(failed), refresh=False)
             finally:

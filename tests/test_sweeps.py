@@ -154,6 +154,21 @@ def test_failed_job_is_reported_and_keeps_the_others(tmp_path, capsys):
     assert [job.config.scale for job, _ in rerun.done()] == [1.0, 1.0, 3.0, 3.0]
 
 
+def unpicklable(config, rng):
+    """A job whose result cannot be cached."""
+    import threading
+
+    return threading.Lock() if config["lock"] else 1
+
+
+def test_unpicklable_result_is_a_failure_not_a_crash(tmp_path):
+    result = run_sweep(jobs(unpicklable, [{"lock": True}, {"lock": False}]), 0,
+                       executor="serial", cache_dir=tmp_path, progress=False)
+    assert result.results == [None, 1] and len(list(tmp_path.glob("*.pkl"))) == 1
+    assert "cannot be pickled" in result.failures[0].error
+    assert [p.name for p in tmp_path.iterdir() if p.suffix == ".tmp"] == []
+
+
 def test_cached_rerun_is_fast_and_keys_cover_version_and_function(tmp_path, monkeypatch):
     todo = jobs(draw, grid(ToyConfig(), scale=list(np.linspace(0.5, 5.0, 50))), 4)
     first = run_sweep(todo, 2, executor="serial", cache_dir=tmp_path, progress=False)
