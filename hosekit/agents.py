@@ -16,8 +16,10 @@ Any object with Gymnasium's ``reset(*, seed)`` / ``step(action)`` API whose
 ``observation_space`` and ``action_space`` are ``gymnasium.spaces.Discrete`` (starting at 0)
 trains: the toy-text environments, and the hose-deployment task of chapter 5. The agent owns
 the episode step limit (``AgentSettings.max_steps``); an environment's own truncation also ends
-an episode. Each training episode resets the environment with a seed drawn from the agent's
-generator; :meth:`TabularAgent.evaluate` resets from a separate seed stream.
+an episode (for TRQ keep ``max_steps`` within the environment's own limit: steps served from
+the tables do not advance the environment's step counter). Each training episode resets the
+environment with a seed drawn from the agent's generator; :meth:`TabularAgent.evaluate` resets
+from a separate seed stream.
 
 TRQ-learning needs two more things from an environment (thesis §4.6, §5.6):
 

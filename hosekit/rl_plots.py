@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-from hosekit.rl_comparison import LABELS, ComparisonResult, mean_ci
+from hosekit.rl_comparison import LABELS, ComparisonResult
 
 COLORS = {"q_learning": "tab:blue", "dyna_q": "tab:orange", "trq": "tab:green"}
 STYLES = {"q_learning": "-", "dyna_q": "-", "trq": "--"}
@@ -124,10 +124,16 @@ def block_diagram(algorithm: str):
 # ---- measured comparison ---------------------------------------------------------------
 def _band(ax, x, frame, color, label, linestyle="-"):
     """Mean line and 95 % CI band over the columns (seeds) of ``frame`` (rows: x)."""
-    stats = np.array([mean_ci(row) for row in frame.to_numpy()])
-    ax.plot(x, stats[:, 0], color=color, label=label, linewidth=1.6, linestyle=linestyle)
-    if np.isfinite(stats[:, 1]).any():
-        ax.fill_between(x, stats[:, 1], stats[:, 2], color=color, alpha=0.2, linewidth=0)
+    from scipy import stats
+
+    values = frame.to_numpy(dtype=float)
+    count = np.sum(~np.isnan(values), axis=1)
+    mean = np.nanmean(values, axis=1)
+    ax.plot(x, mean, color=color, label=label, linewidth=1.6, linestyle=linestyle)
+    if count.max() > 1:
+        spread = np.nanstd(values, axis=1, ddof=1) / np.sqrt(count)
+        half = stats.t.ppf(0.975, np.maximum(count - 1, 1)) * spread
+        ax.fill_between(x, mean - half, mean + half, color=color, alpha=0.2, linewidth=0)
 
 
 def plot_test_curves(result: ComparisonResult, x: str = "episode", ax=None, ylim=None):

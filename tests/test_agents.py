@@ -102,7 +102,9 @@ def test_each_agent_reaches_the_optimal_greedy_policy(algorithm):
 @pytest.mark.parametrize("algorithm", sorted(ALGORITHMS))
 def test_values_converge_to_the_analytic_optimum_of_a_corridor(algorithm):
     env = Corridor(n=6)
-    settings = AgentSettings(alpha=0.5, gamma=0.9, epsilon=0.5, max_steps=30)
+    # a non-zero initial table: the terminal state's row keeps it, so only a correct
+    # "terminal transitions bootstrap nothing" rule gives V*
+    settings = AgentSettings(alpha=0.5, gamma=0.9, epsilon=0.5, max_steps=30, q_init=-3.0)
     agent = make_agent(algorithm, env, settings, rng=3)
     agent.train(env, 300, progress=False)
     distance = 5 - np.arange(5)
