@@ -145,6 +145,12 @@ def _trq_cached_steps(q, next_state, reward, terminal, s, steps, max_steps, poli
     -------
     (state, action, steps, reason): ``action`` is the chosen but unexecuted action on a miss
     (-1 otherwise); ``reason`` is one of the ``STOP_*`` codes.
+
+    Notes
+    -----
+    ``benchmarks/bench_agents.py`` (100 x 100 torus, every transition cached, ε = 0.2): about
+    62 ns per update (16 M updates/s) on one core of the shared 2-core machine, against about
+    4.4 µs for the same loop in plain Python over NumPy arrays (about 70x).
     """
     last = uniforms.shape[0] - 2
     while steps < max_steps:

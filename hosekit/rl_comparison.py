@@ -202,3 +202,52 @@ def paired_ratio(result: ComparisonResult, algorithm: str, baseline: str, column
     ratios = [costs[(algorithm, s)] / costs[(baseline, s)]
               for s in range(result.config.n_seeds)]
     return mean_ci(ratios)
+
+
+def total_ratio(result: ComparisonResult, algorithm: str, baseline: str, column: str):
+    """Mean and 95 % CI over seeds of the training total of ``column`` (a per-episode column,
+    e.g. ``wall_time_s``) of ``algorithm`` / ``baseline``."""
+    totals = result.episodes.groupby(["algorithm", "seed"])[column].sum()
+    return mean_ci([totals[(algorithm, s)] / totals[(baseline, s)]
+                    for s in range(result.config.n_seeds)])
+
+
+def wall_time_per_sim_step_ratio(result: ComparisonResult, algorithm: str, baseline: str):
+    """Mean and 95 % CI over seeds of (training wall time / simulator steps) of ``algorithm``
+    over that of ``baseline``: the extra cost per real step (Dyna-Q's planning, §4.7)."""
+    totals = result.episodes.groupby(["algorithm", "seed"])[["wall_time_s", "env_steps"]].sum()
+    per_step = totals["wall_time_s"] / totals["env_steps"]
+    return mean_ci([per_step[(algorithm, s)] / per_step[(baseline, s)]
+                    for s in range(result.config.n_seeds)])
+
+
+def cache_fraction(result: ComparisonResult, first: int, last: int):
+    """Mean and 95 % CI over seeds of the fraction of TRQ-learning's steps served by its tables
+    in training episodes ``first`` to ``last`` (1-based, inclusive)."""
+    episodes = result.episodes
+    part = episodes[(episodes["algorithm"] == "trq") & (episodes["episode"] >= first)
+                    & (episodes["episode"] <= last)]
+    sums = part.groupby("seed")[["cache_hits", "length"]].sum()
+    return mean_ci(sums["cache_hits"] / sums["length"])
+
+
+def value_table(result: ComparisonResult, states) -> pd.DataFrame:
+    """Per algorithm, mean and 95 % CI over seeds of the fraction of ``states`` whose greedy
+    action is optimal under Q*, and of max over ``states`` of |max_a Q - V*|."""
+    q_star = result.optimal_q
+    states = np.asarray(states)
+    best = q_star[states].max(axis=1)
+    rows = []
+    for algorithm in result.config.algorithms:
+        optimal_share, worst_error = [], []
+        for i in range(result.config.n_seeds):
+            q = result.q_tables[(algorithm, i)]
+            greedy = q[states].argmax(axis=1)
+            optimal_share.append(np.mean(q_star[states, greedy] >= best - 1e-9))
+            worst_error.append(np.max(np.abs(q[states].max(axis=1) - best)))
+        row = {"algorithm": LABELS[algorithm]}
+        for name, values in [("greedy_optimal_state_fraction", optimal_share),
+                             ("max_abs_value_error", worst_error)]:
+            row[name], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = mean_ci(values)
+        rows.append(row)
+    return pd.DataFrame(rows)
