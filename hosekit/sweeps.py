@@ -42,6 +42,12 @@ the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` in the reposi
 written by the submitting process (workers on other machines need no shared disk), atomically
 (temporary file, then rename). Failed jobs are not cached, so the next run retries them.
 
+A long job can also resume *within* itself: a job function with a ``checkpoint`` parameter,
+``fn(config, rng, checkpoint=None)``, is handed a :class:`hosekit.checkpoint.Checkpoint` kept at
+``<cache_dir>/checkpoints/<key>.npz`` (see ``checkpoint_every`` of :func:`run_sweep`); it loads
+it first (arrays and generator state) and saves every N episodes, so a killed sweep loses at
+most N episodes of each running job.
+
 Example
 -------
 In a notebook, with ``seed`` and ``n_seeds`` parameters and ``train_and_test(config, rng)`` a
@@ -365,15 +371,32 @@ class _Raised:
     traceback: str
 
 
-def _run_job(fn, config, root_seed: int, replicate: int):
-    """Worker side: build the job's generator, run it, time it; exceptions come back as data."""
+def _run_job(fn, config, root_seed: int, replicate: int, checkpoint: tuple | None):
+    """Worker side: build the job's generator (and checkpoint), run it, time it; exceptions come
+    back as data. ``checkpoint`` is ``(path, every, key)`` for functions that take one."""
     start = time.perf_counter()
     try:
         rng = np.random.default_rng(job_seed(root_seed, config, replicate))
-        result = fn(config, rng)
+        if checkpoint is None:
+            result = fn(config, rng)
+        else:
+            from hosekit.checkpoint import Checkpoint
+
+            saved = Checkpoint(*checkpoint)
+            result = fn(config, rng, checkpoint=saved)
+            saved.clear()  # the result is on its way to the cache
     except Exception as error:
         return _Raised(f"{type(error).__name__}: {error}", traceback.format_exc()), 0.0
     return result, time.perf_counter() - start
+
+
+def _takes_checkpoint(fn) -> bool:
+    import inspect
+
+    try:
+        return "checkpoint" in inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def _available_cores() -> int:
@@ -396,11 +419,10 @@ def _worker_count(workers) -> int:
     return count
 
 
-def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
-    """Yield ``(key, outcome, seconds)`` as the executor finishes each task."""
-    futures = {executor.submit(_run_job, job.fn, job.config, root_seed, job.replicate): key
-               for key, job in tasks}
-    futures_job = dict(tasks)
+def _outcomes(executor: Executor, calls: list[tuple[str, tuple]]):
+    """Yield ``(key, outcome, seconds)`` as the executor finishes each ``_run_job`` call."""
+    futures = {executor.submit(_run_job, *arguments): key for key, arguments in calls}
+    functions = {key: arguments[0] for key, arguments in calls}
     try:
         for future in as_completed(futures):
             key = futures[future]
@@ -410,7 +432,7 @@ def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
                 outcome, seconds = _Raised(f"worker process died: {error}", ""), 0.0
             except Exception as error:  # lost by the executor, not raised by the job
                 outcome = _Raised(f"{type(error).__name__} from the executor, not from the job "
-                                  f"(can the workers import {function_name(futures_job[key].fn)} "
+                                  f"(can the workers import {function_name(functions[key])} "
                                   f"and pickle its result? on a cluster, do they share this "
                                   f"environment?): {error}",
                                   "".join(traceback.format_exception(error)))
@@ -421,16 +443,16 @@ def _outcomes(executor: Executor, tasks: list[tuple[str, Job]], root_seed: int):
             future.cancel()
 
 
-def _serial_outcomes(tasks: list[tuple[str, Job]], root_seed: int):
-    for key, job in tasks:
-        outcome, seconds = _run_job(job.fn, job.config, root_seed, job.replicate)
+def _serial_outcomes(calls: list[tuple[str, tuple]]):
+    for key, arguments in calls:
+        outcome, seconds = _run_job(*arguments)
         yield key, outcome, seconds
 
 
 def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str | None = None,
               scheduler: str | None = None, workers: int | None = None, cache_dir=None,
               use_cache: bool = True, progress: bool = True, raise_on_error: bool = False,
-              description: str = "sweep") -> SweepResult:
+              checkpoint_every: int = 100, description: str = "sweep") -> SweepResult:
     """Run ``jobs``, computing only those not in the cache; return a :class:`SweepResult`.
 
     Parameters
@@ -457,6 +479,13 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
     raise_on_error
         After every job has run, raise :class:`SweepError` if any failed (results already
         computed stay cached).
+    checkpoint_every
+        For job functions with a ``checkpoint`` parameter (``fn(config, rng, checkpoint=None)``):
+        they receive a :class:`hosekit.checkpoint.Checkpoint` at
+        ``<cache_dir>/checkpoints/<key>.npz`` saving every this many steps, keyed by the job's
+        key, deleted once the job returns; ``None`` is passed with ``use_cache=False`` and by
+        :meth:`Job.run`. On a cluster the file is on the worker's disk, so a job resumes from it
+        when it runs again on that machine.
 
     Notes
     -----
@@ -469,6 +498,9 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
         if not isinstance(job, Job):
             raise ValueError(f"jobs[{index}] must be a hosekit.sweeps.Job, got {job!r}")
     keys = [job.key(root_seed) for job in jobs]  # validates every function and configuration
+    if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) \
+            or checkpoint_every < 1:
+        raise ValueError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
     mode = _choose_executor(executor, scheduler)
     if mode[0] == "processes":
         mode = ("processes", _worker_count(workers))
@@ -493,7 +525,12 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
         counts[key] += 1
     try:
         if missing:
-            backend, outcomes, close = _start(mode, missing, root_seed)
+            takes = {fn: _takes_checkpoint(fn) for fn in {job.fn for _, job in missing}}
+            calls = [(key, (job.fn, job.config, root_seed, job.replicate,
+                            (str(folder / "checkpoints" / f"{key}.npz"), checkpoint_every, key)
+                            if use_cache and takes[job.fn] else None))
+                     for key, job in missing]
+            backend, outcomes, close = _start(mode, calls)
             try:
                 for key, outcome, seconds in outcomes:
                     if isinstance(outcome, _Raised):
@@ -548,13 +585,13 @@ def _choose_executor(executor, scheduler):
     return "processes", None
 
 
-def _start(mode, missing, root_seed):
+def _start(mode, calls):
     """Open the executor; return ``(backend, outcomes iterator, close)``."""
     kind, detail = mode
     if kind == "serial":
-        return "serial", _serial_outcomes(missing, root_seed), lambda: None
+        return "serial", _serial_outcomes(calls), lambda: None
     if kind == "instance":
-        return type(detail).__name__, _outcomes(detail, missing, root_seed), lambda: None
+        return type(detail).__name__, _outcomes(detail, calls), lambda: None
     if kind == "dask":
         from distributed import Client
 
@@ -565,9 +602,9 @@ def _start(mode, missing, root_seed):
             pool.shutdown(wait=False)
             client.close()
 
-        return f"dask({detail})", _outcomes(pool, missing, root_seed), close
-    count = min(detail, len(missing))
+        return f"dask({detail})", _outcomes(pool, calls), close
+    count = min(detail, len(calls))
     # spawn: the notebook kernel is multi-threaded, and forking a threaded process can deadlock
     pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"))
-    return (f"processes({count})", _outcomes(pool, missing, root_seed),
+    return (f"processes({count})", _outcomes(pool, calls),
             lambda: pool.shutdown(wait=True, cancel_futures=True))

@@ -197,6 +197,24 @@ def test_duplicate_and_damaged_entries(tmp_path):
     _same(again.results, result.results)
 
 
+def checkpointed_training(config, rng, checkpoint=None):
+    """A job training a table over episodes, resuming from its checkpoint; logs where it
+    started; dies abruptly after episode ``$HOSEKIT_TEST_DIE_AFTER``."""
+    saved = None if checkpoint is None else checkpoint.load(rng)
+    table = np.zeros(3) if saved is None else saved.arrays["table"]
+    start = 0 if saved is None else saved.step
+    with open(config["log"], "a") as file:
+        file.write(f"{start}\n")
+    die_after = os.environ.get(DIE_AFTER_ENV)
+    for episode in range(start, config["episodes"]):
+        if die_after is not None and episode == int(die_after):
+            os._exit(3)
+        table += rng.random(3)
+        if checkpoint is not None:
+            checkpoint.maybe_save(episode + 1, {"table": table}, rng)
+    return table
+
+
 def _subprocess_sweep(cache, log, n, executor, sleep=0.0, die_after=None, **popen):
     """Start ``resumable_sweep`` in a fresh Python process."""
     script = textwrap.dedent(f"""
@@ -220,9 +238,14 @@ def _resumable_jobs(log, n):
     return jobs(logged_draw, [{"log": str(log), "index": i} for i in range(n)])
 
 
+def _training_jobs(log):
+    return [Job(checkpointed_training, {"log": str(log), "episodes": 30})]
+
+
 def resumable_sweep(cache, log, n, executor):
-    """Body of the subprocess the kill tests start."""
-    run_sweep(_resumable_jobs(log, n), 42, executor=executor, workers=2, cache_dir=cache,
+    """Body of the subprocess the kill tests start (``n=0``: the checkpointed training)."""
+    todo = _resumable_jobs(log, n) if n else _training_jobs(log)
+    run_sweep(todo, 42, executor=executor, workers=2, cache_dir=cache, checkpoint_every=5,
               progress=False)
 
 
@@ -239,6 +262,20 @@ def test_sweep_that_died_resumes_with_only_missing_jobs(tmp_path):
     reference = run_sweep(_resumable_jobs(log, n), 42, executor="serial", use_cache=False,
                           progress=False)
     _same(resumed.results, reference.results)
+
+
+def test_job_killed_mid_training_resumes_from_its_checkpoint(tmp_path):
+    cache, log = tmp_path / "cache", tmp_path / "starts.log"
+    process = _subprocess_sweep(cache, log, 0, "serial", die_after=17)
+    assert process.wait(timeout=60) == 3
+    assert len(list((cache / "checkpoints").glob("*.npz"))) == 1
+    resumed = run_sweep(_training_jobs(log), 42, executor="serial", cache_dir=cache,
+                        checkpoint_every=5, progress=False)
+    assert log.read_text().split() == ["0", "15"]  # killed at 17, resumed from the save at 15
+    uninterrupted = run_sweep(_training_jobs(log), 42, executor="serial", use_cache=False,
+                              progress=False)
+    _same(resumed.results, uninterrupted.results)
+    assert not list((cache / "checkpoints").glob("*.npz"))  # cleared once the result is cached
 
 
 def test_sweep_killed_from_outside_resumes(tmp_path):
