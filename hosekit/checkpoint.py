@@ -21,6 +21,9 @@ configuration's stable text, so a changed configuration never resumes an old fil
         ...                                 # one episode, updating q in place
         checkpoint.maybe_save(episode + 1, {"q": q}, rng)
     checkpoint.clear()                      # optional, once the final result is stored
+
+In a sweep, write the job as ``fn(config, rng, checkpoint=None)``: :func:`hosekit.sweeps.run_sweep`
+hands it a checkpoint keyed by the job and clears it when the job returns.
 """
 
 from __future__ import annotations
