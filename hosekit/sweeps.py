@@ -518,8 +518,8 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
 
     failed: dict[str, JobFailure] = {}
     backend = "cache"
-    bar = _progress_bar()(total=len(jobs), initial=cached, desc=description, disable=not progress,
-               unit="job", file=sys.stderr)
+    bar = _progress_bar()(total=len(jobs), initial=cached, desc=description, unit="job",
+                          disable=not progress, file=sys.stderr)
     counts = {key: 0 for key in keys}
     for key in keys:
         counts[key] += 1
@@ -531,6 +531,7 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
                             if use_cache and takes[job.fn] else None))
                      for key, job in missing]
             backend, outcomes, close = _start(mode, calls)
+            interrupted = True
             try:
                 for key, outcome, seconds in outcomes:
                     if isinstance(outcome, _Raised):
@@ -543,10 +544,13 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
                                                  "cached", "")
                     else:
                         results[key] = outcome
+                    if key in failed:
+                        bar.write(f"[hosekit.sweeps] {failed[key]}", file=sys.stderr)
                     bar.update(counts[key])
                     bar.set_postfix(failed=len(failed), refresh=False)
+                interrupted = False
             finally:
-                close()
+                close(interrupted)
     finally:
         bar.close()
 
@@ -557,8 +561,9 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
                          failures=failures, root_seed=root_seed,
                          computed=sum(key in results for key, _ in missing),
                          cached=cached, backend=backend, seconds=time.perf_counter() - start)
-    for failure in failures:
-        print(f"[hosekit.sweeps] {failure}", file=sys.stderr)
+    if failures:
+        print(f"[hosekit.sweeps] {len(failures)} of {len(jobs)} job(s) failed; the others are "
+              f"done (SweepResult.failures lists them)", file=sys.stderr)
     if raise_on_error:
         result.raise_if_failed()
     return result
@@ -589,16 +594,16 @@ def _start(mode, calls):
     """Open the executor; return ``(backend, outcomes iterator, close)``."""
     kind, detail = mode
     if kind == "serial":
-        return "serial", _serial_outcomes(calls), lambda: None
+        return "serial", _serial_outcomes(calls), lambda interrupted: None
     if kind == "instance":
-        return type(detail).__name__, _outcomes(detail, calls), lambda: None
+        return type(detail).__name__, _outcomes(detail, calls), lambda interrupted: None
     if kind == "dask":
         from distributed import Client
 
         client = Client(detail)
         pool = client.get_executor(pure=False)
 
-        def close():
+        def close(interrupted):
             pool.shutdown(wait=False)
             client.close()
 
@@ -606,5 +611,14 @@ def _start(mode, calls):
     count = min(detail, len(calls))
     # spawn: the notebook kernel is multi-threaded, and forking a threaded process can deadlock
     pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"))
-    return (f"processes({count})", _outcomes(pool, calls),
-            lambda: pool.shutdown(wait=True, cancel_futures=True))
+
+    def close(interrupted):
+        # Ctrl-C in a notebook reaches the kernel only, and the workers would finish their jobs
+        # first: stop them (their finished work is cached, their checkpoints stay).
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=not interrupted, cancel_futures=True)
+        if interrupted:
+            for process in processes:
+                process.terminate()
+
+    return f"processes({count})", _outcomes(pool, calls), close
