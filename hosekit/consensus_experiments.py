@@ -332,7 +332,7 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
     The closed loop is one numba kernel (:func:`_closed_loop`). Measured on the shared 2-core
     machine (load about 2), a default run (2 421 steps, 5 robots, random draws included) takes
     13 ms; the same loop interpreted (``_closed_loop.py_func``, its helpers still compiled)
-    takes 186 ms. The notebook's quick profile runs about 1 600 simulations.
+    takes 186 ms. The notebook's quick profile runs about 1 800 simulations.
     """
     if not isinstance(config, ExperimentConfig):
         raise ValueError(f"config must be an ExperimentConfig, got {type(config).__name__}")
@@ -450,14 +450,15 @@ def mean_confidence_interval(values, level: float = 0.95) -> tuple[float, float,
 
 def performance_table(effect: HoseEffect, thesis: dict, stiffness: float) -> pd.DataFrame:
     """Tables 3.1/3.2 in long form: one row per (Ks, measure, robot or pair, or total), our seed
-    mean in units of 1e-3 m^2 beside the thesis's value (column ``thesis``)."""
+    mean and standard deviation in units of 1e-3 m^2 beside the thesis's value (column
+    ``thesis``, always the thesis's Ks = 0 and Ks = 40 rows, whatever ``stiffness`` is)."""
     rows = []
     for ks, hose in ((0, False), (stiffness, True)):
         key = 0 if not hose else 40
         for measure in ("e_dis", "e_pos"):
             values = (effect.e_dis if measure == "e_dis" else effect.e_pos)(hose) * 1e3
-            mean, sd = values.mean(axis=0), values.std(axis=0, ddof=1) if len(values) > 1 else \
-                np.full(values.shape[1], math.nan)
+            mean = values.mean(axis=0)
+            sd = values.std(axis=0, ddof=1) if len(values) > 1 else np.full(mean.shape, math.nan)
             for i in range(values.shape[1]):
                 reference = thesis[measure][key]
                 rows.append({"Ks": ks, "measure": f"{measure}_i (1e-3 m^2)", "i": i,
