@@ -64,6 +64,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import hashlib
+import itertools
 import math
 import multiprocessing
 import os
@@ -235,23 +236,22 @@ def grid(base, **axes) -> list:
     ``grid(Config(), ks=[1, 2], fmax=[10.0, 20.0])`` gives four configurations, the last axis
     varying fastest. ``base`` is a dataclass (varied with ``dataclasses.replace``) or a dict.
     """
-    import itertools
-
-    names = list(axes)
     for name, values in axes.items():
         if isinstance(values, str) or not isinstance(values, Iterable):
             raise ValueError(f"grid axis {name!r} must be a list of values, got {values!r}")
-    if dataclasses.is_dataclass(base) and not isinstance(base, type):
-        known = {f.name for f in dataclasses.fields(base)}
-        unknown = sorted(set(names) - known)
+    is_dataclass = dataclasses.is_dataclass(base) and not isinstance(base, type)
+    if is_dataclass:
+        unknown = sorted(set(axes) - {f.name for f in dataclasses.fields(base)})
         if unknown:
             raise ValueError(f"{type(base).__name__} has no field(s) {unknown}")
-        make = lambda values: dataclasses.replace(base, **dict(zip(names, values, strict=True)))  # noqa: E731
-    elif isinstance(base, Mapping):
-        make = lambda values: {**base, **dict(zip(names, values, strict=True))}  # noqa: E731
-    else:
+    elif not isinstance(base, Mapping):
         raise ValueError(f"base must be a dataclass instance or a dict, got {base!r}")
-    return [make(values) for values in itertools.product(*(list(axes[n]) for n in names))]
+    configs = []
+    for values in itertools.product(*(list(v) for v in axes.values())):
+        changes = dict(zip(axes, values, strict=True))
+        configs.append(dataclasses.replace(base, **changes) if is_dataclass
+                       else {**base, **changes})
+    return configs
 
 
 # --- results ---------------------------------------------------------------------------------
