@@ -191,13 +191,16 @@ def _environment(variables: dict[str, str] | None):
 
 def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
             extra: dict | None = None, build_dir: Path = BUILD_DIR, progress: bool = True,
-            notebook_dir=None, env: dict[str, str] | None = None) -> Path:
+            notebook_dir=None, env: dict[str, str] | None = None,
+            show_output: bool = False) -> Path:
     """Execute one notebook at ``profile``; return the executed copy's path.
 
     Raises ``ValueError`` (see :func:`prepare`) before anything runs; papermill's
     ``PapermillExecutionError`` (with ``cell_index``, ``ename``, ``evalue``) if a cell fails, in
     which case the executed copy, with the traceback, is still written. ``env`` holds
-    environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``).
+    environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``); ``show_output`` copies
+    the cells' output (a sweep's progress bar, say) to this process's stdout and stderr as they
+    run.
     """
     import papermill
 
@@ -208,7 +211,9 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     with _environment(env):
         papermill.execute_notebook(str(notebook), str(out), parameters=params,
                                    cwd=str(notebook.parent), kernel_name="python3",
-                                   progress_bar=progress)
+                                   progress_bar=progress, log_output=show_output,
+                                   stdout_file=sys.stdout if show_output else None,
+                                   stderr_file=sys.stderr if show_output else None)
     return out
 
 
@@ -255,6 +260,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--cache", type=Path, default=None,
                         help="sweep result cache folder (sets HOSEKIT_CACHE; "
                              "default build/cache)")
+    parser.add_argument("--show-output", action="store_true",
+                        help="copy the cells' output (sweep progress, prints) to the terminal")
     parser.add_argument("--list", action="store_true",
                         help="list the notebooks and their parameters, run nothing")
     return parser
@@ -314,7 +321,8 @@ def main(argv=None) -> int:
         out = Path(args.build) / f"{name}.{args.profile}.ipynb"
         try:
             out = execute(name, args.profile, figures_dir, data_dir, extra, build_dir=args.build,
-                          notebook_dir=args.notebook_dir, env=env)
+                          notebook_dir=args.notebook_dir, env=env,
+                          show_output=args.show_output)
         except Exception as error:  # report and go on with the others
             failures.append(name)
             print(describe_failure(name, error, params, out), file=sys.stderr, flush=True)
