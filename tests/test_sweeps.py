@@ -278,6 +278,20 @@ def test_job_killed_mid_training_resumes_from_its_checkpoint(tmp_path):
     assert not list((cache / "checkpoints").glob("*.npz"))  # cleared once the result is cached
 
 
+def test_dead_worker_process_fails_its_jobs_not_the_sweep(tmp_path, monkeypatch):
+    cache, log, n = tmp_path / "cache", tmp_path / "jobs.log", 8
+    monkeypatch.setenv(DIE_AFTER_ENV, "3")  # inherited by the pool's worker processes
+    broken = run_sweep(_resumable_jobs(log, n), 42, executor="processes", workers=2,
+                       cache_dir=cache, progress=False)
+    assert broken.failures and all("worker process died" in f.error for f in broken.failures)
+    assert broken.computed + len(broken.failures) == n
+    assert len(list(cache.glob("*.pkl"))) == broken.computed  # what finished is kept
+    monkeypatch.delenv(DIE_AFTER_ENV)
+    resumed = run_sweep(_resumable_jobs(log, n), 42, executor="serial", cache_dir=cache,
+                        progress=False)
+    assert resumed.ok and resumed.computed == len(broken.failures)
+
+
 def test_sweep_killed_from_outside_resumes(tmp_path):
     cache, log, n, sleep = tmp_path / "cache", tmp_path / "jobs.log", 10, 0.2
     process = _subprocess_sweep(cache, log, n, "processes", sleep, start_new_session=True)
