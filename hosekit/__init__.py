@@ -17,3 +17,17 @@ def check_profile(profile):
     if profile not in PROFILES:
         raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
     return profile
+
+
+def _register_environments():
+    """Make ``gymnasium.make("hosekit/HoseDeploy-v0", ...)`` work after ``import hosekit``."""
+    try:
+        import gymnasium
+    except ImportError:  # the physics and the agents work without Gymnasium
+        return
+    if "hosekit/HoseDeploy-v0" not in gymnasium.registry:
+        gymnasium.register(id="hosekit/HoseDeploy-v0",
+                           entry_point="hosekit.deploy.env:HoseDeployEnv")
+
+
+_register_environments()

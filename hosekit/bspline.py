@@ -159,10 +159,17 @@ def polyline_length(points: np.ndarray) -> float:
     return float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
 
 
-def uniform_samples(points: np.ndarray, n_samples: int, snap: bool = False) -> np.ndarray:
-    """``n_samples`` points spread uniformly by arc length along a sampled centerline.
+def greville_abscissae(knots: np.ndarray) -> np.ndarray:
+    """Greville abscissae ``(t_{i+1} + t_{i+2} + t_{i+3}) / 3``: one parameter per control
+    point, where interpolation is best conditioned and reproduces straight lines exactly."""
+    knots = np.asarray(knots, dtype=float)
+    n_control = len(knots) - DEGREE - 1
+    return np.array([knots[i + 1:i + DEGREE + 1].mean() for i in range(n_control)])
 
-    The division points split the centerline into ``n_samples - 1`` equal lengths (§2.3.6).
+
+def arc_length_samples(points: np.ndarray, fractions, snap: bool = False) -> np.ndarray:
+    """Points of a sampled centerline at the given fractions of its arc length (0 to 1).
+
     With ``snap=True`` each is replaced by the closest of the given samples, as the thesis
     describes for Fig. 2.12; otherwise it is interpolated on the polyline.
     """
@@ -171,23 +178,34 @@ def uniform_samples(points: np.ndarray, n_samples: int, snap: bool = False) -> n
         raise ValueError(f"points must have shape (m >= 2, 2), got {points.shape}")
     if not np.all(np.isfinite(points)):
         raise ValueError("points must be finite")
-    if int(n_samples) != n_samples or n_samples < 2:
-        raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
     cumulative = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
     if cumulative[-1] <= 0:
         raise ValueError("points must span a positive length")
-    targets = np.linspace(0.0, cumulative[-1], int(n_samples))
+    targets = np.asarray(fractions, dtype=float) * cumulative[-1]
     if snap:
         index = np.abs(cumulative[None, :] - targets[:, None]).argmin(axis=1)
         return points[index].copy()
     return np.column_stack([np.interp(targets, cumulative, points[:, k]) for k in range(2)])
 
 
-def interpolate(samples: np.ndarray, length: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Control points of the clamped cubic spline through ``samples`` at uniform parameters.
+def uniform_samples(points: np.ndarray, n_samples: int, snap: bool = False) -> np.ndarray:
+    """``n_samples`` points spread uniformly by arc length along a sampled centerline.
 
-    ``samples[j]`` is reached at ``u_j = j * length / (len(samples) - 1)``; there are as many
-    control points as samples. ``length`` defaults to the samples' polyline length.
+    The division points split the centerline into ``n_samples - 1`` equal lengths (§2.3.6,
+    Fig. 2.12); see :func:`arc_length_samples` for ``snap``.
+    """
+    if int(n_samples) != n_samples or n_samples < 2:
+        raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
+    return arc_length_samples(points, np.linspace(0.0, 1.0, int(n_samples)), snap)
+
+
+def interpolate(samples: np.ndarray, length: float | None = None,
+                parameters: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Control points of the clamped cubic spline through ``samples``.
+
+    ``samples[j]`` is reached at ``u_j = parameters[j]``, by default uniform,
+    ``u_j = j * length / (len(samples) - 1)`` (the thesis's selection, §2.3.6); there are as
+    many control points as samples. ``length`` defaults to the samples' polyline length.
 
     Returns
     -------
@@ -199,6 +217,9 @@ def interpolate(samples: np.ndarray, length: float | None = None) -> tuple[np.nd
         raise ValueError(f"need at least {DEGREE + 1} samples (control points), got {n_control}")
     length = polyline_length(samples) if length is None else float(length)
     knots = clamped_knots(n_control, length)
-    u = np.linspace(0.0, length, n_control)
+    u = np.linspace(0.0, length, n_control) if parameters is None else np.asarray(parameters)
+    if u.shape != (n_control,):
+        raise ValueError(f"parameters must have one value per sample ({n_control}), got "
+                         f"shape {u.shape}")
     control_points = np.linalg.solve(basis_matrix(knots, u), samples)
     return knots, control_points

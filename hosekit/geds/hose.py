@@ -118,22 +118,34 @@ class Hose:
 
     @classmethod
     def from_centerline(cls, points, params: HoseParams | None = None,
-                        solver: SolverParams | None = None, snap: bool = False,
-                        **kwargs) -> Hose:
+                        solver: SolverParams | None = None, selection: str = "greville",
+                        snap: bool = False, **kwargs) -> Hose:
         """A hose through a sampled centerline (§2.3.6, Fig. 2.12).
 
-        The centerline is sampled at ``solver.n_control`` points uniformly spread by arc length
-        and the cubic spline interpolating them at uniform parameters is built. The centerline's
-        length must be within 5 % of ``params.length`` (the rest length).
+        The centerline is sampled at ``solver.n_control`` points by arc length and the cubic
+        spline interpolating them is built. ``selection='uniform'`` is the thesis's selection:
+        equal arc lengths, reached at uniform parameters. The default, 'greville', samples the
+        centerline at the Greville abscissae of the knots and interpolates there: on the
+        rounded random hoses of chapter 5 the uniform selection leaves the hose pre-stretched
+        by up to ~40 % near the ends (the interpolant oscillates), Greville by ~3 %
+        (see the ch2 notebook). The centerline's length must be within 5 % of
+        ``params.length`` (the rest length).
         """
         params = HoseParams() if params is None else params
         solver = SolverParams() if solver is None else solver
+        if selection not in ("greville", "uniform"):
+            raise ValueError(f"selection must be 'greville' or 'uniform', got {selection!r}")
         length = bspline.polyline_length(points)
         if abs(length - params.length) > 0.05 * params.length:
             raise ValueError(f"centerline length {length:.4g} m differs from params.length "
                              f"{params.length:.4g} m by more than 5 %")
-        samples = bspline.uniform_samples(points, solver.n_control, snap=snap)
-        _, control = bspline.interpolate(samples, params.length)
+        knots = bspline.clamped_knots(solver.n_control, params.length)
+        if selection == "uniform":
+            u = np.linspace(0.0, params.length, solver.n_control)
+        else:
+            u = bspline.greville_abscissae(knots)
+        samples = bspline.arc_length_samples(points, u / params.length, snap=snap)
+        _, control = bspline.interpolate(samples, params.length, u)
         return cls(control, params, solver, **kwargs)
 
     def _build_constraints(self):
@@ -401,6 +413,18 @@ class Hose:
         return self._lam.copy()
 
     # ----------------------------------------------------------------- state
+    def reset_shape(self, control_points, velocities=None) -> None:
+        """Lay the hose in a new shape with the same layout; the source and the robots take
+        the positions of their knots on it (the attachments move with the hose)."""
+        points = np.asarray(control_points, dtype=float)
+        if points.shape != self.control_points.shape or not np.all(np.isfinite(points)):
+            raise ValueError(f"control_points must be finite with shape "
+                             f"{self.control_points.shape}, got {points.shape}")
+        self.control_points[:] = points
+        self.velocities[:] = 0.0 if velocities is None else velocities
+        self._build_constraints()
+        self.time = 0.0
+
     def get_state(self) -> dict:
         """A copy of the mutable state (control points, velocities, targets, time)."""
         return {"control_points": self.control_points.copy(),
