@@ -60,7 +60,7 @@ def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.
 
 
 def update_replication(rows, data_dir) -> Path:
-    """Insert or replace ``rows`` (keyed by ``item, quantity``) in ``<data_dir>/replication.csv``."""
+    """Insert or replace ``rows`` (keyed by item and quantity) in ``data_dir/replication.csv``."""
     path = output_dir(data_dir) / "replication.csv"
     new = pd.DataFrame(list(rows), columns=REPLICATION_COLUMNS)
     if path.exists():
