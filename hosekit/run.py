@@ -267,8 +267,8 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _plan(args) -> list[tuple[str, Path, dict]]:
-    """Check everything the command line asks for; ``[(name, notebook, parameters)]``."""
+def _plan(args) -> list[tuple[str, dict, dict]]:
+    """Check everything the command line asks for; ``[(name, extra, all parameters)]``."""
     check_profile(args.profile)
     known = list_notebooks(args.notebook_dir)
     names = args.notebooks or known
@@ -288,8 +288,8 @@ def _plan(args) -> list[tuple[str, Path, dict]]:
     plan = []
     for name in names:
         extra = {**common, **sections.get(name, {}), **command_line}
-        notebook, params = prepare(name, args.profile, Path(root) / "figures",
-                                   Path(root) / "data", extra, args.notebook_dir)
+        _, params = prepare(name, args.profile, Path(root) / "figures", Path(root) / "data",
+                            extra, args.notebook_dir)
         plan.append((name, extra, params))
     return plan
 
