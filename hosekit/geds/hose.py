@@ -125,10 +125,10 @@ class Hose:
         The centerline is sampled at ``solver.n_control`` points by arc length and the cubic
         spline interpolating them is built. ``selection='uniform'`` is the thesis's selection:
         equal arc lengths, reached at uniform parameters. The default, 'greville', samples the
-        centerline at the Greville abscissae of the knots and interpolates there: on the
+        centerline at the Greville abscissae of the knots and interpolates there: on 100
         rounded random hoses of chapter 5 the uniform selection leaves the hose pre-stretched
-        by up to ~40 % near the ends (the interpolant oscillates), Greville by ~3 %
-        (see the ch2 notebook). The centerline's length must be within 5 % of
+        by 11 % (median of the largest strain; 15 % at worst; the interpolant oscillates near
+        the ends), Greville by 1.6 % (2.8 % at worst); see the ch2 notebook. The centerline's length must be within 5 % of
         ``params.length`` (the rest length).
         """
         params = HoseParams() if params is None else params

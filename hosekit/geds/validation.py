@@ -140,3 +140,19 @@ def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 2
     table = pd.DataFrame(rows)
     table["passed"] = table["rel_error"] <= table["tolerance"].fillna(np.inf)
     return table
+
+
+def prestrain_by_selection(centerlines, params: HoseParams | None = None,
+                           n_control: int = 10) -> pd.DataFrame:
+    """Largest axial strain of hoses laid through ``centerlines`` (each of the hose's length)
+    by the thesis's uniform selection and by the Greville selection (see
+    :meth:`Hose.from_centerline`): a hose laid on the floor should start unstretched."""
+    params = HoseParams() if params is None else params
+    solver = SolverParams(n_control=n_control)
+    rows = []
+    for k, centerline in enumerate(centerlines):
+        for selection in ("uniform", "greville"):
+            hose = Hose.from_centerline(centerline, params, solver, selection=selection)
+            rows.append({"hose": k, "selection": selection,
+                         "max_strain": hose.energies()["max_strain"]})
+    return pd.DataFrame(rows)
