@@ -1,0 +1,394 @@
+"""The train/test protocol of thesis §5.3–5.7 on the hose-deployment task, as sweep jobs.
+
+One training run is a :class:`DeployRun` (task fields, algorithm, episodes and protocol).
+:func:`train_and_test` is the module-level job function that :func:`hosekit.sweeps.run_sweep`
+calls as ``train_and_test(config, rng)``:
+
+1. train with ε-greedy (ε = 0.2, γ = 0.9, α = 1: the deterministic-world setting of §5.3) on a
+   training environment whose pool of initial states grows with the states met while learning
+   (§5.6);
+2. every ``test_every`` training episodes (thesis: 1000), ``n_curve_tests`` greedy test
+   episodes (thesis: 100) on a separate test environment (no pool, Algorithm 5.1 configurations
+   only) give one point of the learning curve (success, failure, inconclusive; Figs. 5.4, 5.10);
+3. a final validation of ``n_validation`` greedy episodes (thesis: 1000, Table 5.3) from a third,
+   independent seed stream;
+4. for TRQ-learning, :meth:`HoseDeployEnv.transition_mismatch`: how often a cached transition
+   T(s, a) differs from a fresh simulation of ``a`` from another physical configuration of ``s``
+   (the determinism assumption of §4.6 measured).
+
+The job returns a small picklable :class:`dict` (see :func:`train_and_test`). Seeds: the job's
+generator is split once, visibly, into three independent ``SeedSequence`` children (training,
+learning-curve tests, validation), so the test initial states never follow the training ones.
+
+:func:`results_frame` turns a sweep into one row per job, :func:`summarise` into means with
+confidence intervals over seeds (:func:`mean_ci`, Student t) or, for one seed, a Wilson interval
+on the pooled test episodes (:func:`wilson_interval`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from hosekit.agents import AgentSettings, make_agent
+from hosekit.deploy.config import ACTIONS, REWARD_CODES, STATE_MODELS, TaskConfig
+from hosekit.deploy.env import HoseDeployEnv
+
+OUTCOMES = ("goal", "failure", "inconclusive")
+"""Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
+
+ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
+"""Display names of the algorithms used in chapter 5."""
+
+
+@dataclass(frozen=True)
+class DeployRun:
+    """One training run of chapter 5: task, algorithm, training length and test protocol."""
+
+    cell_size: float = 0.5
+    """Side of a discretisation cell, m; thesis §5.3–5.4 (0.5 or 0.2)."""
+    state_model: str = "X0"
+    """State variables, a key of ``STATE_MODELS``; thesis §5.3–5.6."""
+    reward_code: int = 10
+    """Reward system of Table 5.1; thesis §5.4 (10 in §5.3 and §5.6)."""
+    max_steps: int | None = None
+    """Episode step limit, steps; None = 10 at 0.5 m (thesis §5.6) and 25 at 0.2 m (our choice,
+    the same distance)."""
+    algorithm: str = "q_learning"
+    """"q_learning" (thesis §5.3–5.5) or "trq" (TRQ-learning, thesis §5.6)."""
+    n_episodes: int = 10_000
+    """Training episodes, episodes; thesis Tables 5.2–5.3 use millions (our profiles: fewer)."""
+    test_every: int = 1000
+    """Training episodes between two learning-curve points, episodes; thesis §5.3 (1000)."""
+    n_curve_tests: int = 100
+    """Greedy test episodes per learning-curve point, episodes; thesis §5.3 (100)."""
+    n_validation: int = 1000
+    """Fresh greedy validation episodes after training, episodes; thesis §5.3, §5.6 (1000)."""
+    alpha: float = 1.0
+    """Step size α, dimensionless; thesis §5.3 (1: deterministic environment assumed)."""
+    gamma: float = 0.9
+    """Discount rate γ, dimensionless; thesis §5.3 (0.9)."""
+    epsilon: float = 0.2
+    """Exploration probability of ε-greedy, dimensionless; thesis §5.3, §5.6 (0.2)."""
+    new_configuration_rate: float = 0.5
+    """Probability that a training reset draws a fresh Algorithm 5.1 configuration instead of a
+    pooled state met while learning, dimensionless; our choice (§5.6 gives no rate)."""
+    mismatch_samples: int = 200
+    """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
+
+    def __post_init__(self):
+        if self.algorithm not in ALGORITHM_LABELS:
+            raise ValueError(f"algorithm must be one of {sorted(ALGORITHM_LABELS)}, got "
+                             f"{self.algorithm!r}")
+        for name in ("n_episodes", "test_every", "n_curve_tests", "n_validation",
+                     "mismatch_samples"):
+            value = getattr(self, name)
+            minimum = 0 if name in ("n_episodes", "mismatch_samples") else 1
+            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+                raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        self.task()  # validates the task fields
+        self.settings()
+
+    def task(self) -> TaskConfig:
+        """The :class:`TaskConfig` of this run (other task fields at their defaults)."""
+        return TaskConfig(cell_size=self.cell_size, state_model=self.state_model,
+                          reward_code=self.reward_code, max_steps=self.max_steps,
+                          new_configuration_rate=self.new_configuration_rate)
+
+    def settings(self) -> AgentSettings:
+        """The agent's settings; its step limit is the task's (§5.6: 10 steps)."""
+        return AgentSettings(alpha=self.alpha, gamma=self.gamma, policy="epsilon_greedy",
+                             epsilon=self.epsilon, max_steps=self.task().step_limit)
+
+    def replace(self, **changes) -> DeployRun:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def label(self) -> str:
+        """Short text naming the run, e.g. ``X1 r10 0.5 m TRQ``."""
+        return (f"{self.state_model} r{self.reward_code} {self.cell_size:g} m "
+                f"{ALGORITHM_LABELS[self.algorithm].replace('-learning', '')}")
+
+
+# --- greedy testing ---------------------------------------------------------------------------
+
+def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
+                    seed: np.random.SeedSequence | int) -> dict:
+    """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
+
+    Each episode resets ``env`` with a seed drawn from ``seed`` and follows ``policy[state]``
+    until a terminal state (goal or failure) or the task's step limit (inconclusive, §5.3).
+    Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps}``.
+    """
+    if n_episodes < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes!r}")
+    seeds = np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
+    counts = dict.fromkeys(OUTCOMES, 0)
+    steps = 0
+    limit = env.config.step_limit
+    for episode_seed in seeds:
+        state, info = env.reset(seed=int(episode_seed))
+        for _ in range(limit):
+            state, _, terminated, truncated, info = env.step(int(policy[state]))
+            steps += 1
+            if terminated or truncated:
+                break
+        counts[info["outcome"]] += 1
+    counts["steps"] = steps
+    return counts
+
+
+def greedy_episode(env: HoseDeployEnv, policy: np.ndarray, seed: int) -> dict:
+    """One greedy episode recorded for drawing (Figs. 5.2–5.3): the hose polyline and robot
+    position after every step, the actions, the outcome and its reason."""
+    state, info = env.reset(seed=int(seed))
+    hoses, robots, actions = [env.polyline()], [env.robot.copy()], []
+    initial = dict(info["variables"])
+    for _ in range(env.config.step_limit):
+        action = int(policy[state])
+        state, _, terminated, truncated, info = env.step(action)
+        hoses.append(env.polyline())
+        robots.append(env.robot.copy())
+        actions.append(ACTIONS[action])
+        if terminated or truncated:
+            break
+    return {"hoses": np.array(hoses), "robots": np.array(robots), "actions": actions,
+            "goal": env.goal.copy(), "outcome": info["outcome"], "reason": info["reason"],
+            "initial_variables": initial, "seed": int(seed)}
+
+
+# --- the job ----------------------------------------------------------------------------------
+
+def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
+    """Train one agent by the protocol of §5.3/§5.6 and test it; the job of a sweep.
+
+    Returns a dict of plain values: ``episodes``; validation ``success``, ``failure``,
+    ``inconclusive`` (rates in [0, 1], summing to 1) and ``n_validation``; ``curve`` (a dict of
+    lists: ``episodes``, ``success``, ``failure``, ``inconclusive``, ``env_steps``,
+    ``wall_time_s`` after each block of ``test_every`` episodes, starting at 0); the training
+    counters ``env_steps`` (simulator calls), ``env_resets``, ``cache_hits``, ``restores``,
+    ``cache_fraction``, ``agent_steps``; ``train_time_s`` (training wall time) and
+    ``job_time_s`` (everything, tests included); ``states_visited``; ``mismatch_fraction`` and
+    ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8).
+    """
+    if not isinstance(config, DeployRun):
+        raise ValueError(f"config must be a DeployRun, got {type(config).__name__}")
+    tic = time.perf_counter()
+    root = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4))
+    train_seed, curve_seed, validation_seed, mismatch_seed = root.spawn(4)
+    task = config.task()
+    train_env = HoseDeployEnv(task, state_pool=True)
+    test_env = HoseDeployEnv(task, state_pool=False)
+    agent = make_agent(config.algorithm, train_env, config.settings(),
+                       rng=np.random.default_rng(train_seed))
+    curve_rng = np.random.default_rng(curve_seed)
+
+    curve = {name: [] for name in ("episodes", "success", "failure", "inconclusive",
+                                   "env_steps", "wall_time_s")}
+
+    def curve_point():
+        counts = greedy_outcomes(test_env, agent.greedy_policy(), config.n_curve_tests,
+                                 curve_rng.integers(0, 2**63 - 1))
+        curve["episodes"].append(agent.counters.episodes)
+        for outcome, key in zip(OUTCOMES, ("success", "failure", "inconclusive"), strict=True):
+            curve[key].append(counts[outcome] / config.n_curve_tests)
+        curve["env_steps"].append(agent.counters.env_steps)
+        curve["wall_time_s"].append(agent.counters.wall_time_s)
+
+    curve_point()
+    done = 0
+    while done < config.n_episodes:
+        block = min(config.test_every, config.n_episodes - done)
+        agent.train(train_env, block, deterministic=True, progress=False)
+        done += block
+        curve_point()
+
+    policy = agent.greedy_policy()
+    counts = greedy_outcomes(test_env, policy, config.n_validation, validation_seed)
+    mismatch = {"compared": 0, "mismatch_fraction": math.nan}
+    if config.algorithm == "trq" and config.mismatch_samples > 0:
+        mismatch = train_env.transition_mismatch(agent.next_state,
+                                                 np.random.default_rng(mismatch_seed),
+                                                 config.mismatch_samples)
+    counters = agent.counters
+    return {
+        "episodes": counters.episodes,
+        "success": counts["goal"] / config.n_validation,
+        "failure": counts["failure"] / config.n_validation,
+        "inconclusive": counts["inconclusive"] / config.n_validation,
+        "n_validation": config.n_validation,
+        "curve": curve,
+        "env_steps": counters.env_steps,
+        "env_resets": counters.env_resets,
+        "cache_hits": counters.cache_hits,
+        "restores": counters.restores,
+        "agent_steps": counters.agent_steps,
+        "cache_fraction": counters.cache_fraction,
+        "train_time_s": counters.wall_time_s,
+        "job_time_s": time.perf_counter() - tic,
+        "states_visited": int(np.count_nonzero(np.any(agent.q != agent.settings.q_init,
+                                                      axis=1))),
+        "pool_size": len(train_env.pool),
+        "mismatch_fraction": float(mismatch["mismatch_fraction"]),
+        "mismatch_compared": int(mismatch["compared"]),
+        "policy": policy.astype(np.int8),
+    }
+
+
+# --- confidence intervals ---------------------------------------------------------------------
+
+def wilson_interval(successes, n, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion ``successes / n``."""
+    if n <= 0 or not 0 <= successes <= n:
+        raise ValueError(f"need 0 <= successes <= n and n > 0, got {successes!r}, {n!r}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
+    z = stats.norm.ppf(0.5 + confidence / 2)
+    p = successes / n
+    denominator = 1 + z**2 / n
+    centre = (p + z**2 / (2 * n)) / denominator
+    half = z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denominator
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Mean and Student-t confidence interval over independent seeds; NaN bounds for one seed."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return math.nan, math.nan, math.nan
+    mean = float(values.mean())
+    if values.size < 2:
+        return mean, math.nan, math.nan
+    half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / \
+        math.sqrt(values.size)
+    return mean, mean - half, mean + half
+
+
+def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Mean rate over seeds with a CI: Student t over seeds when there are two or more, else
+    the Wilson interval of the one seed's ``n_per_seed`` test episodes."""
+    rates = np.asarray(rates, dtype=float)
+    if rates.size >= 2:
+        return mean_ci(rates, confidence)
+    if rates.size == 1:
+        low, high = wilson_interval(round(rates[0] * n_per_seed), n_per_seed, confidence)
+        return float(rates[0]), low, high
+    return math.nan, math.nan, math.nan
+
+
+# --- tables from sweeps -----------------------------------------------------------------------
+
+CONFIG_COLUMNS = ("cell_size", "state_model", "reward_code", "algorithm", "n_episodes")
+SCALAR_COLUMNS = ("episodes", "success", "failure", "inconclusive", "n_validation", "env_steps",
+                  "env_resets", "cache_hits", "restores", "agent_steps", "cache_fraction",
+                  "train_time_s", "job_time_s", "states_visited", "pool_size",
+                  "mismatch_fraction", "mismatch_compared")
+
+
+def results_frame(sweep) -> pd.DataFrame:
+    """One row per finished job of a sweep of :func:`train_and_test`: configuration fields,
+    replicate and the scalar results."""
+    rows = []
+    for job, result in sweep.done():
+        row = {name: getattr(job.config, name) for name in CONFIG_COLUMNS}
+        row["replicate"] = job.replicate
+        row.update({name: result[name] for name in SCALAR_COLUMNS})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def curves_frame(sweep) -> pd.DataFrame:
+    """Learning curves of a sweep in long form: one row per job and curve point."""
+    frames = []
+    for job, result in sweep.done():
+        frame = pd.DataFrame(result["curve"])
+        for name in CONFIG_COLUMNS:
+            frame[name] = getattr(job.config, name)
+        frame["replicate"] = job.replicate
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def summarise(frame: pd.DataFrame, by, columns=("success", "failure", "inconclusive"),
+              confidence: float = 0.95) -> pd.DataFrame:
+    """Mean and CI (:func:`rate_ci` for rates) of ``columns`` over seeds, per group ``by``."""
+    by = list(by)
+    rows = []
+    for key, group in frame.groupby(by, sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        row = dict(zip(by, key, strict=True))
+        row["n_seeds"] = len(group)
+        for column in columns:
+            if column in ("success", "failure", "inconclusive"):
+                mean, low, high = rate_ci(group[column], int(group["n_validation"].iloc[0]),
+                                          confidence)
+            else:
+                mean, low, high = mean_ci(group[column], confidence)
+            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def reward_ranks(frame: pd.DataFrame, within=("cell_size", "state_model", "algorithm")
+                 ) -> pd.DataFrame:
+    """Rank of each reward system by validation success (1 = best of the systems run, ties
+    averaged) within every combination ``within`` and replicate; one row per reward, replicate
+    and combination. The thesis's findings on reward systems (§5.7) are statements about
+    these ranks."""
+    keys = [*within, "replicate"]
+    frame = frame.copy()
+    frame["rank"] = frame.groupby(keys)["success"].rank(ascending=False, method="average")
+    frame["n_rewards"] = frame.groupby(keys)["success"].transform("size")
+    return frame[[*keys, "reward_code", "success", "rank", "n_rewards"]]
+
+
+def mean_rank_by_seed(ranks: pd.DataFrame, reward_code: int) -> np.ndarray:
+    """Per replicate, the mean rank of ``reward_code`` over all combinations (for a CI over
+    seeds)."""
+    chosen = ranks[ranks["reward_code"] == reward_code]
+    return chosen.groupby("replicate")["rank"].mean().to_numpy()
+
+
+def paired_difference(frame: pd.DataFrame, column: str, axis: str, value, baseline,
+                      match=("cell_size", "reward_code", "algorithm", "replicate")
+                      ) -> np.ndarray:
+    """Per replicate, the mean over matched combinations of ``column`` at ``axis == value``
+    minus at ``axis == baseline`` (for example the success of X1 minus that of X0 for the same
+    reward, cell size, algorithm and seed)."""
+    match = list(match)
+    left = frame[frame[axis] == value].set_index(match)[column]
+    right = frame[frame[axis] == baseline].set_index(match)[column]
+    difference = (left - right).dropna()
+    if difference.empty:
+        return np.zeros(0)
+    return difference.groupby(level="replicate").mean().to_numpy()
+
+
+def design_tree(configs) -> dict:
+    """The experimental design of Figs. 5.5–5.6 read from a sweep's own configurations: a
+    nested dict state model → cell size → sorted reward codes (with the algorithm)."""
+    tree: dict = {}
+    for config in configs:
+        branch = tree.setdefault(f"{config.state_model} ({ALGORITHM_LABELS[config.algorithm]})",
+                                 {})
+        rewards = branch.setdefault(f"{config.cell_size:g} m", [])
+        if config.reward_code not in rewards:
+            rewards.append(config.reward_code)
+    for branch in tree.values():
+        for rewards in branch.values():
+            rewards.sort()
+    return tree
+
+
+__all__ = ["ALGORITHM_LABELS", "DeployRun", "OUTCOMES", "REWARD_CODES", "STATE_MODELS",
+           "curves_frame", "design_tree", "greedy_episode", "greedy_outcomes", "mean_ci",
+           "mean_rank_by_seed", "paired_difference", "rate_ci", "results_frame",
+           "reward_ranks", "summarise", "train_and_test", "wilson_interval"]
