@@ -1,8 +1,16 @@
 """hosekit: a replication suite for Linked Multi-Component Robotic Systems.
 
-Layers (bottom to top): geometry (:mod:`hosekit.bspline`, :mod:`hosekit.geometry`), physics
-(:mod:`hosekit.geds`), control, task, learning, experiments, reporting (:mod:`hosekit.report`)
-and the notebook runner (:mod:`hosekit.run`).
+Layers, bottom to top (each imports only from the layers below it):
+
+- geometry: :mod:`hosekit.bspline` (cubic B-splines), :mod:`hosekit.geometry` (polylines);
+- physics: :mod:`hosekit.geds` (the GEDS hose), :mod:`hosekit.spring` (the spring chain);
+- control: :mod:`hosekit.consensus`, :mod:`hosekit.controllers`, :mod:`hosekit.poc` (§2.2);
+- task: :mod:`hosekit.deploy` (the hose-deployment task and its Gymnasium environment);
+- learning: :mod:`hosekit.agents` (Q-learning, Dyna-Q, TRQ-learning);
+- experiments: :mod:`hosekit.consensus_experiments`, :mod:`hosekit.rl_comparison`,
+  :mod:`hosekit.deploy.experiments`, with :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint`;
+- reporting: :mod:`hosekit.report`, :mod:`hosekit.plots` and the chapters' ``*_plots`` modules;
+- running: :mod:`hosekit.run` (the papermill runner behind ``make figures``).
 """
 
 __version__ = "0.1.0"
