@@ -184,6 +184,9 @@ class PathFollowingParams:
     communication noise, servo inefficiency and wheel slippage; size our choice)."""
     noise_time: float = 2.0
     """Correlation time of the heading error (an AR(1) process), s (our choice)."""
+    leader_noise_scale: float = 1.0
+    """The leader's heading-noise std over the others' (our choice: 1; larger values make the
+    leader alone wander, to test the claim of Fig. 2.5 that its wanderings propagate)."""
     duration: float = 0.0
     """Length of the run, s; 0 runs until the leader's reference reaches the path's end."""
     control_period: float = 0.1
@@ -191,7 +194,7 @@ class PathFollowingParams:
 
     def __post_init__(self):
         for name in ("reference_speed", "spacing", "slack", "kp", "zero_below", "full_above",
-                     "slow_factor", "noise_time", "control_period"):
+                     "slow_factor", "noise_time", "leader_noise_scale", "control_period"):
             _positive(name, getattr(self, name))
         for name in ("ki", "kd", "heading_noise", "duration"):
             _non_negative(name, getattr(self, name))
@@ -704,6 +707,7 @@ def _heading_noise(params: PathFollowingParams, n_periods, n_robots, rng):
         noise[k] = theta
         theta = a * theta + params.heading_noise * math.sqrt(1 - a * a) * \
             rng.standard_normal(n_robots)
+    noise[:, 0] *= params.leader_noise_scale
     return noise
 
 
@@ -785,13 +789,15 @@ def run_path_following(case: str, params: PathFollowingParams | None = None,
 def run_path_cases(params: PathFollowingParams | None = None, robot: RobotParams | None = None,
                    cable: HoseParams | None = None, solver: SolverParams | None = None,
                    seed: int = 0, progress: bool = False) -> dict[str, PathRun]:
-    """The four experiments of §2.2.2.3 with the same noise, plus 'switched_off_unlinked' (the
-    rear robot switched off without cable, the thesis's counterfactual)."""
+    """The four experiments of §2.2.2.3 with the same noise, plus their unlinked
+    counterfactuals 'slowed_unlinked' and 'switched_off_unlinked' (the thesis's "in an unlinked
+    system the last robot would have remained stuck")."""
     runs = {case: run_path_following(case, params, robot, cable, solver, seed=seed,
                                      progress=progress) for case in CASES}
-    runs["switched_off_unlinked"] = run_path_following("switched_off", params, robot, cable,
-                                                       solver, linked=False, seed=seed)
-    runs["switched_off_unlinked"].case = "switched_off_unlinked"
+    for case in ("slowed", "switched_off"):
+        run = run_path_following(case, params, robot, cable, solver, linked=False, seed=seed)
+        run.case = f"{case}_unlinked"
+        runs[run.case] = run
     return runs
 
 
