@@ -37,7 +37,7 @@ import pandas as pd
 from scipy import stats
 
 from hosekit.agents import AgentSettings, make_agent
-from hosekit.deploy.config import ACTIONS, REWARD_CODES, STATE_MODELS, TaskConfig
+from hosekit.deploy.config import ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.deploy.env import HoseDeployEnv
 
 OUTCOMES = ("goal", "failure", "inconclusive")
@@ -388,7 +388,102 @@ def design_tree(configs) -> dict:
     return tree
 
 
-__all__ = ["ALGORITHM_LABELS", "DeployRun", "OUTCOMES", "REWARD_CODES", "STATE_MODELS",
-           "curves_frame", "design_tree", "greedy_episode", "greedy_outcomes", "mean_ci",
-           "mean_rank_by_seed", "paired_difference", "rate_ci", "results_frame",
-           "reward_ranks", "summarise", "train_and_test", "wilson_interval"]
+# --- the thesis's numbers and the study plan --------------------------------------------------
+
+THESIS_TABLE_5_2 = {  # thousands of training episodes; None where the thesis ran nothing
+    ("X0", 0.5): (6410, 6410, 6070, 4530, 7330, 22650, 23290, 34490, 37970),
+    ("X0", 0.2): (1740, 460, 1900, 780, 2260, 1010, 1090, 2350, 2810),
+    ("Xc", 0.5): (5920, 6490, 6700, 4440, 7540, 20470, 20450, 31270, 36430),
+    ("Xc", 0.2): (1410, 370, 1510, 650, 1660, 750, 620, 1940, 1980),
+    ("XP", 0.5): (9830, 10260, 12360, 12480, 22620, None, None, None, None),
+}
+"""Table 5.2: training episodes (thousands) per state model, cell size (m) and reward system
+10, 20, ..., 90 (the thesis writes 6.410 for 6,410 thousand)."""
+
+THESIS_TABLE_5_3 = {
+    "X0": {"algorithm": "q_learning", "episodes_k": 76_000, "time_ks": 623, "success": 0.73,
+           "failure": 0.263, "inconclusive": 0.007},
+    "X1": {"algorithm": "trq", "episodes_k": 17_390, "time_ks": 21, "success": 0.79,
+           "failure": 0.19, "inconclusive": 0.02},
+    "X2": {"algorithm": "trq", "episodes_k": 14_260, "time_ks": 18, "success": 0.92,
+           "failure": 0.08, "inconclusive": 0.0},
+}
+"""Table 5.3 (reward system 10, 0.5 m, 10 steps): training episodes (thousands), compute time
+(thousands of seconds) and validation rates."""
+
+
+@dataclass(frozen=True)
+class StudySize:
+    """How much of chapter 5 a profile runs (every field is our choice unless it says thesis)."""
+
+    table_episodes: int
+    """Training episodes of each Table 5.3 run; 0 = the thesis's own counts (Table 5.3)."""
+    sweep_episodes: int
+    """Training episodes of each reward-sweep run; 0 = the thesis's counts (Table 5.2; 10^7
+    where it gives none)."""
+    test_every: int
+    """Training episodes between learning-curve points (thesis: 1000)."""
+    n_curve_tests: int
+    """Greedy test episodes per learning-curve point (thesis: 100)."""
+    n_validation: int
+    """Validation episodes of each Table 5.3 run (thesis: 1000)."""
+    sweep_validation: int
+    """Validation episodes of each sweep run (thesis Figs. 5.8–5.9: 100)."""
+    n_seeds: int
+    """Independent runs (seeds) of every configuration (the thesis: one)."""
+    models_coarse: tuple[str, ...]
+    """State models swept over the 9 rewards at 0.5 m (thesis Fig. 5.13: four)."""
+    models_fine: tuple[str, ...]
+    """State models swept at 0.2 m (thesis Figs. 5.11–5.12: X0, Xc)."""
+    rewards_fine: tuple[int, ...]
+    """Reward systems run at 0.2 m (thesis: all nine)."""
+
+
+STUDY_SIZES = {
+    "smoke": StudySize(table_episodes=40, sweep_episodes=20, test_every=20, n_curve_tests=5,
+                       n_validation=10, sweep_validation=5, n_seeds=2,
+                       models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,)),
+    "quick": StudySize(table_episodes=10_000, sweep_episodes=1000, test_every=1000,
+                       n_curve_tests=100, n_validation=300, sweep_validation=100, n_seeds=3,
+                       models_coarse=("X0", "Xc", "X1", "X2"), models_fine=("X0", "Xc"),
+                       rewards_fine=(10, 40, 50, 80, 90)),
+    "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
+                      n_validation=1000, sweep_validation=100, n_seeds=5,
+                      models_coarse=("X0", "Xc", "XP", "X1", "X2"), models_fine=("X0", "Xc"),
+                      rewards_fine=REWARD_CODES),
+}
+"""Run sizes of the chapter 5 notebook per profile (``full`` is the thesis's scale)."""
+
+
+def table_5_3_configs(size: StudySize) -> list[DeployRun]:
+    """The three runs of Table 5.3 (reward 10, 0.5 m): X0 with Q-learning, X1 and X2 with
+    TRQ-learning; plus X0 with TRQ-learning, the paired comparison of the two algorithms."""
+    configs = []
+    for model, algorithm in (("X0", "q_learning"), ("X1", "trq"), ("X2", "trq"),
+                             ("X0", "trq")):
+        episodes = size.table_episodes or 1000 * THESIS_TABLE_5_3[model]["episodes_k"]
+        configs.append(DeployRun(state_model=model, algorithm=algorithm, reward_code=10,
+                                 n_episodes=episodes, test_every=size.test_every,
+                                 n_curve_tests=size.n_curve_tests,
+                                 n_validation=size.n_validation))
+    return configs
+
+
+def sweep_configs(size: StudySize) -> list[DeployRun]:
+    """The reward sweep of §5.4–5.5 and §5.7 with Q-learning: every reward system for each of
+    ``models_coarse`` at 0.5 m, and ``rewards_fine`` for each of ``models_fine`` at 0.2 m."""
+    cases = [(model, 0.5, code) for model in size.models_coarse for code in REWARD_CODES]
+    cases += [(model, 0.2, code) for model in size.models_fine for code in size.rewards_fine]
+    configs = []
+    for model, cell, code in cases:
+        episodes = size.sweep_episodes
+        if not episodes:
+            thesis = THESIS_TABLE_5_2.get((model, cell))
+            k = thesis[REWARD_CODES.index(code)] if thesis else None
+            episodes = 1000 * k if k else 10_000_000
+        configs.append(DeployRun(cell_size=cell, state_model=model, reward_code=code,
+                                 algorithm="q_learning", n_episodes=episodes,
+                                 test_every=max(size.test_every, episodes // 20),
+                                 n_curve_tests=size.n_curve_tests,
+                                 n_validation=size.sweep_validation, mismatch_samples=0))
+    return configs
