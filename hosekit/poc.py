@@ -16,10 +16,11 @@ Robot model (our choice; the thesis gives none)
 -----------------------------------------------
 A robot is a point mass ``m`` carried by the cable at the rest arc length ``u_r`` (a *loaded
 point* of the GEDS hose, not a position constraint): the robot is **not** position-controlled.
-Its wheels are a velocity servo ``F = c (v_cmd - v)`` saturated at the traction limit; a
-switched-off robot has ``v_cmd = 0`` and a much smaller limit, its rolling resistance. So a robot
-goes where it is told while the cable pulls less than its wheels can push, is slowed or dragged
-when the cable pulls harder, and a switched-off robot is dragged only by the cable.
+Its wheels push with a force-speed line ``F = c (v_cmd - v)`` (a DC motor) saturated at the
+traction limit; a switched-off robot has ``v_cmd = 0`` and resists with a regularised Coulomb
+force capped by its idle wheels' resistance. So a robot is slowed by what the cable pulls, is
+dragged when the cable pulls harder than its traction, and a switched-off robot stays put until
+the cable pulls harder than its resistance.
 
 In the GEDS integrator (backward Euler, eq. 2.20) the servo is made implicit without touching
 :mod:`hosekit.geds`: adding ``c h`` to the robot's mass and the explicit force ``c (v_cmd - v_n)``
@@ -101,6 +102,9 @@ class RobotParams:
     off_resistance: float = 1.0
     """Resistance of a switched-off robot to being dragged, N (our choice: its unpowered
     geared wheels barely turn, so it half skids, about 0.2 m g)."""
+    stiction_speed: float = 0.005
+    """Speed below which that resistance is proportional to the speed (a regularised Coulomb
+    law: ``min(1, |v| / stiction_speed) off_resistance``), m/s (our choice)."""
 
     def __post_init__(self):
         for f in fields(self):
@@ -471,12 +475,13 @@ class Team:
         """Explicit drive forces (N) and the added masses (kg) that make the servo implicit."""
         r = self.robot
         limit = np.where(self.switched_on, r.traction, r.off_resistance)
-        wanted = r.drive_damping * (commands * self.switched_on[:, None] - velocities)
+        gain = np.where(self.switched_on, r.drive_damping, r.off_resistance / r.stiction_speed)
+        wanted = gain[:, None] * (commands * self.switched_on[:, None] - velocities)
         size = np.hypot(wanted[:, 0], wanted[:, 1])
         slipping = size > limit
         forces = np.where(slipping[:, None], wanted * (limit / np.maximum(size, 1e-300))[:, None],
                           wanted)
-        added = np.where(slipping, 0.0, r.drive_damping * h)
+        added = np.where(slipping, 0.0, gain * h)
         return forces, added
 
     def advance(self, commands, period: float) -> None:

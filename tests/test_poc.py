@@ -97,6 +97,14 @@ def test_switched_off_robot_is_dragged_when_linked_and_stays_put_unlinked():
     assert unlinked.travelled()[0] > 0.4 and linked.travelled()[0] > 0.4
 
 
+def test_switched_off_robot_that_resists_more_than_the_team_pulls_holds_it_back():
+    params = poc.PathFollowingParams(duration=5.0, heading_noise=0.0)
+    stuck = poc.run_path_following("switched_off", params,
+                                   robot=poc.RobotParams(off_resistance=50.0))
+    assert stuck.travelled()[2] < 0.01
+    assert stuck.errors[-1, :2].min() > 0.1  # both others are held far from their references
+
+
 def test_switched_off_robot_slows_the_robot_that_drags_it():
     linked = _short_cases("linked")
     off = _short_cases("switched_off")
