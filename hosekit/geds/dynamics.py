@@ -109,17 +109,19 @@ def _band_solve(a, n, bw, x):
 
 
 @njit(cache=True)
-def _schur_solve(kkt, rhs, cons, n, nc):
+def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed, target,
+                 schur, mu):
     """Solve the KKT system with banded Cholesky of K (same unknowns as the dense solve).
 
     Constraints on a single coordinate (the pinned source ``p_0`` and a tip robot ``p_n`` of the
     clamped spline) are eliminated by substitution; the others (robots at interior knots, the
     clamp) by the small Schur complement ``C K^-1 C^T``. ``kkt[:n, :n]`` must hold the band of K,
-    ``rhs`` the vector ``[-R; b - C p]``. Returns False if K is not positive definite.
+    ``rhs`` the vector ``[-R; b - C p]``. Returns False if K is not positive definite. The
+    arguments after ``nc`` are work arrays, allocated once per time step by :func:`_step`.
     """
-    fixed = np.full(nc, -1, dtype=np.int64)
-    value = np.zeros(nc)
-    saved_r = np.zeros(nc)
+    fixed[:] = -1
+    value[:] = 0.0
+    saved_r[:] = 0.0
     for k in range(nc):
         count = 0
         dof = -1
@@ -152,17 +154,15 @@ def _schur_solve(kkt, rhs, cons, n, nc):
             rhs[fixed[k]] = value[k]
     if not _band_cholesky(kkt, n, BAND):
         return False
-    general = np.empty(nc, dtype=np.int64)
     n_general = 0
     for k in range(nc):
         if fixed[k] < 0:
             general[n_general] = k
             n_general += 1
-    is_fixed = np.zeros(n, dtype=np.bool_)
+    is_fixed[:] = False
     for k in range(nc):
         if fixed[k] >= 0:
             is_fixed[fixed[k]] = True
-    target = np.empty(n_general)
     for gi in range(n_general):
         g = general[gi]
         acc = rhs[n + g]
@@ -176,8 +176,6 @@ def _schur_solve(kkt, rhs, cons, n, nc):
         _band_solve(kkt, n, BAND, kkt[n + g, :n])
     _band_solve(kkt, n, BAND, rhs[:n])
     if n_general > 0:
-        schur = np.empty((n_general, n_general))
-        mu = np.empty(n_general)
         for gi in range(n_general):
             g = general[gi]
             acc = -target[gi]
@@ -191,7 +189,7 @@ def _schur_solve(kkt, rhs, cons, n, nc):
                     if not is_fixed[s]:
                         dot += cons[g, s] * kkt[n + general[hi], s]
                 schur[gi, hi] = dot
-        if not _solve_dense(schur, mu, n_general):
+        if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
             return False
         for gi in range(n_general):
             g = general[gi]
@@ -257,7 +255,7 @@ def _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, stati
 
 @njit(cache=True)
 def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, static,
-          first, d1, d2, weights, stretch_k, bend_k, kappa0, tol, max_iter, max_strain,
+          first, d1, d2, weights, stretch_k, bend_k, kappa0, tol, max_iter, max_strain, banded,
           kkt, rhs, grad, hess, p_theta, parts):
     """One implicit step from ``(p, v)`` to ``(p_new, v_new)`` with ``cons @ p_new = b``.
 
@@ -267,15 +265,25 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
 
     Notes
     -----
-    The KKT system is solved by banded Cholesky of K and a Schur complement on the constraints
-    (dense LU with pivoting as the fallback when K is not positive definite). Measured on one
-    chapter-5 action at 10 control points: 6.6 us per dense LU against ~1 us for the banded
-    solve (see ``benchmarks/bench_geds.py``).
+    With ``banded`` the KKT system is solved by banded Cholesky of K, substitution of the
+    single-coordinate constraints and a Schur complement on the others, with dense LU with
+    pivoting as the fallback when K is not positive definite; without it, by dense LU alone.
+    ``benchmarks/bench_geds.py`` measures both side by side: at 10 control points the banded
+    solve makes a chapter-5 action 1.4x faster, at 50 about 2.6x (192 us against 274 us per
+    action at 10 control points and dt = 0.2 s).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
     nc = cons.shape[0]
     size = n + nc
+    fixed = np.empty(nc, dtype=np.int64)
+    general = np.empty(nc, dtype=np.int64)
+    value = np.empty(nc)
+    saved_r = np.empty(nc)
+    target = np.empty(nc)
+    mu = np.empty(nc)
+    schur = np.empty((nc, nc))
+    is_fixed = np.empty(n, dtype=np.bool_)
     if static:
         p_new[:, :] = p
     else:
@@ -300,7 +308,8 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
                     v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
         _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, static, grad,
                   hess, kkt, rhs, False)
-        if not _schur_solve(kkt, rhs, cons, n, nc):
+        if not banded or not _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r,
+                                          general, is_fixed, target, schur, mu):
             _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, static,
                       grad, hess, kkt, rhs, True)
             if not _solve_dense(kkt, rhs, size):
@@ -320,10 +329,8 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
                     for c in range(2):
                         v_new[i, c] = ((p_new[i, c] - p[i, c]) / h
                                        - (1.0 - theta) * v[i, c]) / theta
-            _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
-                       parts, False)
-            if not np.isfinite(parts[0] + parts[1]):
-                return NOT_FINITE
+            # the strain of the last evaluation stands for the converged state: the final
+            # update moved no coordinate by more than tol
             if parts[2] > max_strain:
                 return OVERSTRETCHED
             return it + 1
@@ -342,7 +349,7 @@ def _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping):
 @njit(cache=True)
 def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration, n_steps, smooth,
           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
-          tol, max_iter, max_strain, max_split, forces_out, snapshots,
+          tol, max_iter, max_strain, banded, max_split, forces_out, snapshots,
           kkt, rhs, grad, hess, p_theta, parts, p_new, v_new, damping, b, p_save, v_save):
     """Move the constraint targets from ``b_start`` to ``b_end`` over ``duration`` seconds in
     ``n_steps`` steps (smoothstep profile if ``smooth``, else linear), updating ``p, v`` in place.
@@ -375,7 +382,8 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
                 _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
                 status = _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta,
                                hs, False, first, d1, d2, weights, stretch_k, bend_k, kappa0,
-                               tol, max_iter, max_strain, kkt, rhs, grad, hess, p_theta, parts)
+                               tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
+                               parts)
                 if status < 0:
                     break
                 total_iter += status

@@ -69,6 +69,7 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
     max_strain = 0.0
     gz = np.empty(4)
     hz = np.empty((4, 4))
+    ta = np.empty((4, 2, 4))
     for j in range(first.shape[0]):
         f = first[j]
         ax = 0.0
@@ -109,48 +110,70 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
             grad[2 * (f + a) + 1] += w * (gz[1] * d1[j, a] + gz[3] * d2[j, a])
         if mode == 1:
             continue
-        # Hessian of the density in z: stretching part
+        # Hessian of the density in z = (a, b), symmetric 4 x 4, weighted by w. kappa is
+        # linear in b, so its own Hessian has no b-b block (eq. 2.17 differentiated once more).
         eg = e if (exact or e > 0.0) else 0.0
-        hz[0, 0] = stretch_k * (tx * tx + eg * (1.0 - tx * tx) / s)
-        hz[0, 1] = stretch_k * (tx * ty - eg * tx * ty / s)
-        hz[1, 0] = hz[0, 1]
-        hz[1, 1] = stretch_k * (ty * ty + eg * (1.0 - ty * ty) / s)
-        for m in range(4):
-            for n in range(4):
-                if m >= 2 or n >= 2:
-                    hz[m, n] = 0.0
-        # bending part: EI (grad k grad k^T + r hess k)
-        kg = (k0, k1, k2, k3)
-        gc = (by, -bx, -ay, ax)
-        gs = (2.0 * ax, 2.0 * ay, 0.0, 0.0)
         inv = 1.0 / s2
         inv2 = inv * inv
         inv3 = inv2 * inv
-        for m in range(4):
-            for n in range(4):
-                hk = -(gc[m] * gs[n] + gs[m] * gc[n]) * inv2 + 2.0 * c * gs[m] * gs[n] * inv3
-                if m == n and m < 2:
-                    hk -= 2.0 * c * inv2
-                if (m == 0 and n == 3) or (m == 3 and n == 0):
-                    hk += inv
-                if (m == 1 and n == 2) or (m == 2 and n == 1):
-                    hk -= inv
-                hz[m, n] += bend_k * (kg[m] * kg[n] + r * hk)
-        for a in range(4):  # upper blocks b >= a, mirrored: the Hessian is symmetric
+        rb = bend_k * r
+        sa = stretch_k * eg / s
+        h00 = stretch_k * tx * tx + sa * (1.0 - tx * tx) \
+            + bend_k * k0 * k0 + rb * (-4.0 * by * ax * inv2 + 8.0 * c * ax * ax * inv3
+                                       - 2.0 * c * inv2)
+        h01 = stretch_k * tx * ty - sa * tx * ty \
+            + bend_k * k0 * k1 + rb * (-2.0 * (by * ay - ax * bx) * inv2
+                                       + 8.0 * c * ax * ay * inv3)
+        h11 = stretch_k * ty * ty + sa * (1.0 - ty * ty) \
+            + bend_k * k1 * k1 + rb * (4.0 * bx * ay * inv2 + 8.0 * c * ay * ay * inv3
+                                       - 2.0 * c * inv2)
+        h02 = bend_k * k0 * k2 + rb * (2.0 * ax * ay * inv2)
+        h03 = bend_k * k0 * k3 + rb * (inv - 2.0 * ax * ax * inv2)
+        h12 = bend_k * k1 * k2 + rb * (2.0 * ay * ay * inv2 - inv)
+        h13 = bend_k * k1 * k3 + rb * (-2.0 * ax * ay * inv2)
+        h22 = bend_k * k2 * k2
+        h23 = bend_k * k2 * k3
+        h33 = bend_k * k3 * k3
+        hz[0, 0] = w * h00
+        hz[0, 1] = w * h01
+        hz[0, 2] = w * h02
+        hz[0, 3] = w * h03
+        hz[1, 0] = w * h01
+        hz[1, 1] = w * h11
+        hz[1, 2] = w * h12
+        hz[1, 3] = w * h13
+        hz[2, 0] = w * h02
+        hz[2, 1] = w * h12
+        hz[2, 2] = w * h22
+        hz[2, 3] = w * h23
+        hz[3, 0] = w * h03
+        hz[3, 1] = w * h13
+        hz[3, 2] = w * h23
+        hz[3, 3] = w * h33
+        # H_p = B^T hz B with B = [d1_a I, d2_a I]: first T_a = B_a^T hz (2 x 4) per point a
+        for a in range(4):
+            for m in range(4):
+                ta[a, 0, m] = d1[j, a] * hz[0, m] + d2[j, a] * hz[2, m]
+                ta[a, 1, m] = d1[j, a] * hz[1, m] + d2[j, a] * hz[3, m]
+        for a in range(4):  # upper blocks b >= a, mirrored
+            row = 2 * (f + a)
             for b in range(a, 4):
-                p11 = w * d1[j, a] * d1[j, b]
-                p12 = w * d1[j, a] * d2[j, b]
-                p21 = w * d2[j, a] * d1[j, b]
-                p22 = w * d2[j, a] * d2[j, b]
-                for ca in range(2):
-                    row = 2 * (f + a) + ca
-                    for cb in range(2):
-                        col = 2 * (f + b) + cb
-                        value = (p11 * hz[ca, cb] + p12 * hz[ca, 2 + cb]
-                                 + p21 * hz[2 + ca, cb] + p22 * hz[2 + ca, 2 + cb])
-                        hess[row, col] += value
-                        if b != a:
-                            hess[col, row] += value
+                col = 2 * (f + b)
+                e1 = d1[j, b]
+                e2 = d2[j, b]
+                v00 = e1 * ta[a, 0, 0] + e2 * ta[a, 0, 2]
+                v01 = e1 * ta[a, 0, 1] + e2 * ta[a, 0, 3]
+                v10 = e1 * ta[a, 1, 0] + e2 * ta[a, 1, 2]
+                v11 = e1 * ta[a, 1, 1] + e2 * ta[a, 1, 3]
+                hess[row, col] += v00
+                hess[row, col + 1] += v01
+                hess[row + 1, col] += v10
+                hess[row + 1, col + 1] += v11
+                if b != a:
+                    hess[col, row] += v00
+                    hess[col + 1, row] += v01
+                    hess[col, row + 1] += v10
+                    hess[col + 1, row + 1] += v11
     parts[0] = u_stretch
     parts[1] = u_bend
     parts[2] = max_strain

@@ -365,7 +365,8 @@ class Hose:
                      float(duration), n_steps, smooth, q.first, q.d1, q.d2, q.weights,
                      p.stretching_stiffness, p.bending_stiffness, 0.0,
                      p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
-                     p.friction_regularisation, s.newton_tol, s.max_newton, s.max_strain, 4,
+                     p.friction_regularisation, s.newton_tol, s.max_newton, s.max_strain,
+                     s.linear_solver == "banded", 4,
                      forces, snapshots, self._kkt, self._rhs, self._grad, self._hess,
                      self._p_theta, self._parts, self._p_new, self._v_new, self._damping,
                      self._b, self._p_save, self._v_save)
@@ -401,6 +402,7 @@ class Hose:
                            self.mass, self._damping, self.constraints, targets, f_ext, 1.0, 1.0,
                            True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
                            p.bending_stiffness, 0.0, s.newton_tol, 200, s.max_strain,
+                           s.linear_solver == "banded",
                            self._kkt, self._rhs, self._grad, self._hess, self._p_theta,
                            self._parts)
             if status >= 0:

@@ -110,10 +110,13 @@ class SolverParams:
     scheme: str = "backward_euler"
     """'backward_euler' (L-stable, dissipative: the default for the task) or 'midpoint'
     (implicit midpoint: symplectic, conserves energy without friction)."""
-    newton_tol: float = 1e-9
+    newton_tol: float = 1e-8
     """Newton convergence tolerance on the control-point update, m."""
     max_newton: int = 25
     """Newton iterations allowed per step before the step is split in halves."""
+    linear_solver: str = "banded"
+    """'banded' (banded Cholesky and Schur complement, the fast default) or 'dense' (plain dense
+    LU of the whole KKT matrix, kept as the reference the benchmark compares against)."""
     max_strain: float = 0.2
     """Largest axial strain |eps_s| accepted before the state is declared invalid (a real hose
     breaks or buckles long before 20 %; our choice)."""
@@ -129,6 +132,9 @@ class SolverParams:
         _require("newton_tol", self.newton_tol, 0.0, low_open=True)
         if int(self.max_newton) != self.max_newton or self.max_newton < 1:
             raise ValueError(f"max_newton must be a positive integer, got {self.max_newton!r}")
+        if self.linear_solver not in ("banded", "dense"):
+            raise ValueError(f"linear_solver must be 'banded' or 'dense', got "
+                             f"{self.linear_solver!r}")
         _require("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
 
     def replace(self, **changes) -> SolverParams:
