@@ -128,8 +128,8 @@ class Hose:
         centerline at the Greville abscissae of the knots and interpolates there: on 100
         rounded random hoses of chapter 5 the uniform selection leaves the hose pre-stretched
         by 11 % (median of the largest strain; 15 % at worst; the interpolant oscillates near
-        the ends), Greville by 1.6 % (2.8 % at worst); see the ch2 notebook. The centerline's length must be within 5 % of
-        ``params.length`` (the rest length).
+        the ends), Greville by 1.6 % (2.8 % at worst); see the ch2 notebook. The
+        centerline's length must be within 5 % of ``params.length`` (the rest length).
         """
         params = HoseParams() if params is None else params
         solver = SolverParams() if solver is None else solver
