@@ -1,0 +1,148 @@
+"""Figures of thesis §5.8–5.9 (the hose carried by a team of robots) and of the team-size study.
+
+Every function returns ``(fig, ax)`` or ``(fig, axes)``; saving is
+:func:`hosekit.report.savefig`. Rates are drawn in percent with the confidence intervals of
+:func:`hosekit.deploy.team_experiments.summarise` as error bars.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Rectangle
+
+from hosekit.deploy.team import ROBOT_COLOURS
+from hosekit.deploy.team_experiments import ALGORITHM_LABELS
+
+RATE_TITLES = {"success": "success rate (goal reached)", "failure": "failure rate",
+               "inconclusive": "inconclusive rate (step limit reached)",
+               "blocked": "blocked (infeasible move) rate"}
+SERIES_COLOURS = {("q_learning", 0.5): "#74c0fc", ("trq", 0.5): "#1864ab",
+                  ("q_learning", 0.2): "#ffc078", ("trq", 0.2): "#d9480f"}
+
+
+def rate_bars(summary, rate: str, reward_codes=None, title: str | None = None):
+    """Figs. 5.20–5.22: ``rate`` (percent) by reward system, one bar per algorithm and cell
+    size present in ``summary`` (grouped by ``cell_size``, ``algorithm``, ``reward_code``),
+    with CI error bars over seeds."""
+    if rate not in RATE_TITLES:
+        raise ValueError(f"rate must be one of {sorted(RATE_TITLES)}, got {rate!r}")
+    codes = sorted(summary["reward_code"].unique()) if reward_codes is None else \
+        list(reward_codes)
+    series = sorted({(a, c) for a, c in zip(summary["algorithm"], summary["cell_size"],
+                                            strict=True)}, key=lambda s: (-s[1], s[0]))
+    width = 0.8 / max(1, len(series))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(codes) + 2), 3.8))
+    x = np.arange(len(codes))
+    for k, (algorithm, cell) in enumerate(series):
+        rows = summary[(summary["algorithm"] == algorithm) & (summary["cell_size"] == cell)]
+        rows = rows.set_index("reward_code")
+        mean = np.array([rows[rate].get(c, np.nan) for c in codes]) * 100
+        low = np.array([rows[f"{rate}_low"].get(c, np.nan) for c in codes]) * 100
+        high = np.array([rows[f"{rate}_high"].get(c, np.nan) for c in codes]) * 100
+        error = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
+        ax.bar(x + (k - (len(series) - 1) / 2) * width, mean, width, yerr=error, capsize=2,
+               color=SERIES_COLOURS.get((algorithm, cell), f"C{k}"),
+               label=f"{ALGORITHM_LABELS[algorithm]}, {cell:g} m")
+    ax.set_xticks(x, [str(c) for c in codes])
+    ax.set_xlabel("reward system (Table 5.1: lead robot only; 200–220: Tables 5.4–5.5)")
+    ax.set_ylabel("% of test episodes")
+    ax.set_ylim(0, 100)
+    ax.set_title(title or f"Two robots: {RATE_TITLES[rate]}")
+    ax.legend(fontsize=8, ncol=2)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig, ax
+
+
+def draw_frame(ax, episode: dict, step: int) -> None:
+    """The grid, goal cell, hose and robots of ``episode`` after ``step`` steps."""
+    half, size = 0.5 * episode["workspace"], episode["cell_size"]
+    for t in np.arange(-half, half + 1e-9, size):
+        ax.axhline(t, color="0.88", lw=0.6)
+        ax.axvline(t, color="0.88", lw=0.6)
+    corner = episode["goal_cell"] - size / 2
+    ax.add_patch(Rectangle(tuple(corner), size, size, color="#b2f2bb", alpha=0.8, zorder=0))
+    ax.plot(*episode["hoses"][step].T, color="#1f3b73", lw=2.5)
+    ax.plot(0, 0, "ks", ms=6)
+    robots = episode["robots"]
+    for r in range(robots.shape[1]):
+        colour = ROBOT_COLOURS[r % len(ROBOT_COLOURS)]
+        ax.plot(*robots[: step + 1, r].T, ":", color=colour, lw=1)
+        ax.plot(*robots[step, r], "o", color=colour, ms=9 if r == 0 else 7,
+                label=f"robot {r + 1}" + (" (tip)" if r == 0 else ""))
+    ax.plot(*episode["goal"], "*", color="#2b8a3e", ms=13)
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_aspect("equal")
+
+
+def episode_figure(episode: dict, n_panels: int = 4):
+    """A greedy test episode of the team: ``n_panels`` snapshots from start to end."""
+    last = len(episode["hoses"]) - 1
+    steps = sorted(set(np.linspace(0, last, min(n_panels, last + 1)).round().astype(int)))
+    fig, axes = plt.subplots(1, len(steps), figsize=(3.1 * len(steps), 3.3), squeeze=False)
+    for ax, step in zip(axes[0], steps, strict=True):
+        draw_frame(ax, episode, step)
+        acted = "" if step == 0 else " — robot {} {}".format(*episode["actions"][step - 1])
+        ax.set_title(f"step {step}{acted}", fontsize=9)
+        ax.set_xlabel("x (m)")
+    axes[0, 0].set_ylabel("y (m)")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"Greedy episode (seed {episode['seed']}): {episode['outcome']}, "
+                 f"{episode['reason']}", fontsize=10)
+    fig.tight_layout()
+    return fig, axes
+
+
+def episode_frames(episode: dict, dpi: int = 70) -> list[np.ndarray]:
+    """RGB frames of every step of ``episode`` (for a GIF)."""
+    frames = []
+    for step in range(len(episode["hoses"])):
+        fig, ax = plt.subplots(figsize=(4, 4), dpi=dpi)
+        draw_frame(ax, episode, step)
+        acted = "start" if step == 0 else "robot {} {}".format(*episode["actions"][step - 1])
+        ax.set_title(f"step {step}: {acted}", fontsize=9)
+        fig.canvas.draw()
+        frames.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
+        plt.close(fig)
+    return frames
+
+
+def team_size_figure(summary):
+    """Success, compute cost and distinct states visited against the number of robots (one
+    line per cell size and algorithm in ``summary``, grouped by ``n_robots``, ``cell_size``,
+    ``algorithm`` with the columns ``success``, ``train_time_s``, ``env_steps``,
+    ``states_visited`` and ``product_states``)."""
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    for (cell, algorithm), rows in summary.groupby(["cell_size", "algorithm"]):
+        rows = rows.sort_values("n_robots")
+        label = f"{ALGORITHM_LABELS[algorithm]}, {cell:g} m"
+        n = rows["n_robots"].to_numpy()
+        for ax, column, scale in ((axes[0], "success", 100), (axes[1], "train_time_s", 1),
+                                  (axes[2], "states_visited", 1)):
+            mean = rows[column].to_numpy() * scale
+            low = np.nan_to_num(mean - rows[f"{column}_low"].to_numpy() * scale)
+            high = np.nan_to_num(rows[f"{column}_high"].to_numpy() * scale - mean)
+            ax.errorbar(n, mean, yerr=[low, high], marker="o", capsize=3, label=label)
+        axes[2].plot(n, rows["product_states"], "k--", lw=1,
+                     label=f"dense product, {cell:g} m")
+    axes[0].set_ylabel("success (% of test episodes)")
+    axes[0].set_ylim(0, 100)
+    axes[1].set_ylabel("training wall time (s)")
+    axes[2].set_ylabel("distinct states")
+    axes[2].set_yscale("log")
+    for ax in axes:
+        ax.set_xlabel("robots on the hose")
+        ax.set_xticks(sorted(summary["n_robots"].unique()))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[2].legend(fontsize=7)
+    axes[0].set_title("success")
+    axes[1].set_title("compute cost")
+    axes[2].set_title("states visited while training")
+    fig.tight_layout()
+    return fig, axes
+
+
+__all__ = ["draw_frame", "episode_figure", "episode_frames", "rate_bars", "team_size_figure"]
