@@ -941,3 +941,32 @@ def replication_rows(line_run: LineFollowingRun, runs_by_seed: list[dict[str, Pa
 def _squeeze(sequence, longest: int = 8):
     """A long state sequence cut to its first ``longest`` states (a chattering tail)."""
     return sequence if len(sequence) <= longest else sequence[:longest] + ["..."]
+
+
+def link_effect(params: PathFollowingParams | None = None, robot: RobotParams | None = None,
+                seeds=(0,), cable: HoseParams | None = None,
+                solver: SolverParams | None = None) -> dict[str, tuple]:
+    """How the cable changes tracking (Fig. 2.5 against Fig. 2.4): for each seed, the mean
+    error of the followers (middle, rear) and of the leader, linked over unlinked, as
+    ``(mean, ci_low, ci_high)`` over ``seeds``; also the plain mean errors, m."""
+    seeds = list(seeds)
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    measures = {"follower_ratio": [], "leader_ratio": [], "follower_linked_m": [],
+                "follower_unlinked_m": [], "leader_linked_m": [], "leader_unlinked_m": []}
+    for seed in seeds:
+        pair = {case: run_path_following(case, params, robot, cable, solver, seed=int(seed))
+                for case in ("unlinked", "linked")}
+        follower = {case: float(run.errors[:, 1:].mean()) for case, run in pair.items()}
+        leader = {case: float(run.errors[:, 0].mean()) for case, run in pair.items()}
+        measures["follower_ratio"].append(follower["linked"] / follower["unlinked"])
+        measures["leader_ratio"].append(leader["linked"] / leader["unlinked"])
+        for case in pair:
+            measures[f"follower_{case}_m"].append(follower[case])
+            measures[f"leader_{case}_m"].append(leader[case])
+    return {name: _interval(values) for name, values in measures.items()}
+
+
+WEAK_ROBOT = RobotParams(drive_damping=2.0, traction=0.3, off_resistance=0.2)
+"""Robots much weaker than the default (a 0.3 N stall force at full speed, our choice), against
+which the light cable's pulls matter: the case in which Fig. 2.5's claim shows up."""
