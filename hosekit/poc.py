@@ -728,6 +728,7 @@ def run_path_following(case: str, params: PathFollowingParams | None = None,
     robot's commands are cut from the start). ``linked`` overrides whether the cable is there
     (default: all cases but 'unlinked'), e.g. to run the switched-off robot without cable.
     The heading noise comes from ``seed``; every case with the same seed sees the same noise.
+    The cable's length is replaced by ``(1 + slack) * spacing`` per segment between robots.
     """
     if case not in CASES:
         raise ValueError(f"case must be one of {CASES}, got {case!r}")
