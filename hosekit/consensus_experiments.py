@@ -565,3 +565,53 @@ def sweep_stiffness_fmax(stiffnesses, weak_fmaxes, rngs, weak_robot: int = 0,
                          "n_seeds": len(rngs)})
     bar.close()
     return pd.DataFrame(rows)
+
+
+def sweep_cell(config: dict, rng: np.random.Generator) -> dict:
+    """One job of the Ks x Fmax sweep: for one weak-robot bound and one seed, the ``Ks = 0``
+    baseline and every stiffness of ``config["stiffnesses"]``, all on the same random draws
+    (common random numbers). ``config``: ``weak_robot``, ``weak_fmax``, ``stiffnesses``,
+    ``params`` (a :class:`ControlParams`). Returns the e_pos growth (%) per stiffness."""
+    state = rng.bit_generator.state
+    params = config["params"]
+    base = run_experiment(weak_robot_config(config["weak_robot"], 0.0, config["weak_fmax"],
+                                            params=params), rng)
+    growth = []
+    for ks in config["stiffnesses"]:
+        rng.bit_generator.state = state
+        result = run_experiment(weak_robot_config(config["weak_robot"], ks, config["weak_fmax"],
+                                                  params=params), rng)
+        growth.append(100.0 * (result.e_pos_total / base.e_pos_total - 1.0))
+    return {"growth_percent": growth}
+
+
+def sweep_stiffness_fmax_parallel(stiffnesses, weak_fmaxes, n_seeds: int, root_seed: int,
+                                  weak_robot: int = 0, params: ControlParams | None = None,
+                                  progress: bool = True, **sweep_options) -> pd.DataFrame:
+    """:func:`sweep_stiffness_fmax` as independent jobs (one per weak-robot bound and seed) on
+    :func:`hosekit.sweeps.run_sweep`: local processes by default, a Dask cluster when a
+    scheduler is set, results cached on disk. ``sweep_options`` go to ``run_sweep``
+    (``executor``, ``scheduler``, ``cache_dir``, ...). Same table layout."""
+    from hosekit.sweeps import jobs, run_sweep
+
+    params = ControlParams() if params is None else params
+    stiffnesses = tuple(float(k) for k in stiffnesses)
+    weak_fmaxes = [float(f) for f in weak_fmaxes]
+    if not stiffnesses or not weak_fmaxes or int(n_seeds) != n_seeds or n_seeds < 1:
+        raise ValueError("stiffnesses and weak_fmaxes must be non-empty and n_seeds >= 1")
+    configs = [{"weak_robot": int(weak_robot), "weak_fmax": fmax, "stiffnesses": stiffnesses,
+                "params": params} for fmax in weak_fmaxes]
+    sweep = run_sweep(jobs(sweep_cell, configs, int(n_seeds)), root_seed, progress=progress,
+                      **sweep_options)
+    sweep.raise_if_failed()
+    growth = {}
+    for job, result in sweep.done():
+        growth.setdefault(job.config["weak_fmax"], []).append(result["growth_percent"])
+    rows = []
+    for fmax in weak_fmaxes:
+        values = np.array(growth[fmax])
+        for k, ks in enumerate(stiffnesses):
+            rows.append({"Ks": ks, "weak_fmax": fmax, "growth_percent": values[:, k].mean(),
+                         "growth_sd": values[:, k].std(ddof=1) if len(values) > 1 else math.nan,
+                         "n_seeds": len(values)})
+    return pd.DataFrame(rows)
