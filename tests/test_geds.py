@@ -146,3 +146,13 @@ def test_invalid_solver_and_attachment_arguments():
         Hose.straight(PARAMS, source="glued")
     with pytest.raises(ValueError, match="robot positions"):
         Hose.straight(PARAMS, robot_knots=[1.0]).move_robots([[np.nan, 0.0]], 1.0)
+
+
+def test_a_free_hose_without_robots_slides_to_rest_under_friction():
+    hose = Hose.straight(PARAMS, source="free")
+    hose.velocities[:, 1] = 0.3
+    start = hose.kinetic_energy()
+    hose.settle(1.0)
+    assert hose.constraints.shape == (0, 2 * hose.n_control)
+    assert hose.kinetic_energy() < 1e-6 * start
+    assert 0.0 < hose.control_points[:, 1].mean() < 0.3

@@ -175,7 +175,7 @@ class Hose:
                 row[c::2] = basis[r]
                 rows.append(row)
                 targets.append(position[c])
-        self.constraints = np.array(rows)
+        self.constraints = np.array(rows, dtype=float).reshape(-1, 2 * n)
         self.targets = np.array(targets)
 
     def _allocate(self):
