@@ -64,6 +64,13 @@ def test_energy_is_conserved_without_friction():
     assert dissipative["simulated"] > case["simulated"]
 
 
+def test_robot_work_equals_the_energy_it_gives_the_hose():
+    balanced = validation.robot_work_balance(PARAMS, dt=0.005, scheme="midpoint")
+    assert balanced["rel_error"] < 0.01
+    dissipative = validation.robot_work_balance(PARAMS, dt=0.005, scheme="backward_euler")
+    assert dissipative["analytic"] > dissipative["simulated"] > 0  # work > energy gained
+
+
 def test_robot_constraint_residual_and_forces_after_a_move():
     hose = Hose.straight(PARAMS, robot_knots=[0.5, 1.0])
     result = hose.move_robots([[0.45, 0.2], [0.8, 0.5]], duration=1.0)

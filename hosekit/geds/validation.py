@@ -124,6 +124,31 @@ def free_motion_energy(params: HoseParams, duration: float = 1.0, dt: float = 0.
             "analytic": 0.0, "simulated": drift, "rel_error": drift}
 
 
+def robot_work_balance(params: HoseParams, dt: float = 0.005, scheme: str = "midpoint",
+                       n_control: int = 10) -> dict:
+    """Energy balance with the robot forces of eq. 2.23/2.27: with friction off, the work the
+    tip robot does on the hose, ``sum_k F_k . (r_{k+1} - r_k)``, equals the change of the
+    hose's total energy (exactly as dt -> 0 for the midpoint scheme; backward Euler also
+    dissipates, so its work exceeds the energy gained)."""
+    from hosekit.bspline import basis_matrix
+    from hosekit.geds.scenarios import arc_centerline
+
+    frictionless = params.replace(coulomb_friction=0.0, viscous_friction=0.0)
+    hose = Hose.from_centerline(arc_centerline(params.length, 1.0), frictionless,
+                                SolverParams(n_control=n_control, dt=dt, scheme=scheme),
+                                robot_knots=[params.length])
+    start = hose.energies()["total"]
+    target = hose.robot_positions() + np.array([[-0.2, 0.1]])
+    result = hose.move_robots(target, 1.0, record=True)
+    tip = basis_matrix(hose.knots, [params.length])[0]
+    path = np.einsum("i,kij->kj", tip, result.snapshots)
+    work = float(np.sum(np.einsum("kj,kj->k", result.robot_forces[:, 0], np.diff(path, axis=0))))
+    gained = hose.energies()["total"] - start
+    return {"case": f"robot work = energy gained ({scheme}, dt={dt:g} s)",
+            "n_control": n_control, "analytic": work, "simulated": gained,
+            "rel_error": abs(gained - work) / abs(work)}
+
+
 def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 20),
                      progress: bool = False) -> pd.DataFrame:
     """Every validation case, at 10 control points and, for the convergence study, at each of
@@ -133,7 +158,8 @@ def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 2
     rows = [dict(axial_stretch(params, 5.0), tolerance=0.01),
             dict(cantilever_tip(params, 1e-3), tolerance=0.02),
             dict(drag_force(params, 0.5), tolerance=0.01),
-            dict(free_motion_energy(params), tolerance=0.01)]
+            dict(free_motion_energy(params), tolerance=0.01),
+            dict(robot_work_balance(params), tolerance=0.01)]
     for n in tqdm(n_values, desc="control points", disable=not progress):
         rows.append(dict(elastica_case(params, 2.0, n), tolerance=np.nan))
         rows.append(dict(cantilever_tip(params, 1e-3, n), tolerance=0.02))
