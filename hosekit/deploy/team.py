@@ -534,6 +534,28 @@ class HoseTeamEnv(gym.Env):
                     return
         raise RuntimeError("Algorithm 5.1 produced no valid configuration in 1000 tries")
 
+    def set_configuration(self, centerline, goal) -> int:
+        """Lay the hose through ``centerline`` (from the source; its length within 5 % of the
+        hose's), put every robot at its attachment and the goal at ``goal``, turn 0; return the
+        state. Raises ``ValueError`` if the centerline does not start at the source, or if the
+        laid hose leaves the workspace or crosses itself."""
+        centerline = np.asarray(centerline, dtype=float)
+        if centerline.ndim != 2 or centerline.shape[1] != 2 or \
+                np.linalg.norm(centerline[0]) > 1e-9:
+            raise ValueError("centerline must be an (m, 2) array starting at the source (0, 0)")
+        length = bspline.polyline_length(centerline)
+        if abs(length - self.hose_params.length) > 0.05 * self.hose_params.length:
+            raise ValueError(f"centerline length {length:.3g} m must be within 5 % of the hose "
+                             f"length {self.hose_params.length:g} m")
+        if not self._lay(rounded_centerline(centerline, self.config.corner_radius)):
+            raise ValueError("the hose laid through centerline leaves the workspace or crosses "
+                             "itself")
+        self.goal = np.asarray(goal, dtype=float).copy()
+        self.turn = 0
+        self.steps = 0
+        self.trajectory = [self.robots.copy()]
+        return self._observe()
+
     def _snapshot(self) -> dict:
         return {"hose": self.hose.get_state(), "robots": self.robots.copy(),
                 "goal": self.goal.copy(), "turn": self.turn}

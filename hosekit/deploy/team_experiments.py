@@ -78,6 +78,9 @@ class TeamRun:
     """Fresh greedy test episodes after training; our choice (thesis §5.6 uses 1000)."""
     state_capacity: int = 200_000
     """Rows of the Q-table (distinct states numbered on first visit); our choice."""
+    robot_max_force: float = 10.0
+    """Force limit of every robot, N; our choice (the single-robot task's 10 N; other values
+    only for the sensitivity study)."""
     alpha: float = 1.0
     """Step size α; thesis §5.3 (1: deterministic environment assumed)."""
     gamma: float = 0.9
@@ -99,7 +102,8 @@ class TeamRun:
     def task(self) -> TeamConfig:
         """The :class:`TeamConfig` of this run (other fields at their defaults)."""
         return TeamConfig(n_robots=self.n_robots, cell_size=self.cell_size,
-                          reward_code=self.reward_code, state_capacity=self.state_capacity)
+                          reward_code=self.reward_code, state_capacity=self.state_capacity,
+                          robot_max_force=self.robot_max_force)
 
     def settings(self) -> AgentSettings:
         """The agent's settings; its step limit is the task's (§5.8)."""
@@ -208,11 +212,44 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
     return result
 
 
+def move_feasibility(config: TeamConfig, n_configurations: int,
+                     rng: np.random.Generator) -> pd.DataFrame:
+    """How often each robot's moves can be executed from fresh Algorithm 5.1 configurations.
+
+    For ``n_configurations`` fresh configurations, every robot tries each of the four moves
+    from the same starting configuration (the others hold still). Returns one row per robot:
+    the fraction of moves that are executed (inconclusive or goal) and the fractions that fail
+    as blocked (force limit), collision (robot runs into the hose) or other.
+    """
+    if isinstance(n_configurations, bool) or not isinstance(n_configurations, int) or \
+            n_configurations < 1:
+        raise ValueError(f"n_configurations must be an integer >= 1, got {n_configurations!r}")
+    env = HoseTeamEnv(config)
+    counts = [Counter() for _ in range(config.n_robots)]
+    for seed in rng.integers(0, 2**63 - 1, size=n_configurations):
+        env.reset(seed=int(seed))
+        start = env._snapshot()
+        for robot in range(config.n_robots):
+            for action in range(4):
+                env._load({**start, "turn": robot})
+                env._observe()
+                _, _, _, _, info = env.step(action)
+                kind = "executed" if info["outcome"] != "failure" else \
+                    failure_kind(info["reason"])
+                counts[robot][kind if kind in ("executed", "blocked", "collision")
+                              else "other"] += 1
+    total = 4 * n_configurations
+    return pd.DataFrame([{"robot": r + 1, "robot_max_force": config.robot_max_force,
+                          **{k: counts[r][k] / total
+                             for k in ("executed", "blocked", "collision", "other")}}
+                         for r in range(config.n_robots)])
+
+
 def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 50) -> dict:
     """Train one agent as :func:`train_and_test` does, then record a greedy test episode for
     drawing: the first of ``n_search`` fresh test configurations that reaches the goal, else
-    the longest one. Returns :func:`greedy_episode`'s record plus ``searched`` (episodes
-    tried)."""
+    the one in which the robots move most. Returns :func:`greedy_episode`'s record plus
+    ``searched`` (episodes tried)."""
     train_seed, test_seed = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(2)
     task = config.task()
     train_env = HoseTeamEnv(task, state_pool=True)
@@ -228,7 +265,9 @@ def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 5
         episode["searched"] = k + 1
         if episode["outcome"] == "goal":
             return episode
-        if best is None or len(episode["hoses"]) > len(best["hoses"]):
+        episode["moves"] = int(np.count_nonzero(np.any(np.diff(episode["robots"], axis=0) != 0,
+                                                        axis=(1, 2))))
+        if best is None or episode["moves"] > best["moves"]:
             best = episode
     return best
 
@@ -323,5 +362,5 @@ def best_reward_share(frame: pd.DataFrame, reward_code: int,
 
 
 __all__ = ["ALGORITHM_LABELS", "OUTCOMES", "TeamRun", "best_reward_share", "example_episode",
-           "failure_kind", "greedy_episode", "greedy_outcomes", "mean_ci", "rate_ci",
-           "results_frame", "summarise", "train_and_test", "wilson_interval"]
+           "failure_kind", "greedy_episode", "greedy_outcomes", "mean_ci", "move_feasibility",
+           "rate_ci", "results_frame", "summarise", "train_and_test", "wilson_interval"]
