@@ -81,6 +81,9 @@ class DeployRun:
     pooled state met while learning, dimensionless; our choice (§5.6 gives no rate)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
+    protocol: int = 1
+    """Revision of :func:`train_and_test`; it enters the sweep cache key, so raising it when
+    the protocol changes its results keeps stale cached results from being read."""
 
     def __post_init__(self):
         if self.algorithm not in ALGORITHM_LABELS:
@@ -125,16 +128,19 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
 
     Each episode resets ``env`` with a seed drawn from ``seed`` and follows ``policy[state]``
     until a terminal state (goal or failure) or the task's step limit (inconclusive, §5.3).
-    Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps}``.
+    Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps,
+    "initial_states": [state of each reset]}``.
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes!r}")
     seeds = np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
     counts = dict.fromkeys(OUTCOMES, 0)
     steps = 0
+    initial_states = []
     limit = env.config.step_limit
     for episode_seed in seeds:
         state, info = env.reset(seed=int(episode_seed))
+        initial_states.append(int(state))
         for _ in range(limit):
             state, _, terminated, truncated, info = env.step(int(policy[state]))
             steps += 1
@@ -142,6 +148,7 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
                 break
         counts[info["outcome"]] += 1
     counts["steps"] = steps
+    counts["initial_states"] = initial_states
     return counts
 
 
@@ -176,7 +183,9 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     counters ``env_steps`` (simulator calls), ``env_resets``, ``cache_hits``, ``restores``,
     ``cache_fraction``, ``agent_steps``; ``train_time_s`` (training wall time) and
     ``job_time_s`` (everything, tests included); ``states_visited``; ``mismatch_fraction`` and
-    ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8).
+    ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8);
+    ``validation_starts`` (the initial states of the first 16 validation episodes: they depend
+    on the job's seed only, not on training).
     """
     if not isinstance(config, DeployRun):
         raise ValueError(f"config must be a DeployRun, got {type(config).__name__}")
@@ -239,6 +248,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "mismatch_fraction": float(mismatch["mismatch_fraction"]),
         "mismatch_compared": int(mismatch["compared"]),
         "policy": policy.astype(np.int8),
+        "validation_starts": tuple(counts["initial_states"][:16]),
     }
 
 
@@ -424,7 +434,9 @@ class StudySize:
     test_every: int
     """Training episodes between learning-curve points (thesis: 1000)."""
     n_curve_tests: int
-    """Greedy test episodes per learning-curve point (thesis: 100)."""
+    """Greedy test episodes per learning-curve point of the Table 5.3 runs (thesis: 100)."""
+    sweep_curve_tests: int
+    """Greedy test episodes per learning-curve point of the sweep runs (thesis: 100)."""
     n_validation: int
     """Validation episodes of each Table 5.3 run (thesis: 1000)."""
     sweep_validation: int
@@ -441,14 +453,14 @@ class StudySize:
 
 STUDY_SIZES = {
     "smoke": StudySize(table_episodes=40, sweep_episodes=20, test_every=20, n_curve_tests=5,
-                       n_validation=10, sweep_validation=5, n_seeds=2,
+                       sweep_curve_tests=2, n_validation=10, sweep_validation=5, n_seeds=2,
                        models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,)),
-    "quick": StudySize(table_episodes=10_000, sweep_episodes=1000, test_every=1000,
-                       n_curve_tests=100, n_validation=300, sweep_validation=100, n_seeds=3,
-                       models_coarse=("X0", "Xc", "X1", "X2"), models_fine=("X0", "Xc"),
-                       rewards_fine=(10, 40, 50, 80, 90)),
+    "quick": StudySize(table_episodes=8000, sweep_episodes=600, test_every=1000,
+                       n_curve_tests=100, sweep_curve_tests=20, n_validation=300,
+                       sweep_validation=100, n_seeds=3, models_coarse=("X0", "Xc", "X1"),
+                       models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90)),
     "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
-                      n_validation=1000, sweep_validation=100, n_seeds=5,
+                      sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
                       models_coarse=("X0", "Xc", "XP", "X1", "X2"), models_fine=("X0", "Xc"),
                       rewards_fine=REWARD_CODES),
 }
@@ -484,6 +496,6 @@ def sweep_configs(size: StudySize) -> list[DeployRun]:
         configs.append(DeployRun(cell_size=cell, state_model=model, reward_code=code,
                                  algorithm="q_learning", n_episodes=episodes,
                                  test_every=max(size.test_every, episodes // 20),
-                                 n_curve_tests=size.n_curve_tests,
+                                 n_curve_tests=size.sweep_curve_tests,
                                  n_validation=size.sweep_validation, mismatch_samples=0))
     return configs

@@ -28,10 +28,15 @@ def design_hierarchy_figure(tree: dict):
     """Fig. 5.5: the order in which the parameters are chosen (state definition, then
     discretisation step, then reward system), listing the values present in ``tree``
     (:func:`~hosekit.deploy.experiments.design_tree`)."""
-    models = list(tree)
+    models = list(dict.fromkeys(STATE_MODEL_LABELS.get(name.split(" ")[0], name)
+                                for name in tree))
+    algorithms = list(dict.fromkeys(name.split("(")[-1].rstrip(")") for name in tree
+                                    if "(" in name))
     cells = sorted({cell for branch in tree.values() for cell in branch})
     rewards = sorted({r for branch in tree.values() for rs in branch.values() for r in rs})
-    levels = [("state definition", models), ("discretisation step Δs", cells),
+    models = [",  ".join(models[:3]) + (",\n" + ",  ".join(models[3:]) if models[3:] else "")]
+    title = "state definition" + (f" ({', '.join(algorithms)})" if algorithms else "")
+    levels = [(title, models), ("discretisation step Δs", cells),
               ("reward system (Table 5.1)", [str(r) for r in rewards])]
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for k, (title, values) in enumerate(levels):

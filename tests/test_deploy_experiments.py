@@ -1,0 +1,193 @@
+"""The chapter 5 protocol (hosekit.deploy.experiments) and its figures, on tiny runs."""
+
+import math
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import pytest
+
+from hosekit.deploy import HoseDeployEnv, plots
+from hosekit.deploy import experiments as ex
+from hosekit.sweeps import jobs, run_sweep
+
+matplotlib.use("Agg")
+
+TINY = {"n_episodes": 30, "test_every": 10, "n_curve_tests": 4, "n_validation": 12}
+
+
+@pytest.fixture(scope="module")
+def q_run():
+    return ex.train_and_test(ex.DeployRun(**TINY), np.random.default_rng(1))
+
+
+@pytest.fixture(scope="module")
+def trq_run():
+    config = ex.DeployRun(state_model="X1", algorithm="trq", mismatch_samples=20, **TINY)
+    return ex.train_and_test(config, np.random.default_rng(2))
+
+
+def test_protocol_rates_sum_to_one_and_the_curve_has_a_point_per_block(q_run):
+    assert q_run["episodes"] == 30
+    assert q_run["success"] + q_run["failure"] + q_run["inconclusive"] == pytest.approx(1.0)
+    assert q_run["n_validation"] == 12
+    curve = q_run["curve"]
+    assert curve["episodes"] == [0, 10, 20, 30]
+    for k in range(4):
+        total = curve["success"][k] + curve["failure"][k] + curve["inconclusive"][k]
+        assert total == pytest.approx(1.0)
+    assert np.all(np.diff(curve["env_steps"]) > 0)
+    assert q_run["env_steps"] == curve["env_steps"][-1] > 0
+    assert q_run["cache_hits"] == 0 and math.isnan(q_run["mismatch_fraction"])
+    assert q_run["policy"].shape == (512,) and q_run["policy"].dtype == np.int8
+
+
+def test_curve_blocks_need_not_divide_the_episodes():
+    result = ex.train_and_test(ex.DeployRun(n_episodes=25, test_every=10, n_curve_tests=2,
+                                            n_validation=2), np.random.default_rng(0))
+    assert result["curve"]["episodes"] == [0, 10, 20, 25]
+
+
+def test_validation_does_not_follow_training():
+    """The validation stream is its own SeedSequence child: training longer, or not at all,
+    leaves the validation initial states unchanged (the same job seed)."""
+    runs = [ex.train_and_test(ex.DeployRun(n_episodes=n, test_every=10, n_curve_tests=1,
+                                           n_validation=8), np.random.default_rng(7))
+            for n in (0, 20)]
+    assert runs[0]["validation_starts"] == runs[1]["validation_starts"]
+    assert len(runs[0]["validation_starts"]) == 8
+    other = ex.train_and_test(ex.DeployRun(n_episodes=0, n_validation=8),
+                              np.random.default_rng(8))
+    assert other["validation_starts"] != runs[0]["validation_starts"]
+
+
+def test_greedy_outcomes_count_every_episode_and_are_reproducible():
+    env = HoseDeployEnv(state_model="X0")
+    policy = np.zeros(env.observation_space.n, dtype=np.int64)
+    first = ex.greedy_outcomes(env, policy, 15, 3)
+    second = ex.greedy_outcomes(env, policy, 15, 3)
+    assert first == second
+    assert first["goal"] + first["failure"] + first["inconclusive"] == 15
+    assert len(first["initial_states"]) == 15
+    with pytest.raises(ValueError, match="n_episodes"):
+        ex.greedy_outcomes(env, policy, 0, 3)
+
+
+def test_trq_job_reports_cache_and_determinism(trq_run):
+    assert trq_run["cache_hits"] > 0
+    assert 0 < trq_run["cache_fraction"] < 1
+    assert trq_run["agent_steps"] == trq_run["env_steps"] + trq_run["cache_hits"]
+    assert 0 < trq_run["mismatch_compared"] <= 20
+    assert 0.0 <= trq_run["mismatch_fraction"] <= 1.0
+
+
+def test_wilson_interval_known_values():
+    low, high = ex.wilson_interval(0, 10)
+    assert low == 0.0 and high == pytest.approx(0.2775, abs=1e-4)
+    low, high = ex.wilson_interval(5, 10)
+    assert (low, high) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    low, high = ex.wilson_interval(73, 100)
+    assert low < 0.73 < high and high - low < 0.2
+    for args in ((11, 10), (-1, 10), (0, 0)):
+        with pytest.raises(ValueError):
+            ex.wilson_interval(*args)
+
+
+def test_mean_ci_is_student_t_over_seeds():
+    mean, low, high = ex.mean_ci([1.0, 2.0, 3.0])
+    assert mean == 2.0
+    assert (low, high) == pytest.approx((2 - 2.4841, 2 + 2.4841), abs=1e-3)
+    assert math.isnan(ex.mean_ci([4.0])[1])
+    assert math.isnan(ex.mean_ci([])[0])
+
+
+def test_rate_ci_uses_wilson_for_one_seed_and_t_for_several():
+    assert ex.rate_ci([0.5], 10) == pytest.approx((0.5, 0.2366, 0.7634), abs=1e-4)
+    assert ex.rate_ci([0.2, 0.4], 10) == pytest.approx(ex.mean_ci([0.2, 0.4]))
+
+
+def _frame():
+    rows = []
+    for replicate in (0, 1):
+        for model, shift in (("X0", 0.0), ("X1", 0.1)):
+            for code, success in ((10, 0.5), (50, 0.7), (90, 0.1)):
+                rows.append({"cell_size": 0.5, "state_model": model, "algorithm": "q_learning",
+                             "reward_code": code, "replicate": replicate,
+                             "success": success + shift + 0.01 * replicate,
+                             "failure": 0.0, "inconclusive": 0.0, "n_validation": 100})
+    return pd.DataFrame(rows)
+
+
+def test_reward_ranks_and_paired_differences():
+    frame = _frame()
+    ranks = ex.reward_ranks(frame)
+    assert set(ranks[ranks.reward_code == 50]["rank"]) == {1.0}
+    assert set(ranks[ranks.reward_code == 90]["rank"]) == {3.0}
+    assert np.allclose(ex.mean_rank_by_seed(ranks, 10), [2.0, 2.0])
+    difference = ex.paired_difference(frame, "success", "state_model", "X1", "X0")
+    assert np.allclose(difference, [0.1, 0.1])
+    assert ex.paired_difference(frame, "success", "state_model", "X2", "X0").size == 0
+
+
+def test_summarise_gives_means_and_bounds_per_group():
+    summary = ex.summarise(_frame(), ["state_model", "reward_code"])
+    assert len(summary) == 6 and set(summary["n_seeds"]) == {2}
+    row = summary[(summary.state_model == "X1") & (summary.reward_code == 50)].iloc[0]
+    assert row["success"] == pytest.approx(0.805)
+    assert row["success_low"] < row["success"] < row["success_high"]
+
+
+def test_study_plans():
+    quick = ex.STUDY_SIZES["quick"]
+    configs = ex.sweep_configs(quick)
+    assert len(configs) == 9 * len(quick.models_coarse) + \
+        len(quick.models_fine) * len(quick.rewards_fine)
+    assert all(c.algorithm == "q_learning" for c in configs)
+    full = ex.sweep_configs(ex.STUDY_SIZES["full"])
+    x0 = next(c for c in full if (c.state_model, c.cell_size, c.reward_code) == ("X0", 0.5, 90))
+    assert x0.n_episodes == 37_970_000  # Table 5.2
+    table = ex.table_5_3_configs(ex.STUDY_SIZES["full"])
+    assert [(c.state_model, c.algorithm, c.n_episodes) for c in table[:3]] == [
+        ("X0", "q_learning", 76_000_000), ("X1", "trq", 17_390_000),
+        ("X2", "trq", 14_260_000)]
+    tree = ex.design_tree(configs)
+    assert tree["X0 (Q-learning)"]["0.5 m"] == list(ex.REWARD_CODES)
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"algorithm": "sarsa"}, "algorithm"), ({"n_episodes": -1}, "n_episodes"),
+    ({"test_every": 0}, "test_every"), ({"reward_code": 11}, "reward_code"),
+])
+def test_invalid_runs_name_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        ex.DeployRun(**fields)
+
+
+def test_train_and_test_runs_as_a_cached_sweep_job(tmp_path):
+    config = ex.DeployRun(n_episodes=5, test_every=5, n_curve_tests=1, n_validation=2)
+    first = run_sweep(jobs(ex.train_and_test, [config], 2), root_seed=0, executor="serial",
+                      cache_dir=tmp_path, progress=False).raise_if_failed()
+    again = run_sweep(jobs(ex.train_and_test, [config], 2), root_seed=0, executor="serial",
+                      cache_dir=tmp_path, progress=False)
+    assert again.cached == 2
+    frame = ex.results_frame(first)
+    assert list(frame["replicate"]) == [0, 1] and set(frame["episodes"]) == {5}
+    curves = ex.curves_frame(first)
+    assert len(curves) == 4
+
+
+def test_figures_draw(q_run, tmp_path):
+    env = HoseDeployEnv(state_model="X0")
+    env.reset(seed=0)
+    fig, _ = plots.initial_configuration_figure(env)
+    episode = ex.greedy_episode(env, q_run["policy"], 5)
+    assert episode["hoses"].shape[0] == len(episode["actions"]) + 1
+    plots.episode_figure(episode, env.config)
+    plots.hose_evolution_figure(episode, env.config)
+    gif = plots.episode_gif(episode, env.config, tmp_path / "episode.gif")
+    assert gif.stat().st_size > 0
+    plots.reward_distance_figure()
+    tree = ex.design_tree(ex.sweep_configs(ex.STUDY_SIZES["smoke"]))
+    plots.design_hierarchy_figure(tree)
+    plots.design_tree_figure(tree)
+    matplotlib.pyplot.close("all")
