@@ -191,3 +191,25 @@ def test_figures_draw(q_run, tmp_path):
     plots.design_hierarchy_figure(tree)
     plots.design_tree_figure(tree)
     matplotlib.pyplot.close("all")
+
+
+def test_failure_reasons_add_up_to_the_failure_rate(q_run):
+    assert sum(q_run["failure_reasons"].values()) == pytest.approx(q_run["failure"])
+    assert all(isinstance(reason, str) and reason for reason in q_run["failure_reasons"])
+
+
+def test_lattice_reachability_on_hand_built_configurations():
+    env = HoseDeployEnv(state_model="X0")
+    hose = np.array([[0, 0], [0.6, 0], [0.6, 0.4]])  # tip (0.6, 0.4)
+    env.set_configuration(hose, goal=(0.2, 0.3))  # one cell west: reachable
+    assert ex.lattice_reachable(env)
+    env.set_configuration(hose, goal=(-0.9, -0.9))  # its cell's lattice points are > 1 m out
+    assert not ex.lattice_reachable(env)
+
+
+def test_reference_controller_counts_every_episode():
+    env = HoseDeployEnv(state_model="X0")
+    counts = ex.reference_outcomes(env, 10, 0)
+    assert counts["goal"] + counts["failure"] + counts["inconclusive"] == 10
+    assert 0 <= counts["reachable"] <= 10
+    assert sum(counts["reasons"].values()) == counts["failure"]

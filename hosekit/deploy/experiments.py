@@ -37,7 +37,7 @@ import pandas as pd
 from scipy import stats
 
 from hosekit.agents import AgentSettings, make_agent
-from hosekit.deploy.config import ACTIONS, REWARD_CODES, TaskConfig
+from hosekit.deploy.config import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.deploy.env import HoseDeployEnv
 
 OUTCOMES = ("goal", "failure", "inconclusive")
@@ -81,7 +81,7 @@ class DeployRun:
     pooled state met while learning, dimensionless; our choice (§5.6 gives no rate)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
-    protocol: int = 1
+    protocol: int = 2
     """Revision of :func:`train_and_test`; it enters the sweep cache key, so raising it when
     the protocol changes its results keeps stale cached results from being read."""
 
@@ -129,7 +129,7 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
     Each episode resets ``env`` with a seed drawn from ``seed`` and follows ``policy[state]``
     until a terminal state (goal or failure) or the task's step limit (inconclusive, §5.3).
     Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps,
-    "initial_states": [state of each reset]}``.
+    "initial_states": [state of each reset], "reasons": {failure reason: k}}``.
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes!r}")
@@ -137,6 +137,7 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
     counts = dict.fromkeys(OUTCOMES, 0)
     steps = 0
     initial_states = []
+    reasons: dict[str, int] = {}
     limit = env.config.step_limit
     for episode_seed in seeds:
         state, info = env.reset(seed=int(episode_seed))
@@ -147,7 +148,10 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
             if terminated or truncated:
                 break
         counts[info["outcome"]] += 1
+        if info["outcome"] == "failure":
+            reasons[info["reason"]] = reasons.get(info["reason"], 0) + 1
     counts["steps"] = steps
+    counts["reasons"] = reasons
     counts["initial_states"] = initial_states
     return counts
 
@@ -171,6 +175,48 @@ def greedy_episode(env: HoseDeployEnv, policy: np.ndarray, seed: int) -> dict:
             "initial_variables": initial, "seed": int(seed)}
 
 
+def lattice_reachable(env: HoseDeployEnv) -> bool:
+    """Whether the goal's cell holds a point the robot can reach by whole-cell moves from its
+    current position without the tip going farther from the source than the hose's length (a
+    necessary condition for success, ignoring collisions and forces)."""
+    cell = env.config.cell_size
+    n = env.config.cells_per_side
+    half = 0.5 * env.config.workspace
+    goal_cell = env.perception.cell(env.goal)
+    offsets = np.arange(-n, n + 1) * cell
+    points = env.robot + np.stack(np.meshgrid(offsets, offsets), axis=-1).reshape(-1, 2)
+    points = points[np.all(np.abs(points) <= half, axis=1)
+                    & (np.linalg.norm(points, axis=1) <= env.hose_params.length)]
+    return any(env.perception.cell(p) == goal_cell for p in points)
+
+
+def reference_outcomes(env: HoseDeployEnv, n_episodes: int, seed) -> dict:
+    """A hand-written reference controller (our choice, not in the thesis), to gauge how hard
+    the task is: each step takes the action that brings the robot closest to the goal among
+    those whose V flag is clear (any action if all are flagged). Returns the counts of
+    :func:`greedy_outcomes` plus ``reachable``, the episodes whose goal passes
+    :func:`lattice_reachable` at the start."""
+    steps = env.config.cell_size * np.array(ACTION_STEPS)
+    seeds = np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
+    counts = dict.fromkeys(OUTCOMES, 0)
+    counts["reachable"] = 0
+    reasons: dict[str, int] = {}
+    for episode_seed in seeds:
+        env.reset(seed=int(episode_seed))
+        counts["reachable"] += lattice_reachable(env)
+        for _ in range(env.config.step_limit):
+            flags = np.array([env.variables["V"] >> a & 1 for a in range(len(ACTIONS))])
+            distance = np.linalg.norm(env.robot + steps - env.goal, axis=1) + 100.0 * flags
+            _, _, terminated, truncated, info = env.step(int(np.argmin(distance)))
+            if terminated or truncated:
+                break
+        counts[info["outcome"]] += 1
+        if info["outcome"] == "failure":
+            reasons[info["reason"]] = reasons.get(info["reason"], 0) + 1
+    counts["reasons"] = reasons
+    return counts
+
+
 # --- the job ----------------------------------------------------------------------------------
 
 def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
@@ -185,7 +231,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     ``job_time_s`` (everything, tests included); ``states_visited``; ``mismatch_fraction`` and
     ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8);
     ``validation_starts`` (the initial states of the first 16 validation episodes: they depend
-    on the job's seed only, not on training).
+    on the job's seed only, not on training); ``failure_reasons`` (fraction of the validation
+    episodes failing for each reason).
     """
     if not isinstance(config, DeployRun):
         raise ValueError(f"config must be a DeployRun, got {type(config).__name__}")
@@ -249,6 +296,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "mismatch_compared": int(mismatch["compared"]),
         "policy": policy.astype(np.int8),
         "validation_starts": tuple(counts["initial_states"][:16]),
+        "failure_reasons": {reason: k / config.n_validation
+                            for reason, k in sorted(counts["reasons"].items())},
     }
 
 

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from hosekit.deploy.config import STATE_MODEL_LABELS, TaskConfig
+from hosekit.deploy.experiments import ALGORITHM_LABELS
 from hosekit.deploy.rewards import TERMINAL_REWARDS, inconclusive_reward
 from hosekit.plots import HOSE_COLOR, ROBOT_COLOR
 
@@ -206,7 +207,7 @@ def learning_curve_figure(curves, title: str):
     ax.set_ylabel("greedy test episodes (%)")
     ax.set_ylim(0, 100)
     ax.set_title(f"{title} (mean of {n_seeds} seeds, band: range)", fontsize=10)
-    ax.legend(fontsize=8, loc="center right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3)
     return fig, ax
 
 
@@ -330,10 +331,10 @@ def table_5_3_figure(table):
                label=f"{rate}, ours")
         ax.bar(x + offset + width, 100 * table[f"thesis_{rate}"].to_numpy(), width,
                color=OUTCOME_COLORS[rate], alpha=0.35, hatch="//", label=f"{rate}, thesis")
-    ax.set_xticks(x, [f"{m}\n{a}" for m, a in zip(table["state_model"], table["algorithm"],
-                                                  strict=True)])
+    ax.set_xticks(x, [f"{m}\n{ALGORITHM_LABELS.get(a, a)}"
+                      for m, a in zip(table["state_model"], table["algorithm"], strict=True)])
     ax.set_ylabel("validation episodes (%)")
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, 110)
     ax.legend(fontsize=7, ncol=3)
     ax.set_title("Table 5.3: ours (solid, 95 % CI) beside the thesis (hatched)", fontsize=10)
     return fig, ax
