@@ -315,7 +315,8 @@ def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, 
 
 # --- tables from sweeps -----------------------------------------------------------------------
 
-CONFIG_COLUMNS = ("n_robots", "cell_size", "reward_code", "algorithm", "n_episodes")
+CONFIG_COLUMNS = ("n_robots", "cell_size", "reward_code", "algorithm", "n_episodes",
+                  "robot_max_force")
 RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked")
 
 

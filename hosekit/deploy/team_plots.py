@@ -89,8 +89,9 @@ def episode_figure(episode: dict, n_panels: int = 4):
         ax.set_xlabel("x (m)")
     axes[0, 0].set_ylabel("y (m)")
     axes[0, 0].legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"Greedy episode (seed {episode['seed']}): {episode['outcome']}, "
-                 f"{episode['reason']}", fontsize=10)
+    reason = f" ({episode['reason']})" if episode["reason"] else ""
+    fig.suptitle(f"Greedy test episode from a fresh configuration: {episode['outcome']}{reason}",
+                 fontsize=10)
     fig.tight_layout()
     return fig, axes
 
