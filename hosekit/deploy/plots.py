@@ -19,6 +19,13 @@ from hosekit.plots import HOSE_COLOR, ROBOT_COLOR
 
 OUTCOME_COLORS = {"success": "#2b8a3e", "failure": "#c92a2a", "inconclusive": "#1971c2"}
 """Green, red, blue as in the thesis's Figs. 5.4 and 5.10."""
+def _top(summary, rate) -> float:
+    """Upper y limit (percent): the largest upper bound plus a margin, at most 100."""
+    values = summary[[rate, f"{rate}_high"]].to_numpy(dtype=float)
+    largest = np.nanmax(values) if np.isfinite(values).any() else 1.0
+    return float(min(100.0, 10 * np.ceil((100 * largest + 5) / 10)))
+
+
 RATE_LABELS = {"success": "success (goal reached)", "failure": "failure",
                "inconclusive": "inconclusive (step limit)"}
 
@@ -259,7 +266,7 @@ def rates_by_reward_figure(summary, rate: str, series=("state_model", "cell_size
     ax.set_xticks(x, [str(r) for r in rewards])
     ax.set_xlabel("reward system (Table 5.1)")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, _top(summary, rate))
     n_seeds = int(summary["n_seeds"].min())
     ax.set_title((title + " " if title else "") + f"(95 % CI over {n_seeds} seeds)",
                  fontsize=10)
@@ -283,8 +290,9 @@ def summary_by_reward_figure(summary, rate: str):
     ax.set_xticks(sorted(summary["reward_code"].unique()))
     ax.set_xlabel("reward system (Table 5.1)")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
-    ax.set_ylim(0, 100)
-    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by reward system", fontsize=10)
+    ax.set_ylim(0, _top(summary, rate))
+    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by reward system (95 % CI over seeds)",
+                 fontsize=10)
     ax.legend(fontsize=8, ncol=2)
     return fig, ax
 
@@ -309,7 +317,7 @@ def summary_by_state_figure(summary, rate: str):
     ax.set_xticks(range(len(names)), names)
     ax.set_xlabel("state model and discretisation step")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, _top(summary, rate))
     ax.set_title(f"{RATE_LABELS[rate].capitalize()} by state definition (mean over seeds)",
                  fontsize=10)
     ax.legend(fontsize=7, ncol=3)
