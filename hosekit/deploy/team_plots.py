@@ -47,9 +47,10 @@ def rate_bars(summary, rate: str, reward_codes=None, title: str | None = None):
     ax.set_xticks(x, [str(c) for c in codes])
     ax.set_xlabel("reward system (Table 5.1: lead robot only; 200–220: Tables 5.4–5.5)")
     ax.set_ylabel("% of test episodes")
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, 118)  # room above 100 % for the legend
+    ax.set_yticks(range(0, 101, 20))
     ax.set_title(title or f"Two robots: {RATE_TITLES[rate]}")
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(fontsize=7.5, ncol=len(series), loc="upper center", frameon=False)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return fig, ax
@@ -77,6 +78,11 @@ def draw_frame(ax, episode: dict, step: int) -> None:
     ax.set_aspect("equal")
 
 
+def _acted(episode: dict, step: int, prefix: str) -> str:
+    robot, action = episode["actions"][step - 1]
+    return f"{prefix}robot {robot + 1} {action}"
+
+
 def episode_figure(episode: dict, n_panels: int = 4):
     """A greedy test episode of the team: ``n_panels`` snapshots from start to end."""
     last = len(episode["hoses"]) - 1
@@ -84,7 +90,7 @@ def episode_figure(episode: dict, n_panels: int = 4):
     fig, axes = plt.subplots(1, len(steps), figsize=(3.1 * len(steps), 3.3), squeeze=False)
     for ax, step in zip(axes[0], steps, strict=True):
         draw_frame(ax, episode, step)
-        acted = "" if step == 0 else " — robot {} {}".format(*episode["actions"][step - 1])
+        acted = "" if step == 0 else _acted(episode, step, " — ")
         ax.set_title(f"step {step}{acted}", fontsize=9)
         ax.set_xlabel("x (m)")
     axes[0, 0].set_ylabel("y (m)")
@@ -102,7 +108,7 @@ def episode_frames(episode: dict, dpi: int = 70) -> list[np.ndarray]:
     for step in range(len(episode["hoses"])):
         fig, ax = plt.subplots(figsize=(4, 4), dpi=dpi)
         draw_frame(ax, episode, step)
-        acted = "start" if step == 0 else "robot {} {}".format(*episode["actions"][step - 1])
+        acted = "start" if step == 0 else _acted(episode, step, "")
         ax.set_title(f"step {step}: {acted}", fontsize=9)
         fig.canvas.draw()
         frames.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
