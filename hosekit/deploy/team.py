@@ -380,7 +380,10 @@ class HoseTeamEnv(gym.Env):
     Markov, the single Q-table would mix the values of the robots' actions, and TRQ's cached
     T(s, a) would be wrong half the time. ``info["variables"]`` carries the decoded tuple.
     Geometric tests use continuous positions and ignore ``attach_clearance`` metres of hose on
-    each side of a robot's own attachment.
+    each side of a robot's own attachment. §5.8 words Vr_k as "collision of the hose with
+    itself after robot r_k performs the action"; as in the single-robot task (§5.5: the mobile
+    extreme of the hose colliding with the hose) we read it as robot k's one-cell path meeting
+    the hose, which is also the failure it predicts.
 
     ## Rewards
 
