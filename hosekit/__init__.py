@@ -28,7 +28,9 @@ def check_profile(profile):
 
 
 def _register_environments():
-    """Make ``gymnasium.make("hosekit/HoseDeploy-v0", ...)`` work after ``import hosekit``."""
+    """Make ``gymnasium.make("hosekit/HoseDeploy-v0", ...)`` (one robot) and
+    ``gymnasium.make("hosekit/HoseDeployTeam-v0", ...)`` (n robots) work after
+    ``import hosekit``."""
     try:
         import gymnasium
     except ImportError:  # the physics and the agents work without Gymnasium
@@ -36,6 +38,9 @@ def _register_environments():
     if "hosekit/HoseDeploy-v0" not in gymnasium.registry:
         gymnasium.register(id="hosekit/HoseDeploy-v0",
                            entry_point="hosekit.deploy.env:HoseDeployEnv")
+    if "hosekit/HoseDeployTeam-v0" not in gymnasium.registry:
+        gymnasium.register(id="hosekit/HoseDeployTeam-v0",
+                           entry_point="hosekit.deploy.team:HoseTeamEnv")
 
 
 _register_environments()
