@@ -213,3 +213,16 @@ def test_reference_controller_counts_every_episode():
     assert counts["goal"] + counts["failure"] + counts["inconclusive"] == 10
     assert 0 <= counts["reachable"] <= 10
     assert sum(counts["reasons"].values()) == counts["failure"]
+
+
+def test_unseen_decisions_are_counted_against_the_known_states():
+    env = HoseDeployEnv(state_model="X0")
+    policy = np.zeros(env.observation_space.n, dtype=np.int64)
+    none = ex.greedy_outcomes(env, policy, 6, 1, known=np.zeros(512, dtype=bool))
+    every = ex.greedy_outcomes(env, policy, 6, 1, known=np.ones(512, dtype=bool))
+    assert none["unseen_decisions"] == none["steps"] > 0 and every["unseen_decisions"] == 0
+
+
+def test_states_visited_counts_what_training_observed(q_run):
+    assert 0 < q_run["states_visited"] <= 512
+    assert 0.0 <= q_run["unseen_decision_fraction"] <= 1.0

@@ -81,7 +81,7 @@ class DeployRun:
     pooled state met while learning, dimensionless; our choice (§5.6 gives no rate)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
-    protocol: int = 2
+    protocol: int = 3
     """Revision of :func:`train_and_test`; it enters the sweep cache key, so raising it when
     the protocol changes its results keeps stale cached results from being read."""
 
@@ -123,13 +123,15 @@ class DeployRun:
 # --- greedy testing ---------------------------------------------------------------------------
 
 def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
-                    seed: np.random.SeedSequence | int) -> dict:
+                    seed: np.random.SeedSequence | int, known: np.ndarray | None = None) -> dict:
     """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
 
     Each episode resets ``env`` with a seed drawn from ``seed`` and follows ``policy[state]``
     until a terminal state (goal or failure) or the task's step limit (inconclusive, §5.3).
     Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps,
-    "initial_states": [state of each reset], "reasons": {failure reason: k}}``.
+    "initial_states": [state of each reset], "reasons": {failure reason: k}}``; with
+    ``known`` (a boolean array over states, True where training observed the state) also
+    ``"unseen_decisions"``, the steps taken from states training never observed.
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes!r}")
@@ -138,11 +140,14 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
     steps = 0
     initial_states = []
     reasons: dict[str, int] = {}
+    unseen = 0
     limit = env.config.step_limit
     for episode_seed in seeds:
         state, info = env.reset(seed=int(episode_seed))
         initial_states.append(int(state))
         for _ in range(limit):
+            if known is not None and not known[state]:
+                unseen += 1
             state, _, terminated, truncated, info = env.step(int(policy[state]))
             steps += 1
             if terminated or truncated:
@@ -153,6 +158,8 @@ def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
     counts["steps"] = steps
     counts["reasons"] = reasons
     counts["initial_states"] = initial_states
+    if known is not None:
+        counts["unseen_decisions"] = unseen
     return counts
 
 
@@ -228,7 +235,9 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     ``wall_time_s`` after each block of ``test_every`` episodes, starting at 0); the training
     counters ``env_steps`` (simulator calls), ``env_resets``, ``cache_hits``, ``restores``,
     ``cache_fraction``, ``agent_steps``; ``train_time_s`` (training wall time) and
-    ``job_time_s`` (everything, tests included); ``states_visited``; ``mismatch_fraction`` and
+    ``job_time_s`` (everything, tests included); ``states_visited`` (states the training
+    simulator observed); ``unseen_decision_fraction`` (validation steps taken from states
+    training never observed, where the greedy action is a default); ``mismatch_fraction`` and
     ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8);
     ``validation_starts`` (the initial states of the first 16 validation episodes: they depend
     on the job's seed only, not on training); ``failure_reasons`` (fraction of the validation
@@ -267,7 +276,9 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         curve_point()
 
     policy = agent.greedy_policy()
-    counts = greedy_outcomes(test_env, policy, config.n_validation, validation_seed)
+    known = np.zeros(task.n_states, dtype=bool)
+    known[list(train_env.representatives)] = True
+    counts = greedy_outcomes(test_env, policy, config.n_validation, validation_seed, known)
     mismatch = {"compared": 0, "mismatch_fraction": math.nan}
     if config.algorithm == "trq" and config.mismatch_samples > 0:
         mismatch = train_env.transition_mismatch(agent.next_state,
@@ -289,8 +300,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "cache_fraction": counters.cache_fraction,
         "train_time_s": counters.wall_time_s,
         "job_time_s": time.perf_counter() - tic,
-        "states_visited": int(np.count_nonzero(np.any(agent.q != agent.settings.q_init,
-                                                      axis=1))),
+        "states_visited": int(known.sum()),
+        "unseen_decision_fraction": counts["unseen_decisions"] / max(counts["steps"], 1),
         "pool_size": len(train_env.pool),
         "mismatch_fraction": float(mismatch["mismatch_fraction"]),
         "mismatch_compared": int(mismatch["compared"]),
@@ -348,7 +359,8 @@ def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, 
 CONFIG_COLUMNS = ("cell_size", "state_model", "reward_code", "algorithm", "n_episodes")
 SCALAR_COLUMNS = ("episodes", "success", "failure", "inconclusive", "n_validation", "env_steps",
                   "env_resets", "cache_hits", "restores", "agent_steps", "cache_fraction",
-                  "train_time_s", "job_time_s", "states_visited", "pool_size",
+                  "train_time_s", "job_time_s", "states_visited", "unseen_decision_fraction",
+                  "pool_size",
                   "mismatch_fraction", "mismatch_compared")
 
 
@@ -491,7 +503,9 @@ class StudySize:
     sweep_validation: int
     """Validation episodes of each sweep run (thesis Figs. 5.8–5.9: 100)."""
     n_seeds: int
-    """Independent runs (seeds) of every configuration (the thesis: one)."""
+    """Independent runs (seeds) of every sweep configuration (the thesis: one)."""
+    table_seeds: int
+    """Independent runs (seeds) of every Table 5.3 configuration (the thesis: one)."""
     models_coarse: tuple[str, ...]
     """State models swept over the 9 rewards at 0.5 m (thesis Fig. 5.13: four)."""
     models_fine: tuple[str, ...]
@@ -503,14 +517,17 @@ class StudySize:
 STUDY_SIZES = {
     "smoke": StudySize(table_episodes=40, sweep_episodes=20, test_every=20, n_curve_tests=5,
                        sweep_curve_tests=2, n_validation=10, sweep_validation=5, n_seeds=2,
+                       table_seeds=2,
                        models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,)),
     "quick": StudySize(table_episodes=8000, sweep_episodes=600, test_every=1000,
                        n_curve_tests=100, sweep_curve_tests=20, n_validation=300,
-                       sweep_validation=100, n_seeds=3, models_coarse=("X0", "Xc", "X1"),
+                       sweep_validation=100, n_seeds=3, table_seeds=5,
+                       models_coarse=("X0", "Xc", "X1"),
                        models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90)),
     "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
                       sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
-                      models_coarse=("X0", "Xc", "XP", "X1", "X2"), models_fine=("X0", "Xc"),
+                      table_seeds=5, models_coarse=("X0", "Xc", "XP", "X1", "X2"),
+                      models_fine=("X0", "Xc"),
                       rewards_fine=REWARD_CODES),
 }
 """Run sizes of the chapter 5 notebook per profile (``full`` is the thesis's scale)."""
