@@ -195,8 +195,10 @@ class HoseDeployEnv(gym.Env):
         self.robot = snapshot["robot"].copy()
         self.goal = snapshot["goal"].copy()
 
-    def _observe(self) -> int:
-        self.variables = self.perception.variables(self.polyline(), self.robot, self.goal)
+    def _observe(self, poly=None) -> int:
+        if poly is None:
+            poly = self.polyline()
+        self.variables = self.perception.variables(poly, self.robot, self.goal)
         self.state = self.perception.encode(self.variables)
         if self.state not in self.representatives:
             self.representatives[self.state] = self._snapshot()
@@ -218,7 +220,9 @@ class HoseDeployEnv(gym.Env):
         return state, self._info("inconclusive", "reset")
 
     def step(self, action):
-        if not self.action_space.contains(action):
+        # the agents pass plain ints: skip the (slower) general space check for them
+        if not (type(action) is int and 0 <= action < len(ACTIONS)) and \
+                not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {len(ACTIONS)}) "
                              f"({', '.join(ACTIONS)}), got {action!r}")
         action = int(action)
@@ -226,9 +230,10 @@ class HoseDeployEnv(gym.Env):
         target = self.robot + cfg.cell_size * self._steps_array[action]
         half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
         outcome, reason = "inconclusive", ""
+        poly = None
         if self.variables["V"] >> action & 1:
             outcome, reason = "failure", "robot runs into the hose"
-        elif np.any(np.abs(target) > half):
+        elif abs(target[0]) > half or abs(target[1]) > half:
             outcome, reason = "failure", "tip leaves the workspace"
         else:
             before = self.hose.get_state()
@@ -248,15 +253,16 @@ class HoseDeployEnv(gym.Env):
                     outcome, reason = "failure", "hose leaves the workspace"
                 elif _self_intersects(poly):
                     outcome, reason = "failure", "hose crosses itself"
-                elif self.perception.cell(self.robot) == self.perception.cell(self.goal):
+                elif self.perception.cell(self.robot) == self.variables["Pd"]:  # goal fixed
                     outcome, reason = "goal", "tip in the goal cell"
         self.steps += 1
         self.trajectory.append(self.robot.copy())
-        state = self._observe()
+        state = self._observe(poly)
         if outcome == "inconclusive":
-            self.latest[state] = self._snapshot()
+            snapshot = self._snapshot()  # never mutated: _load copies what it reads
+            self.latest[state] = snapshot
             if self.state_pool:
-                self._add_to_pool()
+                self._add_to_pool(snapshot)
         distance = float(np.linalg.norm(self.robot - self.goal)) / cfg.distance_unit
         r = reward(cfg.reward_code, outcome, distance, self.variables["i"],
                    self.variables["c"])
@@ -264,11 +270,11 @@ class HoseDeployEnv(gym.Env):
         truncated = not terminated and self.steps >= cfg.step_limit
         return state, r, terminated, truncated, self._info(outcome, reason)
 
-    def _add_to_pool(self) -> None:
+    def _add_to_pool(self, snapshot: dict) -> None:
         if len(self.pool) < self.config.pool_size:
-            self.pool.append(self._snapshot())
+            self.pool.append(snapshot)
         else:
-            self.pool[int(self.np_random.integers(len(self.pool)))] = self._snapshot()
+            self.pool[int(self.np_random.integers(len(self.pool)))] = snapshot
 
     def _info(self, outcome: str, reason: str) -> dict:
         return {"outcome": outcome, "reason": reason, "steps": self.steps,

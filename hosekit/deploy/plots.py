@@ -113,7 +113,7 @@ def initial_configuration_figure(env):
                 color=ROBOT_COLOR, fontweight="bold")
     ax.annotate("Pd", env.goal, xytext=(10, -14), textcoords="offset points", fontsize=12,
                 color="#2b8a3e", fontweight="bold")
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper left", fontsize=8)
     ax.set_title(f"An initial configuration (Algorithm 5.1), {env.config.state_model}, "
                  f"Δs = {env.config.cell_size:g} m")
     return fig, ax
