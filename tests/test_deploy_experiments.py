@@ -226,3 +226,19 @@ def test_unseen_decisions_are_counted_against_the_known_states():
 def test_states_visited_counts_what_training_observed(q_run):
     assert 0 < q_run["states_visited"] <= 512
     assert 0.0 <= q_run["unseen_decision_fraction"] <= 1.0
+
+
+def test_training_env_pools_states_and_the_test_env_does_not(monkeypatch):
+    made = []
+
+    class Recording(HoseDeployEnv):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            made.append(self)
+
+    monkeypatch.setattr(ex, "HoseDeployEnv", Recording)
+    ex.train_and_test(ex.DeployRun(n_episodes=10, test_every=10, n_curve_tests=2,
+                                   n_validation=3), np.random.default_rng(0))
+    train, test = made
+    assert train.state_pool and train.pool  # states met while learning joined the pool
+    assert not test.state_pool and not test.pool
