@@ -242,3 +242,11 @@ def test_training_env_pools_states_and_the_test_env_does_not(monkeypatch):
     train, test = made
     assert train.state_pool and train.pool  # states met while learning joined the pool
     assert not test.state_pool and not test.pool
+
+
+def test_diagnostic_runs_change_only_the_step_size():
+    quick = ex.STUDY_SIZES["quick"]
+    table = ex.table_5_3_configs(quick)[0]
+    diagnostic = ex.diagnostic_configs(quick)[0]
+    assert diagnostic.alpha == ex.DIAGNOSTIC_ALPHA < 1 == table.alpha
+    assert diagnostic.replace(alpha=1.0) == table

@@ -445,11 +445,13 @@ def paired_difference(frame: pd.DataFrame, column: str, axis: str, value, baseli
 
 def design_tree(configs) -> dict:
     """The experimental design of Figs. 5.5–5.6 read from a sweep's own configurations: a
-    nested dict state model → cell size → sorted reward codes (with the algorithm)."""
+    nested dict state model (with the algorithm, and α where it is not 1) → cell size → sorted
+    reward codes."""
     tree: dict = {}
     for config in configs:
-        branch = tree.setdefault(f"{config.state_model} ({ALGORITHM_LABELS[config.algorithm]})",
-                                 {})
+        step = "" if config.alpha == 1 else f", α = {config.alpha:g}"
+        name = f"{config.state_model} ({ALGORITHM_LABELS[config.algorithm]}{step})"
+        branch = tree.setdefault(name, {})
         rewards = branch.setdefault(f"{config.cell_size:g} m", [])
         if config.reward_code not in rewards:
             rewards.append(config.reward_code)
@@ -565,3 +567,20 @@ def sweep_configs(size: StudySize) -> list[DeployRun]:
                                  n_curve_tests=size.sweep_curve_tests,
                                  n_validation=size.sweep_validation, mismatch_samples=0))
     return configs
+
+
+DIAGNOSTIC_ALPHA = 0.1
+"""Step size of our diagnostic Q-learning runs (our choice; the thesis uses α = 1 throughout,
+assuming a deterministic environment, §5.3)."""
+
+
+def diagnostic_configs(size: StudySize) -> list[DeployRun]:
+    """Our diagnostic runs (not in the thesis): Q-learning with α = ``DIAGNOSTIC_ALPHA`` on X0
+    and X1, reward 10, 0.5 m, as long as the Table 5.3 runs (10^7 episodes in ``full``). They
+    test whether α = 1 on a state that does not determine the hose is what holds Q-learning
+    back, and whether V helps once the values are averaged."""
+    episodes = size.table_episodes or 10_000_000
+    return [DeployRun(state_model=model, algorithm="q_learning", reward_code=10,
+                      alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
+                      n_curve_tests=size.n_curve_tests, n_validation=size.n_validation)
+            for model in ("X0", "X1")]
