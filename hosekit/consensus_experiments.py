@@ -24,7 +24,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 from numba import njit
-from scipy import stats
 
 from hosekit.consensus import (
     Path,
@@ -37,6 +36,7 @@ from hosekit.consensus import (
 )
 from hosekit.controllers import _cooperation_velocity, _tracker_force
 from hosekit.spring import _chain_step, check_force_bound
+from hosekit.stats import mean_ci
 
 # Tables 3.1 and 3.2 of the thesis, in units of 1e-3 m^2 (reference values, never outputs). The
 # thesis prints four e_dis values per row, for the pairs i = 0..3; totals are in m^2.
@@ -438,14 +438,7 @@ def mean_confidence_interval(values, level: float = 0.95) -> tuple[float, float,
     values = np.asarray(values, dtype=np.float64)
     if values.ndim != 1 or values.size < 1:
         raise ValueError("values must be a non-empty 1-d array")
-    if not 0 < level < 1:
-        raise ValueError(f"level must be in (0, 1), got {level!r}")
-    mean = float(values.mean())
-    if values.size < 2:
-        return mean, math.nan, math.nan
-    half = stats.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / math.sqrt(
-        values.size)
-    return mean, mean - float(half), mean + float(half)
+    return mean_ci(values, level)
 
 
 def performance_table(effect: HoseEffect, thesis: dict, stiffness: float) -> pd.DataFrame:

@@ -23,6 +23,7 @@ from tqdm.auto import tqdm
 
 from hosekit import _agent_kernels
 from hosekit.agents import ALGORITHMS, AgentSettings, QLearning, make_agent, optimal_q_values
+from hosekit.stats import mean_ci
 
 LABELS = {"q_learning": "Q-learning", "dyna_q": "Dyna-Q", "trq": "TRQ-learning"}
 """Display names of the algorithms."""
@@ -131,22 +132,6 @@ def run_comparison(config: ComparisonConfig, seed: int = 0, progress: bool = Tru
 def _copy(sequence: np.random.SeedSequence) -> np.random.SeedSequence:
     """A fresh SeedSequence with the same entropy and spawn key (so each use starts over)."""
     return np.random.SeedSequence(sequence.entropy, spawn_key=sequence.spawn_key)
-
-
-def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Mean and Student-t confidence interval over seeds (NaNs dropped)."""
-    from scipy import stats
-
-    values = np.asarray(values, dtype=float)
-    values = values[~np.isnan(values)]
-    if values.size == 0:
-        return math.nan, math.nan, math.nan
-    mean = float(values.mean())
-    if values.size == 1:
-        return mean, math.nan, math.nan
-    half = float(stats.t.ppf(0.5 + confidence / 2, values.size - 1)
-                 * values.std(ddof=1) / math.sqrt(values.size))
-    return mean, mean - half, mean + half
 
 
 def cost_to_optimal(result: ComparisonResult) -> pd.DataFrame:

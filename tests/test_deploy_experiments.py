@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from hosekit import stats
 from hosekit.deploy import HoseDeployEnv, plots
 from hosekit.deploy import experiments as ex
 from hosekit.sweeps import jobs, run_sweep
@@ -82,28 +83,30 @@ def test_trq_job_reports_cache_and_determinism(trq_run):
 
 
 def test_wilson_interval_known_values():
-    low, high = ex.wilson_interval(0, 10)
+    low, high = stats.wilson_interval(0, 10)
     assert low == 0.0 and high == pytest.approx(0.2775, abs=1e-4)
-    low, high = ex.wilson_interval(5, 10)
+    low, high = stats.wilson_interval(5, 10)
     assert (low, high) == pytest.approx((0.2366, 0.7634), abs=1e-4)
-    low, high = ex.wilson_interval(73, 100)
+    low, high = stats.wilson_interval(73, 100)
     assert low < 0.73 < high and high - low < 0.2
     for args in ((11, 10), (-1, 10), (0, 0)):
         with pytest.raises(ValueError):
-            ex.wilson_interval(*args)
+            stats.wilson_interval(*args)
 
 
 def test_mean_ci_is_student_t_over_seeds():
-    mean, low, high = ex.mean_ci([1.0, 2.0, 3.0])
+    mean, low, high = stats.mean_ci([1.0, 2.0, 3.0])
     assert mean == 2.0
     assert (low, high) == pytest.approx((2 - 2.4841, 2 + 2.4841), abs=1e-3)
-    assert math.isnan(ex.mean_ci([4.0])[1])
-    assert math.isnan(ex.mean_ci([])[0])
+    assert math.isnan(stats.mean_ci([4.0])[1])
+    assert math.isnan(stats.mean_ci([])[0])
 
 
-def test_rate_ci_uses_wilson_for_one_seed_and_t_for_several():
-    assert ex.rate_ci([0.5], 10) == pytest.approx((0.5, 0.2366, 0.7634), abs=1e-4)
-    assert ex.rate_ci([0.2, 0.4], 10) == pytest.approx(ex.mean_ci([0.2, 0.4]))
+def test_rate_ci_uses_wilson_for_one_seed_and_clipped_t_for_several():
+    assert stats.rate_ci([0.5], 10) == pytest.approx((0.5, 0.2366, 0.7634), abs=1e-4)
+    mean, low, high = stats.mean_ci([0.2, 0.4])
+    assert stats.rate_ci([0.2, 0.4], 10) == pytest.approx((mean, max(0.0, low), min(1.0, high)))
+    assert stats.rate_ci([0.0, 0.1], 10)[1] == 0.0  # a rate's interval stays in [0, 1]
 
 
 def _frame():

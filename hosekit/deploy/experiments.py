@@ -34,11 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from hosekit.agents import AgentSettings, make_agent
 from hosekit.deploy.config import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.deploy.env import HoseDeployEnv
+from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 OUTCOMES = ("goal", "failure", "inconclusive")
 """Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
@@ -310,48 +310,6 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "failure_reasons": {reason: k / config.n_validation
                             for reason, k in sorted(counts["reasons"].items())},
     }
-
-
-# --- confidence intervals ---------------------------------------------------------------------
-
-def wilson_interval(successes, n, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion ``successes / n``."""
-    if n <= 0 or not 0 <= successes <= n:
-        raise ValueError(f"need 0 <= successes <= n and n > 0, got {successes!r}, {n!r}")
-    if not 0 < confidence < 1:
-        raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
-    z = stats.norm.ppf(0.5 + confidence / 2)
-    p = successes / n
-    denominator = 1 + z**2 / n
-    centre = (p + z**2 / (2 * n)) / denominator
-    half = z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denominator
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Mean and Student-t confidence interval over independent seeds; NaN bounds for one seed."""
-    values = np.asarray(values, dtype=float)
-    values = values[np.isfinite(values)]
-    if values.size == 0:
-        return math.nan, math.nan, math.nan
-    mean = float(values.mean())
-    if values.size < 2:
-        return mean, math.nan, math.nan
-    half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / \
-        math.sqrt(values.size)
-    return mean, mean - half, mean + half
-
-
-def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Mean rate over seeds with a CI: Student t over seeds when there are two or more, else
-    the Wilson interval of the one seed's ``n_per_seed`` test episodes."""
-    rates = np.asarray(rates, dtype=float)
-    if rates.size >= 2:
-        return mean_ci(rates, confidence)
-    if rates.size == 1:
-        low, high = wilson_interval(round(rates[0] * n_per_seed), n_per_seed, confidence)
-        return float(rates[0]), low, high
-    return math.nan, math.nan, math.nan
 
 
 # --- tables from sweeps -----------------------------------------------------------------------

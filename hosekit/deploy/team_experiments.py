@@ -21,17 +21,16 @@ depends only on the stable pieces).
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from hosekit.agents import AgentSettings, make_agent
 from hosekit.deploy.team import TEAM_ACTIONS, HoseTeamEnv, TeamConfig
+from hosekit.stats import mean_ci, rate_ci, wilson_interval
 
 OUTCOMES = ("goal", "failure", "inconclusive")
 """Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
@@ -270,47 +269,6 @@ def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 5
         if best is None or episode["moves"] > best["moves"]:
             best = episode
     return best
-
-
-# --- confidence intervals ---------------------------------------------------------------------
-
-def wilson_interval(successes, n, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion ``successes / n``."""
-    if n <= 0 or not 0 <= successes <= n:
-        raise ValueError(f"need 0 <= successes <= n and n > 0, got {successes!r}, {n!r}")
-    z = stats.norm.ppf(0.5 + confidence / 2)
-    p = successes / n
-    denominator = 1 + z**2 / n
-    centre = (p + z**2 / (2 * n)) / denominator
-    half = z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denominator
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Mean and Student-t interval over independent seeds; NaN bounds for one seed."""
-    values = np.asarray(values, dtype=float)
-    values = values[np.isfinite(values)]
-    if values.size == 0:
-        return math.nan, math.nan, math.nan
-    mean = float(values.mean())
-    if values.size < 2:
-        return mean, math.nan, math.nan
-    half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / \
-        math.sqrt(values.size)
-    return mean, mean - half, mean + half
-
-
-def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, float]:
-    """Mean rate over seeds with a CI (Student t over two or more seeds, clipped to [0, 1];
-    Wilson on the one seed's ``n_per_seed`` episodes otherwise)."""
-    rates = np.asarray(rates, dtype=float)
-    if rates.size >= 2:
-        mean, low, high = mean_ci(rates, confidence)
-        return mean, max(0.0, low), min(1.0, high)
-    if rates.size == 1:
-        low, high = wilson_interval(round(rates[0] * n_per_seed), n_per_seed, confidence)
-        return float(rates[0]), low, high
-    return math.nan, math.nan, math.nan
 
 
 # --- tables from sweeps -----------------------------------------------------------------------
