@@ -13,11 +13,35 @@ Layers, bottom to top (each imports only from the layers below it):
 - running: :mod:`hosekit.run` (the papermill runner behind ``make figures``).
 """
 
+from pathlib import Path as _Path
+
 __version__ = "0.1.0"
+
+REPO_ROOT = _Path(__file__).resolve().parent.parent
+"""The repository (the default home of ``figures/``, ``data/`` and ``build/``)."""
 
 PROFILES = ("smoke", "quick", "full")
 """Run sizes shared by every notebook: ``smoke`` (seconds, for the tests), ``quick`` (the
 default: the whole suite in at most 15 minutes on 2 cores) and ``full`` (the thesis's scale)."""
+
+
+def code_digest() -> str:
+    """SHA-256 (16 hex digits) of every ``hosekit/**/*.py`` source: part of the sweep cache key,
+    so a cached result never outlives the code that computed it."""
+    global _CODE_DIGEST
+    if _CODE_DIGEST is None:
+        import hashlib
+
+        digest = hashlib.sha256()
+        package = _Path(__file__).resolve().parent
+        for path in sorted(package.rglob("*.py")):
+            digest.update(str(path.relative_to(package)).encode())
+            digest.update(path.read_bytes())
+        _CODE_DIGEST = digest.hexdigest()[:16]
+    return _CODE_DIGEST
+
+
+_CODE_DIGEST = None
 
 
 def check_profile(profile):

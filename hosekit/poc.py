@@ -917,28 +917,6 @@ THESIS_CLAIMS = {
 """For each measure of :func:`claim_measures`: the figure and the thesis's statement."""
 
 
-def replication_rows(line_run: LineFollowingRun, runs_by_seed: list[dict[str, PathRun]],
-                     profile: str) -> list[dict]:
-    """Rows of ``data/replication.csv`` for §2.2: the thesis's statements beside ours."""
-    from hosekit.report import replication_row
-
-    rows = [
-        replication_row("fig_2_3", "middle_robot_state_sequence",
-                        "stretching > advancing > shrinking > advancing (Fig. 2.3a-d)",
-                        " > ".join(_squeeze(line_run.state_sequence(1))), n_seeds=1,
-                        profile=profile),
-        replication_row("fig_2_3", "rear_robot_state_sequence",
-                        "stretching > advancing > stretching > shrinking (Fig. 2.3a-f)",
-                        " > ".join(_squeeze(line_run.state_sequence(2))), n_seeds=1,
-                        profile=profile),
-    ]
-    for name, (mean, low, high) in claim_measures(runs_by_seed).items():
-        item, statement = THESIS_CLAIMS[name]
-        rows.append(replication_row(item, name, statement, mean, low, high,
-                                    n_seeds=len(runs_by_seed), profile=profile))
-    return rows
-
-
 def _squeeze(sequence, longest: int = 8):
     """A long state sequence cut to its first ``longest`` states (a chattering tail)."""
     return sequence if len(sequence) <= longest else sequence[:longest] + ["..."]

@@ -7,9 +7,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hosekit import bspline
+from hosekit import bspline, poc
 from hosekit.plots import HOSE_COLOR, ROBOT_COLOR
 from hosekit.poc import ROBOT_NAMES, LineFollowingRun, PathRun, segment_box
+from hosekit.report import replication_row
 
 STATE_COLORS = {"stretching": "#c92a2a", "advancing": "#2f9e44", "shrinking": "#1971c2"}
 ROBOT_LINE_COLORS = ("#e8590c", "#7048e8", "#0c8599")
@@ -167,3 +168,23 @@ def path_following_figure(run: PathRun, title: str, fractions=(0.08, 0.5, 1.0)):
     fig.suptitle(title)
     fig.tight_layout()
     return fig, fig.axes
+
+
+def replication_rows(line_run: LineFollowingRun, runs_by_seed: list[dict[str, PathRun]],
+                     profile: str) -> list[dict]:
+    """Rows of ``data/replication.csv`` for §2.2: the thesis's statements beside ours."""
+    rows = [
+        replication_row("fig_2_3", "middle_robot_state_sequence",
+                        "stretching > advancing > shrinking > advancing (Fig. 2.3a-d)",
+                        " > ".join(poc._squeeze(line_run.state_sequence(1))), n_seeds=1,
+                        profile=profile),
+        replication_row("fig_2_3", "rear_robot_state_sequence",
+                        "stretching > advancing > stretching > shrinking (Fig. 2.3a-f)",
+                        " > ".join(poc._squeeze(line_run.state_sequence(2))), n_seeds=1,
+                        profile=profile),
+    ]
+    for name, (mean, low, high) in poc.claim_measures(runs_by_seed).items():
+        item, statement = poc.THESIS_CLAIMS[name]
+        rows.append(replication_row(item, name, statement, mean, low, high,
+                                    n_seeds=len(runs_by_seed), profile=profile))
+    return rows

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pandas as pd
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from hosekit import REPO_ROOT  # re-exported: the runner and notebooks import it from here
+
 REPLICATION_COLUMNS = [
     "item", "quantity", "thesis", "ours", "ci_low", "ci_high", "n_seeds", "profile",
 ]

@@ -329,7 +329,7 @@ def main(argv=None) -> int:
             continue
         print(f"[hosekit.run] {name} done in {time.perf_counter() - start:.0f} s -> {out}",
               flush=True)
-    if args.out is None:
+    if args.out is None and not failures:  # a failed run must not mix stale rows in
         update_readme(data_dir=data_dir)
     elapsed = time.perf_counter() - started
     if failures:

@@ -36,11 +36,12 @@ given the same configuration see the same stream) and not on the library version
 Cache
 -----
 A result is stored as ``<cache_dir>/<key>.pkl``, ``key`` being a SHA-256 of the function's
-qualified name, the canonical configuration, the replicate, the root seed and
-``hosekit.__version__`` (bump the version when a change alters results). The folder is, in order,
-the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` in the repository. Files are
-written by the submitting process (workers on other machines need no shared disk), atomically
-(temporary file, then rename). Failed jobs are not cached, so the next run retries them.
+qualified name, the canonical configuration, the replicate, the root seed,
+``hosekit.__version__`` and a digest of the library's sources (:func:`hosekit.code_digest`), so
+a change to any ``hosekit`` module invalidates the cache (seeds do not change). The folder is,
+in order, the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` in the repository.
+Files are written by the submitting process (workers on other machines need no shared disk),
+atomically (temporary file, then rename). Failed jobs are not cached, so the next run retries them.
 
 A long job can also resume *within* itself: a job function with a ``checkpoint`` parameter,
 ``fn(config, rng, checkpoint=None)``, is handed a :class:`hosekit.checkpoint.Checkpoint` kept at
@@ -82,7 +83,7 @@ from typing import Any
 import numpy as np
 
 import hosekit
-from hosekit.report import REPO_ROOT
+from hosekit import REPO_ROOT
 
 DEFAULT_CACHE_DIR = REPO_ROOT / "build" / "cache"
 SCHEDULER_ENV = "HOSEKIT_SCHEDULER"
@@ -207,10 +208,13 @@ class Job:
     """Which independent repetition of ``config`` this is (0, 1, ...); enters seed and key."""
 
     def key(self, root_seed: int) -> str:
-        """Cache key: SHA-256 of function, configuration, replicate, root seed and version."""
+        """Cache key: SHA-256 of function, configuration, replicate, root seed, version and the
+        digest of the library's sources (:func:`hosekit.code_digest`): any code change makes
+        new keys, so a stale result is never served. The seed does not depend on the code."""
         text = "\n".join([function_name(self.fn), canonical(self.config),
                           str(_check_replicate(self.replicate)),
-                          str(_check_root_seed(root_seed)), hosekit.__version__])
+                          str(_check_root_seed(root_seed)), hosekit.__version__,
+                          hosekit.code_digest()])
         return hashlib.sha256(text.encode()).hexdigest()[:32]
 
     def seed(self, root_seed: int) -> np.random.SeedSequence:

@@ -68,7 +68,7 @@ def test_robot_work_equals_the_energy_it_gives_the_hose():
     balanced = validation.robot_work_balance(PARAMS, dt=0.005, scheme="midpoint")
     assert balanced["rel_error"] < 0.01
     dissipative = validation.robot_work_balance(PARAMS, dt=0.005, scheme="backward_euler")
-    assert dissipative["analytic"] > dissipative["simulated"] > 0  # work > energy gained
+    assert dissipative["reference"] > dissipative["simulated"] > 0  # work > energy gained
 
 
 def test_robot_constraint_residual_and_forces_after_a_move():
@@ -163,3 +163,31 @@ def test_a_free_hose_without_robots_slides_to_rest_under_friction():
     assert hose.constraints.shape == (0, 2 * hose.n_control)
     assert hose.kinetic_energy() < 1e-6 * start
     assert 0.0 < hose.control_points[:, 1].mean() < 0.3
+
+
+@pytest.mark.parametrize("source, knots", [("pinned", [1.0]), ("clamped", [1.0]),
+                                           ("free", [0.5, 1.0]), ("pinned", [0.37, 0.81])])
+def test_banded_solver_matches_the_dense_reference(source, knots):
+    """The default banded KKT solve (substitution + Schur complement) against plain dense LU,
+    for single-coordinate and interior-knot constraints."""
+    results = {}
+    for solver in ("banded", "dense"):
+        hose = Hose.from_centerline(_gentle_arc(0.8), PARAMS, SolverParams(linear_solver=solver),
+                                    robot_knots=knots, source=source)
+        turn = np.array([[np.cos(0.2), -np.sin(0.2)], [np.sin(0.2), np.cos(0.2)]])
+        move = hose.move_robots(hose.robot_positions() @ turn.T, duration=1.0)
+        results[solver] = (hose.control_points.copy(), move.robot_forces)
+    assert np.abs(results["banded"][0] - results["dense"][0]).max() < 1e-12
+    assert np.abs(results["banded"][1] - results["dense"][1]).max() < 1e-9
+
+
+def test_non_finite_forces_and_velocities_are_rejected_by_name():
+    hose = Hose.straight(PARAMS, robot_knots=[1.0])
+    bad = np.zeros((hose.n_control, 2))
+    bad[3, 1] = np.nan
+    with pytest.raises(ValueError, match="external_forces"):
+        hose.move_robots([[0.9, 0.1]], 1.0, external_forces=bad)
+    with pytest.raises(ValueError, match="external_forces"):
+        hose.equilibrium(np.zeros(3))
+    with pytest.raises(ValueError, match="velocities"):
+        Hose(hose.control_points, PARAMS, velocities=bad)

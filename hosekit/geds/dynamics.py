@@ -284,6 +284,10 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
     mu = np.empty(nc)
     schur = np.empty((nc, nc))
     is_fixed = np.empty(n, dtype=np.bool_)
+    for i in range(n_ctrl):
+        for c in range(2):
+            if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
+                return NOT_FINITE
     if static:
         p_new[:, :] = p
     else:
@@ -329,8 +333,12 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
                     for c in range(2):
                         v_new[i, c] = ((p_new[i, c] - p[i, c]) / h
                                        - (1.0 - theta) * v[i, c]) / theta
-            # the strain of the last evaluation stands for the converged state: the final
-            # update moved no coordinate by more than tol
+            # the strain of the last evaluation stands for the converged state when it was
+            # evaluated there (backward Euler, static); the midpoint scheme evaluated the
+            # midpoint, so check the end state itself
+            if theta != 1.0:
+                _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad,
+                           hess, parts, True)
             if parts[2] > max_strain:
                 return OVERSTRETCHED
             return it + 1

@@ -91,8 +91,7 @@ class Hose:
         if len(np.unique(knots_r)) != knots_r.size:
             raise ValueError(f"robot_knots must be distinct, got {knots_r.tolist()}")
         self.control_points = points
-        self.velocities = np.zeros_like(points) if velocities is None else np.array(
-            velocities, dtype=float).reshape(points.shape)
+        self.velocities = self._checked_velocities(velocities, points.shape)
         self.robot_knots = np.minimum(knots_r, length)
         self.source = source
         self.knots = bspline.clamped_knots(points.shape[0], length)
@@ -102,6 +101,16 @@ class Hose:
         self.time = 0.0
         self._build_constraints()
         self._allocate()
+
+    @staticmethod
+    def _checked_velocities(velocities, shape) -> np.ndarray:
+        if velocities is None:
+            return np.zeros(shape)
+        values = np.array(velocities, dtype=float)
+        if values.shape != shape or not np.all(np.isfinite(values)):
+            raise ValueError(f"velocities must be finite with shape {shape}, got "
+                             f"{values.shape}")
+        return values
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -326,12 +335,7 @@ class Hose:
             raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
         n_steps = int(n_steps)
         targets = self._robot_targets(robot_positions)
-        if external_forces is None:
-            f_ext = self._no_force
-        else:
-            f_ext = np.asarray(external_forces, dtype=float).reshape(-1)
-            if f_ext.shape != (2 * self.n_control,):
-                raise ValueError(f"external_forces must have shape ({self.n_control}, 2)")
+        f_ext = self._external_forces(external_forces)
         forces = np.zeros((n_steps, self.constraints.shape[0]))
         snapshots = (np.zeros((n_steps + 1, self.n_control, 2)) if record
                      else self._no_snapshots)
@@ -351,6 +355,15 @@ class Hose:
                                         else np.zeros((n_steps, 2))),
                           snapshots=snapshots if record else None,
                           newton_iterations=iterations)
+
+    def _external_forces(self, external_forces) -> np.ndarray:
+        if external_forces is None:
+            return self._no_force
+        forces = np.asarray(external_forces, dtype=float)
+        if forces.size != 2 * self.n_control or not np.all(np.isfinite(forces)):
+            raise ValueError(f"external_forces must be finite generalised forces of shape "
+                             f"({self.n_control}, 2), got shape {forces.shape}")
+        return np.ascontiguousarray(forces.reshape(-1))
 
     def settle(self, duration: float, **kwargs) -> MoveResult:
         """Let the hose evolve for ``duration`` seconds with the robots held still."""
@@ -393,20 +406,15 @@ class Hose:
         """
         targets = self.targets if robot_positions is None else self._robot_targets(
             robot_positions)
-        f_ext = self._no_force if external_forces is None else np.asarray(
-            external_forces, dtype=float).reshape(-1)
+        f_ext = self._external_forces(external_forces)
         s, p, q = self.solver, self.params, self.quadrature
         p_start = self.control_points.copy()
-        for _ in range(50):
-            status = _step(p_start, self.velocities, self._p_new, self._v_new, self._lam,
-                           self.mass, self._damping, self.constraints, targets, f_ext, 1.0, 1.0,
-                           True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
-                           p.bending_stiffness, 0.0, s.newton_tol, 200, s.max_strain,
-                           s.linear_solver == "banded",
-                           self._kkt, self._rhs, self._grad, self._hess, self._p_theta,
-                           self._parts)
-            if status >= 0:
-                break
+        status = _step(p_start, self.velocities, self._p_new, self._v_new, self._lam, self.mass,
+                       self._damping, self.constraints, targets, f_ext, 1.0, 1.0, True, q.first,
+                       q.d1, q.d2, q.weights, p.stretching_stiffness, p.bending_stiffness, 0.0,
+                       s.newton_tol, 200, s.max_strain, s.linear_solver == "banded",
+                       self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts)
+        if status < 0:
             raise SimulationError("static equilibrium: Newton's method did not converge "
                                   f"(status {status}); is the problem well posed?")
         self.control_points[:] = self._p_new
@@ -423,7 +431,7 @@ class Hose:
             raise ValueError(f"control_points must be finite with shape "
                              f"{self.control_points.shape}, got {points.shape}")
         self.control_points[:] = points
-        self.velocities[:] = 0.0 if velocities is None else velocities
+        self.velocities[:] = self._checked_velocities(velocities, points.shape)
         self._build_constraints()
         self.time = 0.0
 

@@ -25,7 +25,7 @@ def axial_stretch(params: HoseParams, force: float, n_control: int = 10) -> dict
     simulated = hose.arc_length() - params.length
     analytic = force * params.length / params.stretching_stiffness
     return {"case": "axial stretch dL = F L/(EA)", "n_control": n_control,
-            "analytic": analytic, "simulated": simulated,
+            "reference": analytic, "simulated": simulated,
             "rel_error": abs(simulated - analytic) / analytic}
 
 
@@ -36,7 +36,7 @@ def cantilever_tip(params: HoseParams, force: float, n_control: int = 10) -> dic
     simulated = hose.evaluate([params.length])[0, 1]
     analytic = force * params.length**3 / (3.0 * params.bending_stiffness)
     return {"case": "cantilever delta = F L^3/(3EI)", "n_control": n_control,
-            "analytic": analytic, "simulated": simulated,
+            "reference": analytic, "simulated": simulated,
             "rel_error": abs(simulated - analytic) / abs(analytic)}
 
 
@@ -72,7 +72,7 @@ def elastica_case(params: HoseParams, load_parameter: float, n_control: int) -> 
     simulated = hose.evaluate([params.length])[0, 1] / params.length
     _, analytic = elastica_tip(load_parameter)
     return {"case": f"elastica FL^2/EI={load_parameter:g}: y_tip/L", "n_control": n_control,
-            "analytic": analytic, "simulated": simulated,
+            "reference": analytic, "simulated": simulated,
             "rel_error": abs(simulated - analytic) / abs(analytic)}
 
 
@@ -100,7 +100,7 @@ def drag_force(params: HoseParams, speed: float, duration: float = 2.0,
     analytic = params.length * (params.linear_density * params.coulomb_friction * params.gravity
                                 * v / np.sqrt(v * v + vr * vr) + params.viscous_friction * v)
     return {"case": "drag force F = friction on the hose", "n_control": n_control,
-            "analytic": analytic, "simulated": simulated,
+            "reference": analytic, "simulated": simulated,
             "rel_error": abs(simulated - analytic) / analytic}
 
 
@@ -121,7 +121,7 @@ def free_motion_energy(params: HoseParams, duration: float = 1.0, dt: float = 0.
         totals.append(hose.energies()["total"])
     drift = max(abs(t - start) for t in totals) / start
     return {"case": f"energy drift, no friction ({scheme}, dt={dt:g} s)", "n_control": n_control,
-            "analytic": 0.0, "simulated": drift, "rel_error": drift}
+            "reference": 0.0, "simulated": drift, "rel_error": drift}
 
 
 def robot_work_balance(params: HoseParams, dt: float = 0.005, scheme: str = "midpoint",
@@ -145,14 +145,16 @@ def robot_work_balance(params: HoseParams, dt: float = 0.005, scheme: str = "mid
     work = float(np.sum(np.einsum("kj,kj->k", result.robot_forces[:, 0], np.diff(path, axis=0))))
     gained = hose.energies()["total"] - start
     return {"case": f"robot work = energy gained ({scheme}, dt={dt:g} s)",
-            "n_control": n_control, "analytic": work, "simulated": gained,
+            "n_control": n_control, "reference": work, "simulated": gained,
             "rel_error": abs(gained - work) / abs(work)}
 
 
 def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 20),
                      progress: bool = False) -> pd.DataFrame:
     """Every validation case, at 10 control points and, for the convergence study, at each of
-    ``n_values``: columns ``case, n_control, analytic, simulated, rel_error, tolerance, passed``.
+    ``n_values``: columns ``case, n_control, reference, simulated, rel_error, tolerance,
+    passed``. ``reference`` is the analytic value (for the work balance, the robot's work);
+    ``passed`` is empty where a row is a point of the convergence study rather than a check.
     """
     params = HoseParams() if params is None else params
     rows = [dict(axial_stretch(params, 5.0), tolerance=0.01),
@@ -161,10 +163,10 @@ def validation_table(params: HoseParams | None = None, n_values=(5, 7, 10, 14, 2
             dict(free_motion_energy(params), tolerance=0.01),
             dict(robot_work_balance(params), tolerance=0.01)]
     for n in tqdm(n_values, desc="control points", disable=not progress):
-        rows.append(dict(elastica_case(params, 2.0, n), tolerance=np.nan))
+        rows.append(dict(elastica_case(params, 2.0, n), tolerance=1e-3 if n >= 10 else np.nan))
         rows.append(dict(cantilever_tip(params, 1e-3, n), tolerance=0.02))
     table = pd.DataFrame(rows)
-    table["passed"] = table["rel_error"] <= table["tolerance"].fillna(np.inf)
+    table["passed"] = (table["rel_error"] <= table["tolerance"]).where(table["tolerance"].notna())
     return table
 
 
