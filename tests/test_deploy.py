@@ -151,3 +151,23 @@ def test_gymnasium_make_and_check_env():
 def test_invalid_task_settings_name_the_field(fields, message):
     with pytest.raises(ValueError, match=message):
         TaskConfig(**fields)
+
+
+def test_transition_mismatch_sees_a_state_whose_configurations_disagree():
+    """One discrete state, two hoses: from the U-shaped one, South runs into the hose (the
+    robot stays); from the one arriving from the north, South is free (the robot moves). The
+    cached transition of the first must count as a mismatch against the second."""
+    env = HoseDeployEnv(state_model="X0", reward_code=10, state_pool=False)
+    goal = (-0.9, -0.9)
+    state = env.set_configuration(np.array([[0, 0], [0.5, 0], [0.5, 0.25], [0.25, 0.25]]), goal)
+    transitions = np.full((env.config.n_states, 4), -1)
+    transitions[state, 1], *_ = env.step(1)
+    assert env.variables["Pr"] == env.perception.decode(state)["Pr"]  # it did not move
+    other = env.set_configuration(np.array([[0, 0], [0, 0.5], [0.25, 0.5], [0.25, 0.25]]), goal)
+    assert other == state
+    env.latest[state] = env._snapshot()
+    result = env.transition_mismatch(transitions, np.random.default_rng(0))
+    assert result["compared"] == 1 and result["mismatch_fraction"] == 1.0
+    assert env.state == state  # the measurement leaves the environment where it was
+    env.latest[state] = {"hose": {"control_points": env.sources[(state, 1)]}}
+    assert env.transition_mismatch(transitions, np.random.default_rng(0))["compared"] == 0

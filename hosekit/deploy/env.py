@@ -120,6 +120,8 @@ class HoseDeployEnv(gym.Env):
         self._steps_array = np.array(ACTION_STEPS)
         self.pool: list[dict] = []
         self.representatives: dict[int, dict] = {}
+        self.sources: dict[tuple[int, int], np.ndarray] = {}
+        """The hose configuration each (state, action) was first simulated from."""
         self.latest: dict[int, dict] = {}
         self.robot = np.zeros(2)
         self.goal = np.zeros(2)
@@ -226,6 +228,8 @@ class HoseDeployEnv(gym.Env):
             raise ValueError(f"action must be an integer in [0, {len(ACTIONS)}) "
                              f"({', '.join(ACTIONS)}), got {action!r}")
         action = int(action)
+        if (self.state, action) not in self.sources:
+            self.sources[(self.state, action)] = self.hose.control_points.copy()
         cfg = self.config
         target = self.robot + cfg.cell_size * self._steps_array[action]
         half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
@@ -290,27 +294,39 @@ class HoseDeployEnv(gym.Env):
     def transition_mismatch(self, transitions, rng: np.random.Generator,
                             n_samples: int = 200) -> dict:
         """How often a cached transition ``T(s, a)`` differs from a fresh simulation of ``a``
-        from another configuration observed in ``s`` (the latest one).
+        from another configuration observed in ``s``.
 
         ``transitions`` is an ``(n_states, n_actions)`` array of cached next states (negative
-        where unknown). Returns the number of pairs compared and the fraction that differ.
+        where unknown). A pair is compared only if the latest configuration observed in ``s``
+        differs from the one ``(s, a)`` was first simulated from (the one the cache holds);
+        otherwise no mismatch could be seen. Returns the pairs compared, the pairs that had no
+        such alternative, and the fraction of compared pairs whose next state differs. The
+        environment's pool, representatives, trajectory and step count are left as they were.
         """
-        known = np.argwhere(np.asarray(transitions) >= 0)
-        known = [tuple(k) for k in known if int(k[0]) in self.latest]
-        if not known:
-            return {"compared": 0, "mismatch_fraction": math.nan}
-        picks = rng.choice(len(known), size=min(n_samples, len(known)), replace=False)
-        saved = (self._snapshot(), self.steps, dict(self.variables), self.state)
+        known = [tuple(int(v) for v in k) for k in np.argwhere(np.asarray(transitions) >= 0)]
+        candidates = [(s, a) for s, a in known if s in self.latest and (s, a) in self.sources
+                      and not np.array_equal(self.latest[s]["hose"]["control_points"],
+                                             self.sources[(s, a)])]
+        without = len(known) - len(candidates)
+        if not candidates:
+            return {"compared": 0, "without_alternative": without,
+                    "mismatch_fraction": math.nan}
+        picks = rng.choice(len(candidates), size=min(n_samples, len(candidates)), replace=False)
+        saved = (self._snapshot(), self.steps, dict(self.variables), self.state,
+                 list(self.trajectory), dict(self.latest), list(self.pool),
+                 dict(self.representatives), dict(self.sources))
         differ = 0
         for pick in picks:
-            state, action = known[pick]
-            self._load(self.latest[int(state)])
+            state, action = candidates[pick]
+            self._load(self.latest[state])
             self._observe()
-            next_state, *_ = self.step(int(action))
+            next_state, *_ = self.step(action)
             differ += int(next_state != int(transitions[state, action]))
         self._load(saved[0])
-        self.steps, self.variables, self.state = saved[1], saved[2], saved[3]
-        return {"compared": len(picks), "mismatch_fraction": differ / len(picks)}
+        (self.steps, self.variables, self.state, self.trajectory, self.latest, self.pool,
+         self.representatives, self.sources) = saved[1:]
+        return {"compared": len(picks), "without_alternative": without,
+                "mismatch_fraction": differ / len(picks)}
 
     # ------------------------------------------------------------------ rendering
     def render(self):

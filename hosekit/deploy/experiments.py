@@ -279,7 +279,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     known = np.zeros(task.n_states, dtype=bool)
     known[list(train_env.representatives)] = True
     counts = greedy_outcomes(test_env, policy, config.n_validation, validation_seed, known)
-    mismatch = {"compared": 0, "mismatch_fraction": math.nan}
+    mismatch = {"compared": 0, "without_alternative": 0, "mismatch_fraction": math.nan}
     if config.algorithm == "trq" and config.mismatch_samples > 0:
         mismatch = train_env.transition_mismatch(agent.next_state,
                                                  np.random.default_rng(mismatch_seed),
@@ -305,6 +305,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "pool_size": len(train_env.pool),
         "mismatch_fraction": float(mismatch["mismatch_fraction"]),
         "mismatch_compared": int(mismatch["compared"]),
+        "mismatch_without_alternative": int(mismatch.get("without_alternative", 0)),
         "policy": policy.astype(np.int8),
         "validation_starts": tuple(counts["initial_states"][:16]),
         "failure_reasons": {reason: k / config.n_validation
