@@ -10,6 +10,7 @@ import pytest
 from hosekit import stats
 from hosekit.deploy import HoseDeployEnv, plots
 from hosekit.deploy import experiments as ex
+from hosekit.geds import HoseParams
 from hosekit.sweeps import jobs, run_sweep
 
 matplotlib.use("Agg")
@@ -253,3 +254,15 @@ def test_diagnostic_runs_change_only_the_step_size():
     diagnostic = ex.diagnostic_configs(quick)[0]
     assert diagnostic.alpha == ex.DIAGNOSTIC_ALPHA < 1 == table.alpha
     assert diagnostic.replace(alpha=1.0) == table
+
+
+def test_sensitivity_runs_reach_the_task_and_the_hose():
+    base = ex.DeployRun(state_model="X1", algorithm="trq", n_episodes=0, test_every=1,
+                        n_curve_tests=1, n_validation=20, mismatch_samples=0)
+    weak, soft = ex.sensitivity_configs(base, [0.01, 10.0], [1.0e6])
+    assert weak.task().robot_max_force == 0.01 and soft.hose_params().youngs_modulus == 1.0e6
+    assert base.hose_params() == HoseParams()  # plain runs keep the library's hose
+    result = ex.train_and_test(weak, np.random.default_rng(0))
+    # a robot that can exert 0.01 N cannot move a hose lying on the floor: no episode succeeds
+    assert result["success"] == 0.0
+    assert sum(v for k, v in result["failure_reasons"].items() if k.startswith("infeasible")) > 0.5

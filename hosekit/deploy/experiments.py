@@ -38,6 +38,7 @@ import pandas as pd
 from hosekit.agents import AgentSettings, make_agent
 from hosekit.deploy.config import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.deploy.env import HoseDeployEnv
+from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 OUTCOMES = ("goal", "failure", "inconclusive")
@@ -103,6 +104,10 @@ class DeployRun:
         return TaskConfig(cell_size=self.cell_size, state_model=self.state_model,
                           reward_code=self.reward_code, max_steps=self.max_steps,
                           new_configuration_rate=self.new_configuration_rate)
+
+    def hose_params(self) -> HoseParams:
+        """The hose of this run: the library's defaults (our choices, :class:`HoseParams`)."""
+        return HoseParams()
 
     def settings(self) -> AgentSettings:
         """The agent's settings; its step limit is the task's (§5.6: 10 steps)."""
@@ -226,6 +231,32 @@ def reference_outcomes(env: HoseDeployEnv, n_episodes: int, seed) -> dict:
 
 # --- the job ----------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class SensitivityRun(DeployRun):
+    """A :class:`DeployRun` with two physical values the thesis leaves unstated varied: the
+    robot's force limit and the hose's Young's modulus (our study of how much of the gap to the
+    thesis they explain). Its own class, so the seeds of plain ``DeployRun`` jobs are unchanged.
+    """
+
+    robot_max_force: float = 10.0
+    """Largest force the robot can exert on the hose, N (``TaskConfig.robot_max_force``)."""
+    youngs_modulus: float = 5.0e6
+    """Young's modulus of the hose, Pa (``HoseParams.youngs_modulus``)."""
+
+    def task(self) -> TaskConfig:
+        return super().task().replace(robot_max_force=self.robot_max_force)
+
+    def hose_params(self) -> HoseParams:
+        return HoseParams(youngs_modulus=self.youngs_modulus)
+
+
+def sensitivity_configs(base: DeployRun, forces, moduli) -> list[SensitivityRun]:
+    """One :class:`SensitivityRun` per (force limit, Young's modulus), else as ``base``."""
+    fields = {f.name: getattr(base, f.name) for f in dataclasses.fields(DeployRun)}
+    return [SensitivityRun(**fields, robot_max_force=float(force), youngs_modulus=float(modulus))
+            for force in forces for modulus in moduli]
+
+
 def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     """Train one agent by the protocol of §5.3/§5.6 and test it; the job of a sweep.
 
@@ -249,8 +280,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     root = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4))
     train_seed, curve_seed, validation_seed, mismatch_seed = root.spawn(4)
     task = config.task()
-    train_env = HoseDeployEnv(task, state_pool=True)
-    test_env = HoseDeployEnv(task, state_pool=False)
+    train_env = HoseDeployEnv(task, hose_params=config.hose_params(), state_pool=True)
+    test_env = HoseDeployEnv(task, hose_params=config.hose_params(), state_pool=False)
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(train_seed))
     curve_rng = np.random.default_rng(curve_seed)

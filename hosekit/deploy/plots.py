@@ -346,3 +346,30 @@ def table_5_3_figure(table):
     ax.legend(fontsize=7, ncol=3)
     ax.set_title("Table 5.3: ours (solid, 95 % CI) beside the thesis (hatched)", fontsize=10)
     return fig, ax
+
+
+def sensitivity_figure(summary):
+    """Validation success and the share of episodes ending in an infeasible move against the
+    robot's force limit, one line per Young's modulus of the hose (our study)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for modulus, rows in summary.groupby("youngs_modulus"):
+        rows = rows.sort_values("robot_max_force")
+        label = f"E = {modulus / 1e6:g} MPa"
+        for ax, column in zip(axes, ("success", "infeasible"), strict=True):
+            values = 100 * rows[column].to_numpy()
+            low = 100 * rows[f"{column}_low"].to_numpy()
+            high = 100 * rows[f"{column}_high"].to_numpy()
+            ax.errorbar(rows["robot_max_force"], values,
+                        yerr=[np.nan_to_num(values - low), np.nan_to_num(high - values)],
+                        marker="o", capsize=3, label=label)
+    for ax, title in zip(axes, ("success", "episodes ending in an infeasible move"),
+                         strict=True):
+        ax.set_xscale("log")
+        ax.set_xlabel("robot force limit (N)")
+        ax.set_ylabel(f"{title} (%)")
+        ax.set_ylim(0, 100)
+        ax.legend()
+    axes[0].set_title("TRQ-learning, X(1), reward 10, 0.5 m cells")
+    axes[1].set_title("why episodes fail")
+    fig.tight_layout()
+    return fig, axes
