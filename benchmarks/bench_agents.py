@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from hosekit import _agent_kernels as kernels
 from hosekit.agents import AgentSettings, TRQLearning
+from hosekit.agents import _kernels as kernels
 
 
 def torus_agent(width: int, height: int, seed: int) -> TRQLearning:

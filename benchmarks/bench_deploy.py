@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 from hosekit.agents import make_agent
+from hosekit.ch5.single import DeployRun
 from hosekit.deploy import HoseDeployEnv
-from hosekit.deploy.experiments import DeployRun
 
 THESIS = {"q_learning": (76_000_000, 623_000.0), "trq": (17_390_000, 21_000.0)}
 """(training episodes, seconds) of Table 5.3: X(0) with Q-learning, X(1) with TRQ."""

@@ -1,16 +1,20 @@
-"""hosekit: a replication suite for Linked Multi-Component Robotic Systems.
+"""hosekit: a replication suite for J. M. López Guede, *Reinforcement learning for linked
+multicomponent robotic systems*, PhD thesis, Universidad del País Vasco / Euskal Herriko
+Unibertsitatea, 2012 (supervised by M. Graña Romay).
 
 Layers, bottom to top (each imports only from the layers below it):
 
 - geometry: :mod:`hosekit.bspline` (cubic B-splines), :mod:`hosekit.geometry` (polylines);
 - physics: :mod:`hosekit.geds` (the GEDS hose), :mod:`hosekit.spring` (the spring chain);
-- control: :mod:`hosekit.consensus`, :mod:`hosekit.controllers`, :mod:`hosekit.poc` (§2.2);
-- task: :mod:`hosekit.deploy` (the hose-deployment task and its Gymnasium environment);
+- control: :mod:`hosekit.control` (the path H(s), the consensus estimator, the PI laws);
+- task: :mod:`hosekit.deploy` (the hose-deployment task and its Gymnasium environments);
 - learning: :mod:`hosekit.agents` (Q-learning, Dyna-Q, TRQ-learning);
-- experiments: :mod:`hosekit.consensus_experiments`, :mod:`hosekit.rl_comparison`,
-  :mod:`hosekit.deploy.experiments`, with :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint`;
-- reporting: :mod:`hosekit.report`, :mod:`hosekit.plots` and the chapters' ``*_plots`` modules;
-- running: :mod:`hosekit.run` (the papermill runner behind ``make figures``).
+- infrastructure: :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint` (jobs, seeds, cache),
+  :mod:`hosekit.stats` (intervals), :mod:`hosekit.report` and :mod:`hosekit.plotting` (tables,
+  figures, replication rows), :mod:`hosekit.validate` (argument checks), :mod:`hosekit.run`
+  (the papermill runner behind ``make figures``);
+- chapters: :mod:`hosekit.ch2`, :mod:`hosekit.ch3`, :mod:`hosekit.ch4`, :mod:`hosekit.ch5`, one
+  package per chapter notebook, importing only from the layers above.
 """
 
 from pathlib import Path as _Path

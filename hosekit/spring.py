@@ -29,6 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
+from hosekit import validate
+
 
 @njit(cache=True)
 def _tractions(positions, spacing, stiffness, out):
@@ -124,16 +126,6 @@ def _check_positions(positions):
     return positions
 
 
-def _check_nonnegative(name, value, unit):
-    if not np.isfinite(value) or value < 0:
-        raise ValueError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
-    return float(value)
-
-
-def _check_positive(name, value, unit):
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
-    return float(value)
 
 
 def spring_tractions(positions, spacing: float, stiffness: float) -> np.ndarray:
@@ -155,8 +147,8 @@ def spring_tractions(positions, spacing: float, stiffness: float) -> np.ndarray:
         longer than ``spacing``.
     """
     positions = _check_positions(positions)
-    spacing = _check_positive("spacing", spacing, "m")
-    stiffness = _check_nonnegative("stiffness", stiffness, "N/m")
+    spacing = validate.positive("spacing", spacing, "m")
+    stiffness = validate.non_negative("stiffness", stiffness, "N/m")
     out = np.empty((positions.shape[0] - 1, 2))
     _tractions(positions, spacing, stiffness, out)
     return out
@@ -222,10 +214,10 @@ class SpringChain:
         self.force_bound = check_force_bound(force_bound)
         self.positions = _check_positions(positions).copy()
         n = self.positions.shape[0]
-        self.spacing = _check_positive("spacing", spacing, "m")
-        self.stiffness = _check_nonnegative("stiffness", stiffness, "N/m")
-        self.mass = _check_positive("mass", mass, "kg")
-        self.drag = _check_nonnegative("drag", drag, "N s/m")
+        self.spacing = validate.positive("spacing", spacing, "m")
+        self.stiffness = validate.non_negative("stiffness", stiffness, "N/m")
+        self.mass = validate.positive("mass", mass, "kg")
+        self.drag = validate.non_negative("drag", drag, "N s/m")
         self.fmax = _check_fmax(fmax, n)
         if velocities is None:
             self.velocities = np.zeros_like(self.positions)
@@ -259,7 +251,7 @@ class SpringChain:
         forces = np.asarray(forces, dtype=np.float64)
         if forces.shape != self.positions.shape:
             raise ValueError(f"forces must have shape {self.positions.shape}, got {forces.shape}")
-        dt = _check_positive("dt", dt, "s")
+        dt = validate.positive("dt", dt, "s")
         self._forces[:] = forces
         _chain_step(self.positions, self.velocities, self._forces, self.fmax, self.spacing,
                     self.stiffness, self.mass, self.drag, dt, self._tractions,

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from hosekit import _agent_kernels as kernels
 from hosekit.agents import (
     ALGORITHMS,
     AgentSettings,
@@ -20,6 +19,7 @@ from hosekit.agents import (
     optimal_q_values,
     resolve_deterministic,
 )
+from hosekit.agents import _kernels as kernels
 
 
 class Corridor(gym.Env):

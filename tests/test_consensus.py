@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hosekit.consensus import Path, simulate_consensus
-from hosekit.consensus_experiments import (
+from hosekit.ch3.experiments import (
     ControlParams,
     ExperimentConfig,
     hose_effect,
@@ -15,7 +14,8 @@ from hosekit.consensus_experiments import (
     seed_streams,
     weak_robot_config,
 )
-from hosekit.controllers import cooperation_velocity, tracker_force
+from hosekit.control import Path, simulate_consensus
+from hosekit.control.controllers import cooperation_velocity, tracker_force
 
 
 def test_formation_on_a_straight_path_is_exactly_L_apart():

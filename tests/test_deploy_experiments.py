@@ -1,4 +1,4 @@
-"""The chapter 5 protocol (hosekit.deploy.experiments) and its figures, on tiny runs."""
+"""The chapter 5 protocol (hosekit.ch5.single) and its figures, on tiny runs."""
 
 import math
 
@@ -8,8 +8,9 @@ import pandas as pd
 import pytest
 
 from hosekit import stats
-from hosekit.deploy import HoseDeployEnv, plots
-from hosekit.deploy import experiments as ex
+from hosekit.ch5 import plots
+from hosekit.ch5 import single as ex
+from hosekit.deploy import HoseDeployEnv
 from hosekit.geds import HoseParams
 from hosekit.sweeps import jobs, run_sweep
 

@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams, validation
+from hosekit.ch2 import validation
+from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 
 PARAMS = HoseParams()
 
@@ -133,7 +134,7 @@ def test_random_moves_stay_finite_and_constrained(moves):
     ("youngs_modulus", -1.0, "youngs_modulus must lie"),
     ("length", 0.0, "length must lie"),
     ("inner_radius", 0.02, "inner_radius must lie"),
-    ("coulomb_friction", float("nan"), "coulomb_friction must be finite"),
+    ("coulomb_friction", float("nan"), "coulomb_friction must be a finite number"),
 ])
 def test_invalid_hose_parameters_name_the_field(field, value, message):
     with pytest.raises(ValueError, match=message):

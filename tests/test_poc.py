@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from hosekit import poc
+from hosekit.ch2 import poc
 
 
 def test_segment_box_of_a_straight_segment_has_ratio_zero():

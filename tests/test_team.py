@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+from hosekit.ch5.team import TeamRun, train_and_test
 from hosekit.deploy import team as tm
 from hosekit.deploy.team import (
     HoseTeamEnv,
@@ -18,7 +19,6 @@ from hosekit.deploy.team import (
     team_reward,
     team_spacing_ratio,
 )
-from hosekit.deploy.team_experiments import TeamRun, train_and_test
 
 U_SHAPE = np.array([[0, 0], [0.5, 0], [0.5, 0.3], [0.3, 0.3]])
 """Source east 0.5 m, north, back west: robot 2 (u = L/2) sits near (0.47, 0.07), the tip

@@ -6,6 +6,8 @@ import functools
 import math
 from dataclasses import asdict, dataclass
 
+from hosekit import validate
+
 STATE_MODELS = {
     "X0": ("Pr", "Pd", "i"),
     "Xc": ("Pr", "Pd", "i", "c"),
@@ -80,8 +82,8 @@ class TaskConfig:
     """Largest number of configurations kept in the pool of initial states (our choice)."""
 
     def __post_init__(self):
-        _positive("cell_size", self.cell_size)
-        _positive("workspace", self.workspace)
+        validate.positive("cell_size", self.cell_size)
+        validate.positive("workspace", self.workspace)
         cells = self.workspace / self.cell_size
         if abs(cells - round(cells)) > 1e-9 or round(cells) < 2:
             raise ValueError(f"cell_size must tile the workspace ({self.workspace:g} m) into at "
@@ -96,9 +98,9 @@ class TaskConfig:
                                            or self.max_steps < 1):
             raise ValueError(f"max_steps must be a positive integer or None, got "
                              f"{self.max_steps!r}")
-        _positive("robot_speed", self.robot_speed)
-        _positive("robot_max_force", self.robot_max_force)
-        _positive("dt", self.dt)
+        validate.positive("robot_speed", self.robot_speed)
+        validate.positive("robot_max_force", self.robot_max_force)
+        validate.positive("dt", self.dt)
         if int(self.n_control) != self.n_control or self.n_control < 4:
             raise ValueError(f"n_control must be an integer >= 4, got {self.n_control!r}")
         if int(self.hose_corners) != self.hose_corners or self.hose_corners < 1:
@@ -106,10 +108,10 @@ class TaskConfig:
                              f"{self.hose_corners!r}")
         if not 0 < self.max_turn_deg <= 180:
             raise ValueError(f"max_turn_deg must lie in (0, 180], got {self.max_turn_deg!r}")
-        _positive("corner_radius", self.corner_radius)
+        validate.positive("corner_radius", self.corner_radius)
         if not 0 <= self.tip_clearance < 0.5:
             raise ValueError(f"tip_clearance must lie in [0, 0.5) m, got {self.tip_clearance!r}")
-        _positive("distance_unit", self.distance_unit)
+        validate.positive("distance_unit", self.distance_unit)
         if not 0 <= self.new_configuration_rate <= 1:
             raise ValueError(f"new_configuration_rate must lie in [0, 1], got "
                              f"{self.new_configuration_rate!r}")
@@ -162,12 +164,3 @@ class TaskConfig:
     def replace(self, **changes) -> TaskConfig:
         """A copy with some fields changed (validated again)."""
         return TaskConfig(**{**asdict(self), **changes})
-
-
-def _positive(name, value):
-    try:
-        ok = math.isfinite(float(value)) and float(value) > 0
-    except (TypeError, ValueError):
-        ok = False
-    if not ok:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")

@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 from numba import njit
 
-from hosekit import bspline
+from hosekit import bspline, validate
 from hosekit.deploy.config import REWARD_CODES as SINGLE_ROBOT_CODES
 from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerline
 from hosekit.deploy.rewards import reward as single_robot_reward
@@ -104,9 +104,9 @@ class TeamConfig:
     """Largest number of configurations kept in the pool of initial states (our choice)."""
 
     def __post_init__(self):
-        _integer("n_robots", self.n_robots, 1)
-        _positive("cell_size", self.cell_size)
-        _positive("workspace", self.workspace)
+        validate.integer("n_robots", self.n_robots, 1)
+        validate.positive("cell_size", self.cell_size)
+        validate.positive("workspace", self.workspace)
         cells = self.workspace / self.cell_size
         if abs(cells - round(cells)) > 1e-9 or round(cells) < 2:
             raise ValueError(f"cell_size must tile the workspace ({self.workspace:g} m) into at "
@@ -115,24 +115,24 @@ class TeamConfig:
             raise ValueError(f"reward_code must be one of {REWARD_CODES} (Tables 5.1, 5.4, "
                              f"5.5), got {self.reward_code!r}")
         if self.max_steps is not None:
-            _integer("max_steps", self.max_steps, 1)
-        _integer("state_capacity", self.state_capacity, 1)
-        _positive("robot_speed", self.robot_speed)
-        _positive("robot_max_force", self.robot_max_force)
-        _positive("dt", self.dt)
-        _integer("n_control", self.n_control, 4)
-        _integer("hose_corners", self.hose_corners, 1)
+            validate.integer("max_steps", self.max_steps, 1)
+        validate.integer("state_capacity", self.state_capacity, 1)
+        validate.positive("robot_speed", self.robot_speed)
+        validate.positive("robot_max_force", self.robot_max_force)
+        validate.positive("dt", self.dt)
+        validate.integer("n_control", self.n_control, 4)
+        validate.integer("hose_corners", self.hose_corners, 1)
         if not 0 < self.max_turn_deg <= 180:
             raise ValueError(f"max_turn_deg must lie in (0, 180], got {self.max_turn_deg!r}")
-        _positive("corner_radius", self.corner_radius)
+        validate.positive("corner_radius", self.corner_radius)
         if not 0 <= self.attach_clearance < 0.5 / self.n_robots:
             raise ValueError(f"attach_clearance must lie in [0, {0.5 / self.n_robots:g}) m "
                              f"(half the spacing of the robots), got {self.attach_clearance!r}")
-        _positive("distance_unit", self.distance_unit)
+        validate.positive("distance_unit", self.distance_unit)
         if not 0 <= self.new_configuration_rate <= 1:
             raise ValueError(f"new_configuration_rate must lie in [0, 1], got "
                              f"{self.new_configuration_rate!r}")
-        _integer("pool_size", self.pool_size, 1)
+        validate.integer("pool_size", self.pool_size, 1)
 
     @property
     def cells_per_side(self) -> int:
@@ -173,20 +173,6 @@ class TeamConfig:
     def replace(self, **changes) -> TeamConfig:
         """A copy with some fields changed (validated again)."""
         return TeamConfig(**{**asdict(self), **changes})
-
-
-def _positive(name, value):
-    try:
-        ok = math.isfinite(float(value)) and float(value) > 0
-    except (TypeError, ValueError):
-        ok = False
-    if not ok:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-
-
-def _integer(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 
 # --- rewards (Tables 5.4–5.5) ---------------------------------------------------------------
@@ -284,7 +270,7 @@ class StateIndex:
     """
 
     def __init__(self, capacity: int):
-        _integer("capacity", capacity, 1)
+        validate.integer("capacity", capacity, 1)
         self.capacity = int(capacity)
         self._index: dict[tuple, int] = {}
         self._tuples: list[tuple] = []

@@ -9,24 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-
-def _require(name, value, low=None, high=None, low_open=False, high_open=False):
-    """Raise ``ValueError`` naming ``name`` unless ``value`` is a finite number in the range."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    lo_ok = low is None or (number > low if low_open else number >= low)
-    hi_ok = high is None or (number < high if high_open else number <= high)
-    if not (lo_ok and hi_ok):
-        left = "(" if low_open else "["
-        right = ")" if high_open else "]"
-        lo = "-inf" if low is None else f"{low:g}"
-        hi = "inf" if high is None else f"{high:g}"
-        raise ValueError(f"{name} must lie in {left}{lo}, {hi}{right}, got {value!r}")
-    return number
+from hosekit import validate
 
 
 @dataclass(frozen=True)
@@ -54,15 +37,15 @@ class HoseParams:
     """Gravitational acceleration pressing the hose on the floor, m/s^2."""
 
     def __post_init__(self):
-        _require("length", self.length, 0.0, low_open=True)
-        _require("outer_radius", self.outer_radius, 0.0, low_open=True)
-        _require("inner_radius", self.inner_radius, 0.0, self.outer_radius, high_open=True)
-        _require("density", self.density, 0.0, low_open=True)
-        _require("youngs_modulus", self.youngs_modulus, 0.0, low_open=True)
-        _require("coulomb_friction", self.coulomb_friction, 0.0)
-        _require("viscous_friction", self.viscous_friction, 0.0)
-        _require("friction_regularisation", self.friction_regularisation, 0.0, low_open=True)
-        _require("gravity", self.gravity, 0.0)
+        validate.number("length", self.length, 0.0, low_open=True)
+        validate.number("outer_radius", self.outer_radius, 0.0, low_open=True)
+        validate.number("inner_radius", self.inner_radius, 0.0, self.outer_radius, high_open=True)
+        validate.number("density", self.density, 0.0, low_open=True)
+        validate.number("youngs_modulus", self.youngs_modulus, 0.0, low_open=True)
+        validate.number("coulomb_friction", self.coulomb_friction, 0.0)
+        validate.number("viscous_friction", self.viscous_friction, 0.0)
+        validate.number("friction_regularisation", self.friction_regularisation, 0.0, low_open=True)
+        validate.number("gravity", self.gravity, 0.0)
 
     @property
     def area(self) -> float:
@@ -126,16 +109,16 @@ class SolverParams:
             raise ValueError(f"n_control must be an integer >= 4, got {self.n_control!r}")
         if int(self.n_quad) != self.n_quad or not 1 <= self.n_quad <= 10:
             raise ValueError(f"n_quad must be an integer in [1, 10], got {self.n_quad!r}")
-        _require("dt", self.dt, 0.0, 1.0, low_open=True)
+        validate.number("dt", self.dt, 0.0, 1.0, low_open=True)
         if self.scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
-        _require("newton_tol", self.newton_tol, 0.0, low_open=True)
+        validate.number("newton_tol", self.newton_tol, 0.0, low_open=True)
         if int(self.max_newton) != self.max_newton or self.max_newton < 1:
             raise ValueError(f"max_newton must be a positive integer, got {self.max_newton!r}")
         if self.linear_solver not in ("banded", "dense"):
             raise ValueError(f"linear_solver must be 'banded' or 'dense', got "
                              f"{self.linear_solver!r}")
-        _require("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
+        validate.number("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
 
     def replace(self, **changes) -> SolverParams:
         """A copy with some fields changed (validated again)."""

@@ -14,7 +14,7 @@ protocol); :func:`train_and_test` is the job that :func:`hosekit.sweeps.run_swee
 The generator handed to the job is split once into independent ``SeedSequence`` children
 (training, validation). :func:`results_frame` and :func:`summarise` turn a sweep into tables
 with confidence intervals over seeds (Student t; Wilson for a single seed). The interval
-helpers are copies of those of :mod:`hosekit.deploy.experiments` (kept here so this module
+helpers are copies of those of :mod:`hosekit.ch5.single` (kept here so this module
 depends only on the stable pieces).
 """
 

@@ -58,7 +58,7 @@ def plot_path(path, spacing=None, n_robots=None, ax=None):
 
 def plot_scene(path, trace, sample, ax=None):
     """Fig. 3.1: robots (green), their references ``H(s_i)`` (red) and the goal at one sample of
-    a :class:`hosekit.consensus_experiments.Trace`; the hose drawn as straight segments."""
+    a :class:`hosekit.ch3.experiments.Trace`; the hose drawn as straight segments."""
     plt = _plt()
     if ax is None:
         fig, ax = plt.subplots(figsize=(6, 4.5))

@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from hosekit import bspline, geometry
+from hosekit import bspline, geometry, validate
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 
 # ----------------------------------------------------------------------------- parameters
@@ -75,14 +75,6 @@ def cable_params(kind: str = "light", **changes) -> HoseParams:
     return CABLES[kind].replace(**changes) if changes else CABLES[kind]
 
 
-def _positive(name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-
-
-def _non_negative(name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -108,7 +100,7 @@ class RobotParams:
 
     def __post_init__(self):
         for f in fields(self):
-            _positive(f.name, getattr(self, f.name))
+            validate.positive(f.name, getattr(self, f.name))
 
     def replace(self, **changes) -> RobotParams:
         """A copy with some fields changed (validated again)."""
@@ -146,7 +138,7 @@ class LineFollowingParams:
 
     def __post_init__(self):
         for f in fields(self):
-            _positive(f.name, getattr(self, f.name))
+            validate.positive(f.name, getattr(self, f.name))
         if not self.taut_ratio < self.fold_ratio:
             raise ValueError(f"taut_ratio must be < fold_ratio, got {self.taut_ratio!r} >= "
                              f"{self.fold_ratio!r}")
@@ -199,9 +191,9 @@ class PathFollowingParams:
     def __post_init__(self):
         for name in ("reference_speed", "spacing", "slack", "kp", "zero_below", "full_above",
                      "slow_factor", "noise_time", "leader_noise_scale", "control_period"):
-            _positive(name, getattr(self, name))
+            validate.positive(name, getattr(self, name))
         for name in ("ki", "kd", "heading_noise", "duration"):
-            _non_negative(name, getattr(self, name))
+            validate.non_negative(name, getattr(self, name))
         if not self.zero_below < self.full_above <= 1.0:
             raise ValueError("zero_below < full_above <= 1 is required, got "
                              f"{self.zero_below!r}, {self.full_above!r}")
@@ -294,7 +286,7 @@ def bulged_centerline(anchors, segment_length: float, sides=None,
     anchors = np.asarray(anchors, dtype=float)
     if anchors.ndim != 2 or anchors.shape[1] != 2 or anchors.shape[0] < 2:
         raise ValueError(f"anchors must have shape (k >= 2, 2), got {np.shape(anchors)}")
-    _positive("segment_length", segment_length)
+    validate.positive("segment_length", segment_length)
     sides = np.ones(anchors.shape[0] - 1) if sides is None else np.asarray(sides, dtype=float)
     if sides.shape != (anchors.shape[0] - 1,) or not np.all(np.abs(sides) == 1):
         raise ValueError("sides must hold +1 or -1 for each of the "
@@ -433,7 +425,7 @@ class Team:
     def unlinked(cls, positions, robot: RobotParams | None = None, dt: float = 0.02) -> Team:
         """Robots moving on their own (Fig. 2.4), integrated with steps of ``dt`` seconds."""
         team = cls(positions, RobotParams() if robot is None else robot)
-        _positive("dt", dt)
+        validate.positive("dt", dt)
         team.dt = dt
         return team
 
@@ -491,7 +483,7 @@ class Team:
         if commands.shape != (self.n_robots, 2) or not np.all(np.isfinite(commands)):
             raise ValueError(f"commands must be finite with shape ({self.n_robots}, 2), got "
                              f"{np.shape(commands)}")
-        _positive("period", period)
+        validate.positive("period", period)
         speed = np.hypot(commands[:, 0], commands[:, 1])
         over = speed > self.max_speeds
         commands[over] *= (self.max_speeds[over] / speed[over])[:, None]

@@ -131,7 +131,7 @@ def robot_work_balance(params: HoseParams, dt: float = 0.005, scheme: str = "mid
     hose's total energy (exactly as dt -> 0 for the midpoint scheme; backward Euler also
     dissipates, so its work exceeds the energy gained)."""
     from hosekit.bspline import basis_matrix
-    from hosekit.geds.scenarios import arc_centerline
+    from hosekit.ch2.scenarios import arc_centerline
 
     frictionless = params.replace(coulomb_friction=0.0, viscous_friction=0.0)
     hose = Hose.from_centerline(arc_centerline(params.length, 1.0), frictionless,

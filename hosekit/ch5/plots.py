@@ -4,7 +4,7 @@ failure and step-limit rates of the sweeps.
 
 Every function returns ``(fig, ax)`` or ``(fig, axes)``; saving is
 :func:`hosekit.report.savefig`. Rates are drawn in percent, with the confidence intervals of
-:func:`hosekit.deploy.experiments.summarise` as error bars.
+:func:`hosekit.ch5.single.summarise` as error bars.
 """
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from hosekit.ch5.single import ALGORITHM_LABELS
 from hosekit.deploy.config import STATE_MODEL_LABELS, TaskConfig
-from hosekit.deploy.experiments import ALGORITHM_LABELS
 from hosekit.deploy.rewards import TERMINAL_REWARDS, inconclusive_reward
-from hosekit.plots import HOSE_COLOR, ROBOT_COLOR
+from hosekit.plotting import HOSE_COLOR, ROBOT_COLOR
 
 OUTCOME_COLORS = {"success": "#2b8a3e", "failure": "#c92a2a", "inconclusive": "#1971c2"}
 """Green, red, blue as in the thesis's Figs. 5.4 and 5.10."""
@@ -35,7 +35,7 @@ RATE_LABELS = {"success": "success (goal reached)", "failure": "failure",
 def design_hierarchy_figure(tree: dict):
     """Fig. 5.5: the order in which the parameters are chosen (state definition, then
     discretisation step, then reward system), listing the values present in ``tree``
-    (:func:`~hosekit.deploy.experiments.design_tree`)."""
+    (:func:`~hosekit.ch5.single.design_tree`)."""
     models = list(dict.fromkeys(STATE_MODEL_LABELS.get(name.split(" ")[0], name)
                                 for name in tree))
     algorithms = list(dict.fromkeys(name.split("(")[-1].rstrip(")") for name in tree
@@ -138,7 +138,7 @@ def _workspace(ax, config: TaskConfig, goal):
 
 
 def episode_figure(episode: dict, config: TaskConfig):
-    """Fig. 5.2: a greedy test episode (:func:`~hosekit.deploy.experiments.greedy_episode`):
+    """Fig. 5.2: a greedy test episode (:func:`~hosekit.ch5.single.greedy_episode`):
     the initial hose (solid), the final hose (dashed) and the robot's successive positions."""
     fig, ax = plt.subplots(figsize=(5, 5))
     _workspace(ax, config, episode["goal"])

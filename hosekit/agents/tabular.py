@@ -72,7 +72,8 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from hosekit import _agent_kernels as kernels
+from hosekit import validate
+from hosekit.agents import _kernels as kernels
 
 FILE_FORMAT = "hosekit.agents/1"
 POLICIES = {"epsilon_greedy": kernels.EPSILON_GREEDY, "softmax": kernels.SOFTMAX}
@@ -103,15 +104,15 @@ class AgentSettings:
     """Episode step limit, steps ≥ 1; our choice (thesis §5.6 uses 10 for the hose task)."""
 
     def __post_init__(self):
-        _check_range("alpha", self.alpha, 0.0, 1.0, low_open=True)
-        _check_range("gamma", self.gamma, 0.0, 1.0)
-        _check_range("epsilon", self.epsilon, 0.0, 1.0)
+        validate.number("alpha", self.alpha, 0.0, 1.0, low_open=True)
+        validate.number("gamma", self.gamma, 0.0, 1.0)
+        validate.number("epsilon", self.epsilon, 0.0, 1.0)
         if self.policy not in POLICIES:
             raise ValueError(f"policy must be one of {sorted(POLICIES)}, got {self.policy!r}")
         if not _is_real(self.tau) or not self.tau > 0 or not math.isfinite(self.tau):
             raise ValueError(f"tau must be a finite number > 0, got {self.tau!r}")
-        _check_count("planning_steps", self.planning_steps, 0)
-        _check_count("max_steps", self.max_steps, 1)
+        validate.integer("planning_steps", self.planning_steps, 0)
+        validate.integer("max_steps", self.max_steps, 1)
         if not _is_real(self.q_init) or not math.isfinite(self.q_init):
             raise ValueError(f"q_init must be a finite number, got {self.q_init!r}")
 
@@ -191,8 +192,8 @@ class TabularAgent:
 
     def __init__(self, n_states: int, n_actions: int, settings: AgentSettings | None = None, *,
                  rng):
-        _check_count("n_states", n_states, 1)
-        _check_count("n_actions", n_actions, 1)
+        validate.integer("n_states", n_states, 1)
+        validate.integer("n_actions", n_actions, 1)
         settings = AgentSettings() if settings is None else settings
         if not isinstance(settings, AgentSettings):
             raise ValueError(f"settings must be an AgentSettings, got {type(settings).__name__}")
@@ -256,8 +257,8 @@ class TabularAgent:
         progress
             Show a ``tqdm`` progress bar.
         """
-        _check_count("n_episodes", n_episodes, 0)
-        _check_count("checkpoint_every", checkpoint_every, 1)
+        validate.integer("n_episodes", n_episodes, 0)
+        validate.integer("checkpoint_every", checkpoint_every, 1)
         _check_env(env, self.n_states, self.n_actions)
         target = self.counters.episodes + int(n_episodes)
         if checkpoint_path is not None:
@@ -354,10 +355,10 @@ class TabularAgent:
         of the agent's (for instance ``SeedSequence(root).spawn(2)``), so that test initial
         states do not follow the training ones (thesis §5.3).
         """
-        _check_count("n_episodes", n_episodes, 1)
+        validate.integer("n_episodes", n_episodes, 1)
         _check_env(env, self.n_states, self.n_actions)
         max_steps = self.settings.max_steps if max_steps is None else max_steps
-        _check_count("max_steps", max_steps, 1)
+        validate.integer("max_steps", max_steps, 1)
         seeds = _as_generator(seed).integers(0, 2**63 - 1, size=n_episodes)
         policy = self.greedy_policy()
         returns = np.zeros(n_episodes)
@@ -683,7 +684,7 @@ def optimal_q_values(env, gamma: float, *, tol: float = 1e-12, max_iterations: i
     ``P[s][a]`` is a list of ``(probability, next_state, reward, terminated)``; a terminated
     transition bootstraps nothing, as in eq. (4.3). Returns the ``(n_states, n_actions)`` array.
     """
-    _check_range("gamma", gamma, 0.0, 1.0)
+    validate.number("gamma", gamma, 0.0, 1.0)
     table = getattr(env.unwrapped, "P", None)
     if table is None:
         raise ValueError("env must expose its transition table as env.unwrapped.P")
@@ -713,16 +714,6 @@ def _is_real(value) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
-def _check_range(name, value, low, high, low_open=False):
-    ok = _is_real(value) and (low < value if low_open else low <= value) and value <= high
-    if not ok:
-        bracket = "(" if low_open else "["
-        raise ValueError(f"{name} must be a number in {bracket}{low:g}, {high:g}], got {value!r}")
-
-
-def _check_count(name, value, minimum):
-    if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 
 def _as_generator(rng) -> np.random.Generator:

@@ -4,7 +4,7 @@ path, with and without the spring-chain hose (thesis §3.4, Tables 3.1 and 3.2).
 One closed-loop step (Fig. 3.4), for every robot ``i``:
 
 1. Consensus module (eq. 3.5): update the local estimate ``xi_i`` of the coordination variable
-   from whatever messages arrived (:func:`hosekit.consensus._consensus_step`).
+   from whatever messages arrived (:func:`hosekit.control.consensus._consensus_step`).
 2. Cooperation module (eq. 3.6): move the virtual robot ``s_i`` at
    ``u_i = v + Kp e_i + Ki int e_i``, ``e_i = psi_H(xi_i, L, i) - s_i``.
 3. Reference tracker: PI force towards ``H(s_i)``, clamped to ``Fmax_i`` (§3.4).
@@ -25,16 +25,14 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from hosekit.consensus import (
-    Path,
+from hosekit.control.consensus import (
     _consensus_step,
-    _formation_position,
-    _path_point,
     check_consensus_gain,
     check_loss_probability,
     delivery_mask,
 )
-from hosekit.controllers import _cooperation_velocity, _tracker_force
+from hosekit.control.controllers import _cooperation_velocity, _tracker_force
+from hosekit.control.path import Path, _formation_position, _path_point
 from hosekit.spring import _chain_step, check_force_bound
 from hosekit.stats import mean_ci
 
@@ -151,7 +149,7 @@ class ExperimentConfig:
             raise ValueError(f"fmax must be finite and > 0 N for every robot, got {fmax}")
         object.__setattr__(self, "fmax", fmax)
         if not isinstance(self.path, Path):
-            raise ValueError(f"path must be a hosekit.consensus.Path, got {type(self.path)}")
+            raise ValueError(f"path must be a hosekit.control.Path, got {type(self.path)}")
         if self.params.spacing > self.path.min_radius:
             raise ValueError(f"spacing must be <= the path's smallest radius "
                              f"{self.path.min_radius:.3g} m, got {self.params.spacing}")

@@ -9,7 +9,7 @@
   a PI controller and gives no gains, so the gains are ours).
 
 Both update their integral state in place; the kernels are called from the closed loop of
-:mod:`hosekit.consensus_experiments`, the Python wrappers serve tests and exploration.
+:mod:`hosekit.ch3.experiments`, the Python wrappers serve tests and exploration.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Every function returns ``(fig, ax)`` or ``(fig, axes)``; saving is
 :func:`hosekit.report.savefig`. Rates are drawn in percent with the confidence intervals of
-:func:`hosekit.deploy.team_experiments.summarise` as error bars.
+:func:`hosekit.ch5.team.summarise` as error bars.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from hosekit.ch5.team import ALGORITHM_LABELS
 from hosekit.deploy.team import ROBOT_COLOURS
-from hosekit.deploy.team_experiments import ALGORITHM_LABELS
 
 RATE_TITLES = {"success": "success rate (goal reached)", "failure": "failure rate",
                "inconclusive": "inconclusive rate (step limit reached)",

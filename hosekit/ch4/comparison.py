@@ -21,8 +21,8 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from hosekit import _agent_kernels
 from hosekit.agents import ALGORITHMS, AgentSettings, QLearning, make_agent, optimal_q_values
+from hosekit.agents import _kernels as _agent_kernels
 from hosekit.stats import mean_ci
 
 LABELS = {"q_learning": "Q-learning", "dyna_q": "Dyna-Q", "trq": "TRQ-learning"}

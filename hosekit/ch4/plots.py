@@ -1,5 +1,5 @@
 """Figures of thesis chapter 4: the block diagrams of Figs. 4.1-4.3, drawn by code, and the
-plots of the measured comparison of §4.7 (:mod:`hosekit.rl_comparison`).
+plots of the measured comparison of §4.7 (:mod:`hosekit.ch4.comparison`).
 
 Every function returns ``(fig, ax)`` or ``(fig, axes)``; saving is left to
 :func:`hosekit.report.savefig`.
@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-from hosekit.rl_comparison import LABELS, ComparisonResult
+from hosekit.ch4.comparison import LABELS, ComparisonResult
 
 COLORS = {"q_learning": "tab:blue", "dyna_q": "tab:orange", "trq": "tab:green"}
 STYLES = {"q_learning": "-", "dyna_q": "-", "trq": "--"}

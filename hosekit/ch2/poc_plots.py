@@ -1,5 +1,5 @@
 """Figures of the §2.2 proof-of-concept experiments (Figs. 2.2–2.7) from
-:mod:`hosekit.poc` runs. Every function returns ``fig, axes``; saving is
+:mod:`hosekit.ch2.poc` runs. Every function returns ``fig, axes``; saving is
 :func:`hosekit.report.savefig`."""
 
 from __future__ import annotations
@@ -7,9 +7,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hosekit import bspline, poc
-from hosekit.plots import HOSE_COLOR, ROBOT_COLOR
-from hosekit.poc import ROBOT_NAMES, LineFollowingRun, PathRun, segment_box
+from hosekit import bspline
+from hosekit.ch2 import poc
+from hosekit.ch2.poc import ROBOT_NAMES, LineFollowingRun, PathRun, segment_box
+from hosekit.plotting import HOSE_COLOR, ROBOT_COLOR
 from hosekit.report import replication_row
 
 STATE_COLORS = {"stretching": "#c92a2a", "advancing": "#2f9e44", "shrinking": "#1971c2"}
