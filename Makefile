@@ -20,11 +20,13 @@ $(STAMP): environment.txt pyproject.toml
 figures: env
 	$(PY) -m hosekit.run --profile $(PROFILE)
 
+# Lints first: a ruff error fails `make test` (and so .ci/run) before any test runs.
 test: env
+	$(VENV)/bin/ruff check hosekit tests benchmarks
 	$(PY) -m pytest -n 2 --dist loadgroup
 
 lint: env
-	$(PY) -m ruff check hosekit tests benchmarks
+	$(VENV)/bin/ruff check hosekit tests benchmarks
 
 clean:
 	rm -rf build
