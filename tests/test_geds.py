@@ -192,3 +192,69 @@ def test_non_finite_forces_and_velocities_are_rejected_by_name():
         hose.equilibrium(np.zeros(3))
     with pytest.raises(ValueError, match="velocities"):
         Hose(hose.control_points, PARAMS, velocities=bad)
+
+
+def test_point_masses_add_to_the_total_mass():
+    """Eq. 2.18 with point masses: the x block of M sums to the hose's mass plus the loads'."""
+    hose = Hose.straight(PARAMS, source="free", point_masses=[(0.3, 0.5), (1.0, 0.25)])
+    hose_mass = PARAMS.linear_density * PARAMS.length
+    assert hose.mass[0::2, 0::2].sum() == pytest.approx(hose_mass + 0.75, rel=1e-12)
+    assert hose.mass[1::2, 1::2].sum() == pytest.approx(hose_mass + 0.75, rel=1e-12)
+    assert np.abs(hose.mass[0::2, 1::2]).max() == 0.0  # x and y stay uncoupled
+    assert hose.total_mass == pytest.approx(hose_mass + 0.75, rel=1e-12)
+    # the hose alone keeps its own matrix, and the ground friction is lumped from it
+    assert hose.hose_mass[0::2, 0::2].sum() == pytest.approx(hose_mass, rel=1e-12)
+    assert hose.lumped_mass.sum() == pytest.approx(hose_mass, rel=1e-12)
+    # replacing the loads replaces, not accumulates
+    hose.set_point_masses([0.5], [2.0])
+    assert hose.mass[0::2, 0::2].sum() == pytest.approx(hose_mass + 2.0, rel=1e-12)
+    hose.set_point_masses([], [])
+    np.testing.assert_array_equal(hose.mass, hose.hose_mass)
+
+
+def test_a_point_mass_is_m_times_the_outer_product_of_the_basis():
+    hose = Hose.straight(PARAMS, source="free")
+    u, m = 0.37, 0.8
+    loaded = hose.copy()
+    loaded.set_point_masses([u], [m])
+    basis = hose.point_load(u, [1.0, 0.0])[:, 0]  # N_i(u)
+    np.testing.assert_allclose(loaded.mass[0::2, 0::2] - hose.mass[0::2, 0::2],
+                               m * np.outer(basis, basis), rtol=1e-13, atol=1e-15)
+
+
+def test_a_free_hose_with_a_point_mass_accelerates_as_its_total_mass():
+    """Without friction, a constant force F on a free hose carrying a point mass m moves its
+    centre of mass at F / (M_hose + m): the momentum 1^T M v grows by F h each step
+    (eq. 2.20 summed over the control points; the elastic forces sum to zero)."""
+    frictionless = PARAMS.replace(coulomb_friction=0.0, viscous_friction=0.0)
+    u, m, force, duration = 0.6, 0.4, np.array([0.3, 0.1]), 1.0
+    hose = Hose.straight(frictionless, SolverParams(dt=0.02), source="free",
+                         point_masses=[(u, m)])
+    total = frictionless.linear_density * frictionless.length + m
+    hose.move_robots(np.zeros((0, 2)), duration, external_forces=hose.point_load(u, force))
+    momentum = (hose.mass @ hose.velocities.ravel()).reshape(-1, 2).sum(axis=0)
+    np.testing.assert_allclose(momentum, force * duration, rtol=1e-9)
+    centre_velocity = momentum / total
+    expected = force / total * duration
+    np.testing.assert_allclose(centre_velocity, expected, rtol=1e-9)
+    # the hose alone would have gone faster by the mass ratio
+    assert np.linalg.norm(expected) < np.linalg.norm(force / (total - m) * duration)
+    # backward Euler moves the centre of mass by a h^2 K (K + 1) / 2 after K steps
+    weights = hose.mass[0::2, 0::2].sum(axis=0) / total
+    start = Hose.straight(frictionless, source="free").control_points
+    steps = round(duration / 0.02)
+    np.testing.assert_allclose(weights @ (hose.control_points - start),
+                               force / total * 0.02**2 * steps * (steps + 1) / 2, rtol=1e-9)
+
+
+def test_point_masses_are_validated_and_copied():
+    hose = Hose.straight(PARAMS, source="free", point_masses=[(1.0, 0.5)])
+    assert hose.copy().mass[0::2, 0::2].sum() == pytest.approx(hose.total_mass)
+    with pytest.raises(ValueError, match="point_masses"):
+        Hose.straight(PARAMS, point_masses=[(0.5,)])
+    with pytest.raises(ValueError, match="knots"):
+        hose.set_point_masses([1.5], [0.1])
+    with pytest.raises(ValueError, match="masses"):
+        hose.set_point_masses([0.5], [-0.1])
+    with pytest.raises(ValueError, match="masses"):
+        hose.set_point_masses([0.5, 0.6], [0.1])

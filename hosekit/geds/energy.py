@@ -193,3 +193,18 @@ def mass_matrix(knots: np.ndarray, linear_density: float) -> np.ndarray:
         idx = quad.first[j] + np.arange(DEGREE + 1)
         scalar[np.ix_(idx, idx)] += quad.weights[j] * np.outer(quad.d0[j], quad.d0[j])
     return np.kron(linear_density * scalar, np.eye(2))
+
+
+def add_point_masses(mass: np.ndarray, hose_mass: np.ndarray, basis: np.ndarray,
+                     masses: np.ndarray) -> None:
+    """Write ``hose_mass + sum_k m_k N(u_k) N(u_k)^T`` into ``mass`` (both ``(2n, 2n)``).
+
+    A point mass ``m_k`` carried at rest arc length ``u_k`` moves with ``q(u_k) = N(u_k)^T p``,
+    so its kinetic energy ``1/2 m_k |q'(u_k)|^2`` adds ``m_k N(u_k) N(u_k)^T`` to the scalar
+    consistent mass matrix of eq. 2.18 (a Dirac term in the density ``mu``). ``basis[k]`` holds
+    ``N(u_k)`` (rows of :func:`hosekit.bspline.basis_matrix`); the x and y blocks get the same
+    scalar matrix and stay uncoupled.
+    """
+    scalar = hose_mass[0::2, 0::2] + (basis.T * masses) @ basis
+    mass[0::2, 0::2] = scalar
+    mass[1::2, 1::2] = scalar

@@ -11,7 +11,7 @@ import numpy as np
 from hosekit import bspline
 from hosekit.geds import dynamics
 from hosekit.geds.dynamics import _move, _step
-from hosekit.geds.energy import Quadrature, _potential, mass_matrix
+from hosekit.geds.energy import Quadrature, _potential, add_point_masses, mass_matrix
 from hosekit.geds.params import HoseParams, SolverParams
 
 SOURCES = ("pinned", "clamped", "free")
@@ -59,17 +59,25 @@ class Hose:
         robots, as in §2.2).
     velocities : array (n, 2), optional
         Initial control-point velocities, m/s (default zero).
+    point_masses : sequence of (float, float), optional
+        ``(u, m)`` pairs: a mass ``m`` kg carried by the hose at rest arc length ``u in [0, L]``
+        (a robot that rides on the hose instead of constraining it, as in §2.2). See
+        :meth:`set_point_masses`.
 
     Notes
     -----
     Build hoses with :meth:`straight` or :meth:`from_centerline`. Robots are moved with
     :meth:`move_robots`, which integrates eq. 2.20 with the constraints of eq. 2.26 and returns
     the force each robot exerts (eq. 2.23, 2.27).
+
+    ``mass`` is the consistent mass matrix of eq. 2.18 with the point masses added,
+    ``hose_mass`` the hose's alone. The ground friction (eq. 2.25) is lumped from the hose's own
+    mass: a point mass stands on its own wheels and brings no hose friction with it.
     """
 
     def __init__(self, control_points, params: HoseParams | None = None,
                  solver: SolverParams | None = None, robot_knots=(), source: str = "pinned",
-                 velocities=None):
+                 velocities=None, point_masses=()):
         self.params = HoseParams() if params is None else params
         self.solver = SolverParams() if solver is None else solver
         points = np.array(control_points, dtype=float)
@@ -96,11 +104,31 @@ class Hose:
         self.source = source
         self.knots = bspline.clamped_knots(points.shape[0], length)
         self.quadrature = Quadrature.build(self.knots, self.solver.n_quad)
-        self.mass = mass_matrix(self.knots, self.params.linear_density)
-        self.lumped_mass = self.mass[::2, ::2].sum(axis=1)
+        self.hose_mass = mass_matrix(self.knots, self.params.linear_density)
+        self.lumped_mass = self.hose_mass[::2, ::2].sum(axis=1)
+        self.mass = self.hose_mass.copy()
+        self.point_knots = np.zeros(0)
+        self.point_masses = np.zeros(0)
+        self._point_basis = np.zeros((0, points.shape[0]))
+        pairs = self._checked_pairs(point_masses)
+        if pairs.size:
+            self.set_point_masses(pairs[:, 0], pairs[:, 1])
         self.time = 0.0
         self._build_constraints()
         self._allocate()
+
+    @staticmethod
+    def _checked_pairs(point_masses) -> np.ndarray:
+        try:
+            pairs = np.asarray(point_masses, dtype=float)
+        except (TypeError, ValueError):
+            pairs = None
+        if pairs is not None and pairs.size == 0:
+            pairs = pairs.reshape(0, 2)
+        if pairs is None or pairs.ndim != 2 or pairs.shape[1] != 2:
+            raise ValueError(f"point_masses must be a sequence of (u, m) pairs, got "
+                             f"{point_masses!r}")
+        return pairs
 
     @staticmethod
     def _checked_velocities(velocities, shape) -> np.ndarray:
@@ -156,6 +184,36 @@ class Hose:
         samples = bspline.arc_length_samples(points, u / params.length, snap=snap)
         _, control = bspline.interpolate(samples, params.length, u)
         return cls(control, params, solver, **kwargs)
+
+    def set_point_masses(self, knots, masses) -> None:
+        """Carry masses ``masses`` (kg, each >= 0) at rest arc lengths ``knots`` (m, in
+        ``[0, L]``), replacing those carried before: ``mass`` becomes ``hose_mass`` plus
+        ``m N(u) N(u)^T`` for each (eq. 2.18 with point masses).
+
+        Cheap to call every time step with the same knots and new masses (the basis is kept).
+        """
+        knots = np.atleast_1d(np.asarray(knots, dtype=float))
+        masses = np.atleast_1d(np.asarray(masses, dtype=float))
+        length = self.params.length
+        if knots.ndim != 1 or not np.all(np.isfinite(knots)) or (
+                knots.size and (knots.min() < 0.0 or knots.max() > length * (1 + 1e-12))):
+            raise ValueError(f"knots must be rest arc lengths in [0, {length:g}] m, got "
+                             f"{knots.tolist()}")
+        if masses.shape != knots.shape or not np.all(np.isfinite(masses)) or np.any(masses < 0):
+            raise ValueError(f"masses must hold one finite mass >= 0 kg per knot "
+                             f"({knots.size}), got {masses.tolist()}")
+        knots = np.minimum(knots, length)
+        if not np.array_equal(knots, self.point_knots):
+            self._point_basis = bspline.basis_matrix(self.knots, knots) if knots.size \
+                else np.zeros((0, self.n_control))
+            self.point_knots = knots
+        self.point_masses = masses.copy()
+        add_point_masses(self.mass, self.hose_mass, self._point_basis, self.point_masses)
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of the hose and the point masses it carries, kg."""
+        return self.params.linear_density * self.params.length + float(self.point_masses.sum())
 
     def _build_constraints(self):
         n = self.control_points.shape[0]
@@ -453,7 +511,8 @@ class Hose:
     def copy(self) -> Hose:
         """An independent hose with the same parameters and state."""
         other = Hose(self.control_points, self.params, self.solver, self.robot_knots,
-                     self.source, self.velocities)
+                     self.source, self.velocities,
+                     np.column_stack([self.point_knots, self.point_masses]))
         other.constraints = self.constraints.copy()
         other.targets = self.targets.copy()
         other.time = self.time
