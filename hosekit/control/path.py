@@ -5,6 +5,8 @@
   does not give the equation of its paths (Figs. 2.4, 3.5); :meth:`Path.s_curve` is **our
   choice**. Beyond its ends the path is continued along its end tangents, so ``H`` is defined for
   every ``s``.
+- :meth:`Path.heading` is the direction of ``H'(s)``; :meth:`Path.distance` the distance of a
+  point to the path itself (``s in [0, length]``, not its continuations).
 - :meth:`Path.lookahead` is ``phi_H(s, L)``, the closest ``s' > s`` with ``|H(s) - H(s')| = L``;
   :meth:`Path.formation` gives ``psi_H(s, L, i)`` (eq. 3.1) for ``i = 0 .. n-1``.
 """
@@ -119,6 +121,67 @@ def _points(pieces, arc_lengths, out):
 
 
 @njit(cache=True)
+def _headings(pieces, arc_lengths, out):
+    for k in range(arc_lengths.shape[0]):
+        _, _, tx, ty = _path_point(pieces, arc_lengths[k])
+        out[k] = math.atan2(ty, tx)
+
+
+@njit(cache=True)
+def _segment_distance(px, py, x0, y0, x1, y1):
+    """Distance from ``(px, py)`` to the segment from ``(x0, y0)`` to ``(x1, y1)``."""
+    dx, dy = x1 - x0, y1 - y0
+    size2 = dx * dx + dy * dy
+    t = 0.0 if size2 == 0.0 else ((px - x0) * dx + (py - y0) * dy) / size2
+    t = min(1.0, max(0.0, t))
+    return math.hypot(px - x0 - t * dx, py - y0 - t * dy)
+
+
+@njit(cache=True)
+def _distance(pieces, px, py):
+    """Distance from ``(px, py)`` to ``H(s)``, ``s in [0, length]``: the closest point of each
+    straight (a clamped projection) or arc (the radial projection when it falls inside the
+    arc's span, else an end of the arc)."""
+    best = math.inf
+    for k in range(pieces.shape[0] - 1):  # the last row is the end sentinel
+        x0, y0 = pieces[k, _X0], pieces[k, _Y0]
+        x1, y1 = pieces[k + 1, _X0], pieces[k + 1, _Y0]
+        curvature = pieces[k, _CURVATURE]
+        if curvature == 0.0:
+            d = _segment_distance(px, py, x0, y0, x1, y1)
+        else:
+            heading = pieces[k, _HEADING]
+            radius = 1.0 / abs(curvature)
+            cx = x0 - math.sin(heading) / curvature
+            cy = y0 + math.cos(heading) / curvature
+            wx, wy = px - cx, py - cy
+            d = min(math.hypot(px - x0, py - y0), math.hypot(px - x1, py - y1))
+            r = math.hypot(wx, wy)
+            if r == 0.0:
+                d = radius
+            else:
+                # the arc point at ds has H - centre = (sin a, -cos a) / curvature with
+                # a = heading + curvature ds; solve for the a that points along w
+                if curvature > 0.0:
+                    a = math.atan2(wx, -wy)
+                else:
+                    a = math.atan2(-wx, wy)
+                turn = (a - heading) * (1.0 if curvature > 0.0 else -1.0)
+                turn = turn % (2.0 * math.pi)
+                if turn * radius <= pieces[k, _LENGTH]:
+                    d = min(d, abs(r - radius))
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def _distances(pieces, points, out):
+    for k in range(points.shape[0]):
+        out[k] = _distance(pieces, points[k, 0], points[k, 1])
+
+
+@njit(cache=True)
 def _formation(pieces, s, spacing, out):
     out[0] = s
     for i in range(1, out.shape[0]):
@@ -200,6 +263,32 @@ class Path:
         out = np.empty((flat.shape[0], 2))
         _points(self._pieces, flat, out)
         return out[0] if arc.ndim == 0 else out.reshape(arc.shape + (2,))
+
+    def heading(self, s):
+        """Direction of ``H'(s)`` in rad from the x axis (``atan2``, in ``(-pi, pi]``): a
+        ``float`` for a scalar ``s``, an array of the shape of ``s`` otherwise. Beyond the ends
+        it is the end tangent's."""
+        arc = np.asarray(s, dtype=np.float64)
+        if not np.all(np.isfinite(arc)):
+            raise ValueError("s must be finite")
+        flat = np.ascontiguousarray(arc.reshape(-1))
+        out = np.empty(flat.shape[0])
+        _headings(self._pieces, flat, out)
+        return float(out[0]) if arc.ndim == 0 else out.reshape(arc.shape)
+
+    def distance(self, point):
+        """Distance in m from ``point`` to the path ``H(s)``, ``s in [0, length]`` (the tangent
+        continuations beyond the ends excluded), computed exactly on each straight and arc: a
+        ``float`` for one point ``(2,)``, an array ``(k,)`` for points ``(k, 2)``."""
+        points = np.asarray(point, dtype=np.float64)
+        if points.ndim not in (1, 2) or points.shape[-1] != 2:
+            raise ValueError(f"point must have shape (2,) or (k, 2), got {np.shape(point)}")
+        if not np.all(np.isfinite(points)):
+            raise ValueError("point must be finite")
+        flat = np.ascontiguousarray(points.reshape(-1, 2))
+        out = np.empty(flat.shape[0])
+        _distances(self._pieces, flat, out)
+        return float(out[0]) if points.ndim == 1 else out
 
     def lookahead(self, s: float, spacing: float) -> float:
         """``phi_H(s, L)`` (§3.2.1): the closest ``s' > s`` with ``|H(s) - H(s')| = L``."""
