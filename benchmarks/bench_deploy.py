@@ -53,9 +53,9 @@ def main(argv=None) -> None:
                         help="training episodes before timing")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    runs = [("Q-learning, X0", DeployRun(state_model="X0", algorithm="q_learning")),
-            ("TRQ-learning, X1", DeployRun(state_model="X1", algorithm="trq")),
-            ("TRQ-learning, X0", DeployRun(state_model="X0", algorithm="trq"))]
+    runs = [("Q-learning, X0", DeployRun.of(state_model="X0", algorithm="q_learning")),
+            ("TRQ-learning, X1", DeployRun.of(state_model="X1", algorithm="trq")),
+            ("TRQ-learning, X0", DeployRun.of(state_model="X0", algorithm="trq"))]
     print(f"hose deployment, 0.5 m, reward 10, 10 steps; {args.warmup} warm-up episodes, "
           f"then {args.episodes} timed, one core")
     print(f"{'run':<18} {'ours ep/s':>10} {'thesis ep/s':>12} {'ours/thesis':>12} "

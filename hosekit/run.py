@@ -13,7 +13,7 @@ notebook, and a key naming a notebook holds a mapping of parameters for that not
 ``-p`` overrides the file, a notebook's own section overrides the file's common keys::
 
     seed: 3
-    ch5_deployment_learning:
+    ch5_single_robot:
       n_seeds: 10
 
 A parameter a notebook does not declare, or a value whose type does not match the declared

@@ -52,12 +52,12 @@ most N episodes of each running job.
 Example
 -------
 In a notebook, with ``seed`` and ``n_seeds`` parameters and ``train_and_test(config, rng)`` a
-module-level function of :mod:`hosekit.experiments`::
+module-level function of :mod:`hosekit.ch5.single`::
 
-    configs = grid(DeployConfig(), reward=[1, 2, 3], cell_m=[0.5, 1.0])
+    configs = grid(DeployRun(), reward_code=[10, 20, 30], cell_size=[0.5, 0.2])
     sweep = run_sweep(jobs(train_and_test, configs, n_seeds), root_seed=seed)
     sweep.raise_if_failed()          # or inspect sweep.failures and go on
-    rows = [dict(replicate=j.replicate, **asdict(j.config), **r) for j, r in sweep.done()]
+    rows = [dict(replicate=j.replicate, label=j.config.label, **r) for j, r in sweep.done()]
 """
 
 from __future__ import annotations
@@ -96,12 +96,19 @@ CACHE_ENV = "HOSEKIT_CACHE"
 def canonical(value) -> str:
     """Stable text of a configuration: the same value gives the same text in every process.
 
-    Accepts dataclass instances (tagged with their class's qualified name), mappings with string
-    keys (sorted), lists and tuples, ``str``, ``int``, ``float`` (by ``repr``, exact), ``bool``,
+    Accepts dataclass instances (tagged with :func:`stable_name`: the ``seed_name`` their class
+    declares, else its qualified name without the module, so that moving a class never changes
+    a seed), mappings with string keys (sorted), lists and tuples, ``str``, ``int``, ``float`` (by ``repr``, exact), ``bool``,
     ``None``, enums, paths, NumPy scalars and arrays (dtype, shape and a hash of the bytes).
     Raises ``ValueError`` for anything else (a generator, an open file, a lambda...).
     """
     return _canonical(value, "config")
+
+
+def stable_name(cls: type) -> str:
+    """The name a configuration class enters seeds and cache keys with: its ``seed_name``
+    class attribute if it declares one, else its qualified name (never its module)."""
+    return getattr(cls, "seed_name", None) or cls.__qualname__
 
 
 def _canonical(value, where: str) -> str:
@@ -126,7 +133,7 @@ def _canonical(value, where: str) -> str:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         fields = ",".join(f"{f.name}={_canonical(getattr(value, f.name), f'{where}.{f.name}')}"
                           for f in dataclasses.fields(value))
-        return f"{type(value).__module__}.{type(value).__qualname__}({fields})"
+        return f"{stable_name(type(value))}({fields})"
     if isinstance(value, Mapping):
         if not all(isinstance(k, str) for k in value):
             raise ValueError(f"{where}: mapping keys must be strings, got {list(value)!r}")
@@ -190,7 +197,7 @@ def function_name(fn: Callable) -> str:
     qualname = getattr(fn, "__qualname__", None)
     if not module or not qualname or "<" in qualname:
         raise ValueError(f"fn must be a module-level function (importable by name), got "
-                         f"{qualname or fn!r}; define it in a module such as hosekit.experiments")
+                         f"{qualname or fn!r}; define it in a module such as hosekit.ch5.single")
     return f"{module}.{qualname}"
 
 
@@ -238,13 +245,15 @@ def grid(base, **axes) -> list:
     """Configurations varying ``base`` over the cartesian product of ``axes``.
 
     ``grid(Config(), ks=[1, 2], fmax=[10.0, 20.0])`` gives four configurations, the last axis
-    varying fastest. ``base`` is a dataclass (varied with ``dataclasses.replace``) or a dict.
+    varying fastest. ``base`` is a dataclass (varied with its own ``replace`` method if it has
+    one, which may route names to nested settings, else ``dataclasses.replace``) or a dict.
     """
     for name, values in axes.items():
         if isinstance(values, str) or not isinstance(values, Iterable):
             raise ValueError(f"grid axis {name!r} must be a list of values, got {values!r}")
     is_dataclass = dataclasses.is_dataclass(base) and not isinstance(base, type)
-    if is_dataclass:
+    own_replace = is_dataclass and callable(getattr(base, "replace", None))
+    if is_dataclass and not own_replace:
         unknown = sorted(set(axes) - {f.name for f in dataclasses.fields(base)})
         if unknown:
             raise ValueError(f"{type(base).__name__} has no field(s) {unknown}")
@@ -253,8 +262,12 @@ def grid(base, **axes) -> list:
     configs = []
     for values in itertools.product(*(list(v) for v in axes.values())):
         changes = dict(zip(axes, values, strict=True))
-        configs.append(dataclasses.replace(base, **changes) if is_dataclass
-                       else {**base, **changes})
+        if own_replace:
+            configs.append(base.replace(**changes))
+        elif is_dataclass:
+            configs.append(dataclasses.replace(base, **changes))
+        else:
+            configs.append({**base, **changes})
     return configs
 
 

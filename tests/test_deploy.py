@@ -162,7 +162,7 @@ def test_transition_mismatch_sees_a_state_whose_configurations_disagree():
     state = env.set_configuration(np.array([[0, 0], [0.5, 0], [0.5, 0.25], [0.25, 0.25]]), goal)
     transitions = np.full((env.config.n_states, 4), -1)
     transitions[state, 1], *_ = env.step(1)
-    assert env.variables["Pr"] == env.perception.decode(state)["Pr"]  # it did not move
+    assert env.variables["Pr"] == env.decode(state)["Pr"]  # it did not move
     other = env.set_configuration(np.array([[0, 0], [0, 0.5], [0.25, 0.5], [0.25, 0.25]]), goal)
     assert other == state
     env.latest[state] = env._snapshot()

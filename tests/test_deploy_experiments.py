@@ -21,12 +21,12 @@ TINY = {"n_episodes": 30, "test_every": 10, "n_curve_tests": 4, "n_validation": 
 
 @pytest.fixture(scope="module")
 def q_run():
-    return ex.train_and_test(ex.DeployRun(**TINY), np.random.default_rng(1))
+    return ex.train_and_test(ex.DeployRun.of(**TINY), np.random.default_rng(1))
 
 
 @pytest.fixture(scope="module")
 def trq_run():
-    config = ex.DeployRun(state_model="X1", algorithm="trq", mismatch_samples=20, **TINY)
+    config = ex.DeployRun.of(state_model="X1", algorithm="trq", mismatch_samples=20, **TINY)
     return ex.train_and_test(config, np.random.default_rng(2))
 
 
@@ -46,7 +46,7 @@ def test_protocol_rates_sum_to_one_and_the_curve_has_a_point_per_block(q_run):
 
 
 def test_curve_blocks_need_not_divide_the_episodes():
-    result = ex.train_and_test(ex.DeployRun(n_episodes=25, test_every=10, n_curve_tests=2,
+    result = ex.train_and_test(ex.DeployRun.of(n_episodes=25, test_every=10, n_curve_tests=2,
                                             n_validation=2), np.random.default_rng(0))
     assert result["curve"]["episodes"] == [0, 10, 20, 25]
 
@@ -54,12 +54,12 @@ def test_curve_blocks_need_not_divide_the_episodes():
 def test_validation_does_not_follow_training():
     """The validation stream is its own SeedSequence child: training longer, or not at all,
     leaves the validation initial states unchanged (the same job seed)."""
-    runs = [ex.train_and_test(ex.DeployRun(n_episodes=n, test_every=10, n_curve_tests=1,
+    runs = [ex.train_and_test(ex.DeployRun.of(n_episodes=n, test_every=10, n_curve_tests=1,
                                            n_validation=8), np.random.default_rng(7))
             for n in (0, 20)]
     assert runs[0]["validation_starts"] == runs[1]["validation_starts"]
     assert len(runs[0]["validation_starts"]) == 8
-    other = ex.train_and_test(ex.DeployRun(n_episodes=0, n_validation=8),
+    other = ex.train_and_test(ex.DeployRun.of(n_episodes=0, n_validation=8),
                               np.random.default_rng(8))
     assert other["validation_starts"] != runs[0]["validation_starts"]
 
@@ -165,11 +165,11 @@ def test_study_plans():
 ])
 def test_invalid_runs_name_the_field(fields, message):
     with pytest.raises(ValueError, match=message):
-        ex.DeployRun(**fields)
+        ex.DeployRun.of(**fields)
 
 
 def test_train_and_test_runs_as_a_cached_sweep_job(tmp_path):
-    config = ex.DeployRun(n_episodes=5, test_every=5, n_curve_tests=1, n_validation=2)
+    config = ex.DeployRun.of(n_episodes=5, test_every=5, n_curve_tests=1, n_validation=2)
     first = run_sweep(jobs(ex.train_and_test, [config], 2), root_seed=0, executor="serial",
                       cache_dir=tmp_path, progress=False).raise_if_failed()
     again = run_sweep(jobs(ex.train_and_test, [config], 2), root_seed=0, executor="serial",
@@ -242,7 +242,7 @@ def test_training_env_pools_states_and_the_test_env_does_not(monkeypatch):
             made.append(self)
 
     monkeypatch.setattr(ex, "HoseDeployEnv", Recording)
-    ex.train_and_test(ex.DeployRun(n_episodes=10, test_every=10, n_curve_tests=2,
+    ex.train_and_test(ex.DeployRun.of(n_episodes=10, test_every=10, n_curve_tests=2,
                                    n_validation=3), np.random.default_rng(0))
     train, test = made
     assert train.state_pool and train.pool  # states met while learning joined the pool
@@ -258,11 +258,15 @@ def test_diagnostic_runs_change_only_the_step_size():
 
 
 def test_sensitivity_runs_reach_the_task_and_the_hose():
-    base = ex.DeployRun(state_model="X1", algorithm="trq", n_episodes=0, test_every=1,
-                        n_curve_tests=1, n_validation=20, mismatch_samples=0)
+    base = ex.DeployRun.of(state_model="X1", algorithm="trq", n_episodes=0, test_every=1,
+                           n_curve_tests=1, n_validation=20, mismatch_samples=0)
     weak, soft = ex.sensitivity_configs(base, [0.01, 10.0], [1.0e6])
-    assert weak.task().robot_max_force == 0.01 and soft.hose_params().youngs_modulus == 1.0e6
-    assert base.hose_params() == HoseParams()  # plain runs keep the library's hose
+    assert weak.task.robot_max_force == 0.01 and soft.hose.youngs_modulus == 1.0e6
+    assert weak.robot_max_force == 0.01 and soft.youngs_modulus == 1.0e6  # read through
+    assert base.hose == HoseParams()  # plain runs keep the library's hose
+    assert weak.replace(robot_max_force=10.0, youngs_modulus=base.youngs_modulus) == base
+    with pytest.raises(ValueError, match="no field"):
+        base.replace(robot_max_forces=1.0)
     result = ex.train_and_test(weak, np.random.default_rng(0))
     # a robot that can exert 0.01 N cannot move a hose lying on the floor: no episode succeeds
     assert result["success"] == 0.0

@@ -1,5 +1,6 @@
 """The hose carried by a team of robots (thesis §5.8–5.9): round robin, Tables 5.4–5.5, the
-middle robot's attachment, tabular states numbered on first visit, the Gymnasium API."""
+middle robot's attachment, stable state codes and the tabular index built from them, the
+Gymnasium API."""
 
 import math
 
@@ -9,16 +10,12 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from hosekit.ch5.team import TeamRun, train_and_test
-from hosekit.deploy import team as tm
-from hosekit.deploy.team import (
-    HoseTeamEnv,
-    StateCapacityError,
-    StateIndex,
-    TeamConfig,
-    spacing_ratio,
-    team_reward,
-    team_spacing_ratio,
-)
+from hosekit.deploy import settings as tm
+from hosekit.deploy.rewards import spacing_ratio, team_reward, team_spacing_ratio
+from hosekit.deploy.settings import TeamConfig
+from hosekit.deploy.team import HoseTeamEnv, StateCapacityError, StateIndex, TabularIndex
+
+ENV_ID = "hosekit/HoseDeployTeam-v0"
 
 U_SHAPE = np.array([[0, 0], [0.5, 0], [0.5, 0.3], [0.3, 0.3]])
 """Source east 0.5 m, north, back west: robot 2 (u = L/2) sits near (0.47, 0.07), the tip
@@ -69,7 +66,7 @@ def test_the_turn_is_part_of_the_state(env):
     second, *_ = env.step(NONE)
     assert env.turn == 1 and np.allclose(env.polyline(), poly, atol=5e-3)
     np.testing.assert_array_equal(env.robots, robots)
-    assert env.state_index.state(first)[1:] == env.state_index.state(second)[1:]
+    assert env.decode(first)[1:] == env.decode(second)[1:]
     assert first != second
 
 
@@ -151,24 +148,48 @@ def test_robots_sit_at_j_l_over_n():
 
 def test_states_are_numbered_on_first_visit_up_to_the_capacity():
     index = StateIndex(2)
-    assert index.index((0, 1)) == 0 and index.index((1, 1)) == 1 and index.index((0, 1)) == 0
-    with pytest.raises(StateCapacityError, match="state_capacity=2"):
-        index.index((2, 2))
-    assert len(index) == 2 and index.state(1) == (1, 1)
+    assert index.index(17) == 0 and index.index(5) == 1 and index.index(17) == 0
+    with pytest.raises(StateCapacityError, match="capacity=2"):
+        index.index(3)
+    assert len(index) == 2 and index.code(1) == 5
 
 
-def test_the_environment_reports_an_exceeded_capacity():
-    env = HoseTeamEnv(cell_size=0.2, state_capacity=1)
+def test_the_tabular_index_reports_an_exceeded_capacity():
+    env = TabularIndex(HoseTeamEnv(cell_size=0.2), StateIndex(1))
     env.reset(seed=0)
-    with pytest.raises(StateCapacityError, match="state_capacity"):
+    with pytest.raises(StateCapacityError, match="capacity"):
         env.step(NONE)  # the turn changes: a second state
 
 
-def test_product_state_space_is_not_allocated():
+def test_the_dense_state_space_is_an_encoding_not_a_table():
     config = TeamConfig(cell_size=0.5)
-    assert config.product_states == 2 * (16 * 16) ** 2 * 4 * 16 == 8_388_608
+    assert config.n_states == 2 * (16 * 16) ** 2 * 4 * 16 == 8_388_608
     env = HoseTeamEnv(config)
-    assert env.observation_space.n == config.state_capacity < config.product_states
+    assert env.observation_space.n == config.n_states
+    wrapped = TabularIndex(env, StateIndex(1000))
+    assert wrapped.observation_space.n == 1000
+    state, _ = env.reset(seed=4)
+    assert env.decode(state) == env.state_tuple(env.variables)
+
+
+def test_observations_depend_on_the_state_alone():
+    """Two fresh instances, one with another history first, and a sync vector environment see
+    the same codes for the same configurations (issue: first-visit numbering gave 11 and 1)."""
+    fresh, used = HoseTeamEnv(), HoseTeamEnv()
+    for seed in (5, 6, 7):
+        used.reset(seed=seed)
+        used.step(0)
+    codes = []
+    for env in (fresh, used):
+        state, _ = env.reset(seed=3)
+        codes.append([state] + [env.step(a)[0] for a in (NONE, NONE)])
+    assert codes[0] == codes[1]
+    vector = gymnasium.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync")
+    states, _ = vector.reset(seed=[3, 3])
+    assert states[0] == states[1] == codes[0][0]
+    states, *_ = vector.step(np.array([NONE, NONE]))
+    assert states[0] == states[1] == codes[0][1]
+    vector.close()
 
 
 def test_restore_state_loads_the_representative_with_its_turn(env):
@@ -181,7 +202,7 @@ def test_restore_state_loads_the_representative_with_its_turn(env):
     np.testing.assert_allclose(env.polyline(), saved)
     np.testing.assert_array_equal(env.robots, robots)
     with pytest.raises(KeyError):
-        env.restore_state(env.state_index.capacity - 1)
+        env.restore_state(env.config.n_states - 1)
 
 
 # --- episode limits, Gymnasium ------------------------------------------------------------
@@ -200,14 +221,14 @@ def test_episode_limits_of_section_5_8():
 
 def test_check_env_and_gymnasium_make():
     check_env(HoseTeamEnv(cell_size=0.5), skip_render_check=True)
-    made = gymnasium.make(tm.ENV_ID, n_robots=3, cell_size=0.5, reward_code=200)
+    made = gymnasium.make(ENV_ID, n_robots=3, cell_size=0.5, reward_code=200)
     _, info = made.reset(seed=0)
     assert made.unwrapped.n_robots == 3 and made.action_space.n == 5
     assert len(info["variables"]["pr"]) == 3
 
 
 def test_trq_trains_with_restores():
-    result = train_and_test(TeamRun(algorithm="trq", n_episodes=30, n_validation=3,
+    result = train_and_test(TeamRun.of(algorithm="trq", n_episodes=30, n_validation=3,
                                     state_capacity=5000), np.random.default_rng(0))
     assert result["episodes"] == 30 and result["env_steps"] > 0
     assert result["success"] + result["failure"] + result["inconclusive"] == pytest.approx(1)
@@ -220,7 +241,7 @@ def test_trq_trains_with_restores():
     ({"n_robots": 0}, "n_robots"), ({"n_robots": 2.0}, "n_robots"),
     ({"cell_size": 0.3}, "cell_size"), ({"cell_size": -1}, "cell_size"),
     ({"reward_code": 215}, "reward_code"), ({"max_steps": 0}, "max_steps"),
-    ({"state_capacity": 0}, "state_capacity"), ({"robot_max_force": 0}, "robot_max_force"),
+    ({"robot_max_force": 0}, "robot_max_force"),
     ({"attach_clearance": 0.3}, "attach_clearance"),
     ({"new_configuration_rate": 2}, "new_configuration_rate"),
 ])
@@ -239,13 +260,15 @@ def test_other_invalid_arguments_name_the_parameter(env):
     with pytest.raises(ValueError, match="spacing"):
         team_reward(210, "inconclusive", 1.0, spacing=0.5)
     with pytest.raises(ValueError, match="algorithm"):
-        TeamRun(algorithm="sarsa")
+        TeamRun.of(algorithm="sarsa")
     with pytest.raises(ValueError, match="n_episodes"):
-        TeamRun(n_episodes=-1)
+        TeamRun.of(n_episodes=-1)
     with pytest.raises(ValueError, match="capacity"):
         StateIndex(0)
-    with pytest.raises(ValueError, match="state_index"):
-        HoseTeamEnv(state_index=StateIndex(3))
+    with pytest.raises(ValueError, match="state_capacity"):
+        TeamRun.of(state_capacity=0)
+    with pytest.raises(ValueError, match="index"):
+        TabularIndex(HoseTeamEnv(), index=3)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env.step(5)

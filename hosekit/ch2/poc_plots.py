@@ -1,5 +1,5 @@
-"""Figures of the §2.2 proof-of-concept experiments (Figs. 2.2–2.7) from
-:mod:`hosekit.ch2.poc` runs. Every function returns ``fig, axes``; saving is
+"""Figures of the §2.2 proof-of-concept experiments (Figs. 2.2–2.7) from the runs of
+:mod:`hosekit.ch2.experiments`. Every function returns ``fig, axes``; saving is
 :func:`hosekit.report.savefig`."""
 
 from __future__ import annotations
@@ -8,10 +8,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from hosekit import bspline
-from hosekit.ch2 import poc
-from hosekit.ch2.poc import ROBOT_NAMES, LineFollowingRun, PathRun, segment_box
+from hosekit.ch2.experiments import ROBOT_NAMES, LineFollowingRun, PathRun
+from hosekit.ch2.heuristics import segment_box
 from hosekit.plotting import HOSE_COLOR, ROBOT_COLOR
-from hosekit.report import replication_row
 
 STATE_COLORS = {"stretching": "#c92a2a", "advancing": "#2f9e44", "shrinking": "#1971c2"}
 ROBOT_LINE_COLORS = ("#e8590c", "#7048e8", "#0c8599")
@@ -124,10 +123,11 @@ def path_following_figure(run: PathRun, title: str, fractions=(0.08, 0.5, 1.0)):
     fig = plt.figure(figsize=(15, 8))
     grid = fig.add_gridspec(2, 3, height_ratios=(1.35, 1))
     last = len(run.times) - 1
+    path = run.path.point(np.linspace(0.0, run.path.length, 400))
     for column, fraction in enumerate(fractions):
         ax = fig.add_subplot(grid[0, column])
         k = min(last, int(round(fraction * last)))
-        ax.plot(*run.path.points.T, color="k", lw=1.2, label="path")
+        ax.plot(*path.T, color="k", lw=1.2, label="path")
         if run.control_points is not None:
             curve = bspline.evaluate(run.knots, run.control_points[k],
                                      np.linspace(0, run.knots[-1], 300))
@@ -169,23 +169,3 @@ def path_following_figure(run: PathRun, title: str, fractions=(0.08, 0.5, 1.0)):
     fig.suptitle(title)
     fig.tight_layout()
     return fig, fig.axes
-
-
-def replication_rows(line_run: LineFollowingRun, runs_by_seed: list[dict[str, PathRun]],
-                     profile: str) -> list[dict]:
-    """Rows of ``data/replication.csv`` for §2.2: the thesis's statements beside ours."""
-    rows = [
-        replication_row("fig_2_3", "middle_robot_state_sequence",
-                        "stretching > advancing > shrinking > advancing (Fig. 2.3a-d)",
-                        " > ".join(poc._squeeze(line_run.state_sequence(1))), n_seeds=1,
-                        profile=profile),
-        replication_row("fig_2_3", "rear_robot_state_sequence",
-                        "stretching > advancing > stretching > shrinking (Fig. 2.3a-f)",
-                        " > ".join(poc._squeeze(line_run.state_sequence(2))), n_seeds=1,
-                        profile=profile),
-    ]
-    for name, (mean, low, high) in poc.claim_measures(runs_by_seed).items():
-        item, statement = poc.THESIS_CLAIMS[name]
-        rows.append(replication_row(item, name, statement, mean, low, high,
-                                    n_seeds=len(runs_by_seed), profile=profile))
-    return rows

@@ -33,7 +33,8 @@ from hosekit.control.consensus import (
 )
 from hosekit.control.controllers import _cooperation_velocity, _tracker_force
 from hosekit.control.path import Path, _formation_position, _path_point
-from hosekit.spring import _chain_step, check_force_bound
+from hosekit import validate
+from hosekit.spring import _chain_step, check_force_bound, hose_model_code
 from hosekit.stats import mean_ci
 
 # Tables 3.1 and 3.2 of the thesis, in units of 1e-3 m^2 (reference values, never outputs). The
@@ -52,6 +53,10 @@ THESIS_TABLE_3_2 = {
 }
 THESIS_GROWTH_PERCENT = {"A": 95.0, "B": 96.7}
 """e_pos growth with the hose quoted in §3.4.1 (0.0111 -> 0.0216) and §3.4.2 (0.0090 -> 0.0177)."""
+
+
+STARTS = ("rest", "cruise")
+"""Initial motions of :attr:`ControlParams.start`."""
 
 
 @dataclass(frozen=True)
@@ -95,8 +100,15 @@ class ControlParams:
     """Integral gain of the reference tracker, N/(m s); our choice (Routh margin
     b Kp / (m Ki) = 4; the integral removes the lag at constant speed)."""
     force_bound: str = "commanded"
-    """What Fmax_i bounds: "commanded" (the tracker's own force; the hose adds to it) or "net"
-    (own force plus hose); the thesis is ambiguous, see hosekit.spring.FORCE_BOUNDS."""
+    """What Fmax_i bounds: "commanded" (the tracker's own force, the hose adds to it: the
+    literal §3.4) or "net" (own force plus hose, own drive unbounded); hosekit.spring.FORCE_BOUNDS."""
+    hose_model: str = "two_sided"
+    """How the hose acts: "two_sided" (eq. 3.3 as printed), or our variants "one_sided" (never
+    tows the robot behind) and "load_only" (loads a drive, never helps it); hosekit.spring."""
+    start: str = "rest"
+    """Initial motion; our choice (the thesis states none): "rest" (robots at rest on the ideal
+    formation while their references already move at v) or "cruise" (robots moving at v along
+    the path, trackers' integrals holding the cruise force b v)."""
 
     def __post_init__(self):
         if int(self.n_robots) != self.n_robots or self.n_robots < 2:
@@ -116,6 +128,8 @@ class ControlParams:
             raise ValueError(f"delay_steps must be an integer >= 0, got {self.delay_steps!r}")
         check_loss_probability(self.loss_probability)
         check_force_bound(self.force_bound)
+        hose_model_code(self.hose_model)
+        validate.choice("start", self.start, STARTS)
         check_consensus_gain(self.consensus_gain, self.dt, self.n_robots)
 
 
@@ -198,7 +212,8 @@ class Trace:
     estimates: np.ndarray
     """Local estimates xi_i, m, shape (k, n)."""
     forces: np.ndarray
-    """Applied (clamped) force norms |F'_i|, N, shape (k, n)."""
+    """Norms of the robots' own (drive) forces applied, N, shape (k, n); under the "net" bound
+    they may exceed Fmax_i (hosekit.spring.FORCE_BOUNDS)."""
     delivered: np.ndarray
     """Consensus messages delivered per step, shape (steps,)."""
 
@@ -237,14 +252,15 @@ class ExperimentResult:
 
 @njit(cache=True)
 def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, delay,
-                 coop_kp, coop_ki, track_kp, track_ki, bound_net, estimates0, delivered,
-                 record_every,
+                 coop_kp, coop_ki, track_kp, track_ki, bound_net, hose_model, cruise,
+                 estimates0, delivered, record_every,
                  e_pos, e_dis, rec_positions, rec_references, rec_estimates, rec_forces,
                  rec_delivered):
     """Fig. 3.4 for all robots over ``delivered.shape[0]`` steps; accumulates §3.2.3 in place.
 
-    Virtual robots start on the ideal formation ``psi_H(0, L, i)``, physical robots on them at
-    rest. Recording happens when ``record_every > 0``.
+    Virtual robots start on the ideal formation ``psi_H(0, L, i)``, physical robots on them, at
+    rest or (``cruise``) moving at ``speed`` along the path with the tracker integral holding
+    the drag force ``b v``. Recording happens when ``record_every > 0``.
     """
     n = estimates0.shape[0]
     steps = delivered.shape[0]
@@ -261,11 +277,18 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
     references = np.empty((n, 2))
     forces = np.empty((n, 2))
     tractions = np.zeros((n - 1, 2))
+    hose = np.zeros((n, 2))
     for i in range(n):
         virtual[i] = _formation_position(pieces, 0.0, spacing, i)
-        x, y, _, _ = _path_point(pieces, virtual[i])
+        x, y, tx, ty = _path_point(pieces, virtual[i])
         positions[i, 0] = x
         positions[i, 1] = y
+        if cruise:
+            velocities[i, 0] = speed * tx
+            velocities[i, 1] = speed * ty
+            if track_ki > 0.0:
+                track_integral[i, 0] = drag * speed * tx / track_ki
+                track_integral[i, 1] = drag * speed * ty / track_ki
     e_pos[:] = 0.0
     e_dis[:] = 0.0
     row = 0
@@ -303,7 +326,7 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
                                                      coop_ki, dt)
         # clamp (§3.4), spring chain (eq. 3.2) and dynamics (eq. 3.3) advance P_i
         _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
-                    tractions, bound_net)
+                    tractions, hose, bound_net, hose_model)
         if record_every > 0 and step % record_every == 0:
             for i in range(n):
                 rec_forces[row, i] = math.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2)
@@ -353,8 +376,8 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
     _closed_loop(config.path.pieces, p.spacing, float(config.stiffness), p.mass, p.drag,
                  np.array(config.fmax), p.speed, p.dt, p.consensus_gain, int(p.delay_steps),
                  p.cooperation_kp, p.cooperation_ki, p.tracker_kp, p.tracker_ki,
-                 p.force_bound == "net", estimates0,
-                 delivered, int(record_every), e_pos, e_dis, rec_positions, rec_references,
+                 p.force_bound == "net", hose_model_code(p.hose_model), p.start == "cruise",
+                 estimates0, delivered, int(record_every), e_pos, e_dis, rec_positions, rec_references,
                  rec_estimates, rec_forces, rec_delivered)
     trace = None
     if record_every:

@@ -13,8 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from hosekit.ch5.single import ALGORITHM_LABELS
-from hosekit.deploy.config import STATE_MODEL_LABELS, TaskConfig
 from hosekit.deploy.rewards import TERMINAL_REWARDS, inconclusive_reward
+from hosekit.deploy.settings import STATE_MODEL_LABELS, TaskConfig
 from hosekit.plotting import HOSE_COLOR, ROBOT_COLOR
 
 OUTCOME_COLORS = {"success": "#2b8a3e", "failure": "#c92a2a", "inconclusive": "#1971c2"}

@@ -27,59 +27,43 @@ on the pooled test episodes (:func:`wilson_interval`).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
 
-from hosekit.agents import AgentSettings, make_agent
-from hosekit.deploy.config import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
+from hosekit import validate
+from hosekit.agents import make_agent
+from hosekit.ch5 import protocol
+from hosekit.ch5.protocol import (  # noqa: F401 (re-exported for the notebooks)
+    ALGORITHM_LABELS,
+    OUTCOMES,
+    LearningRun,
+    greedy_outcomes,
+    summarise,
+)
 from hosekit.deploy.env import HoseDeployEnv
-from hosekit.geds import HoseParams
+from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
-
-OUTCOMES = ("goal", "failure", "inconclusive")
-"""Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
-
-ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
-"""Display names of the algorithms used in chapter 5."""
 
 
 @dataclass(frozen=True)
-class DeployRun:
-    """One training run of chapter 5: task, algorithm, training length and test protocol."""
+class DeployRun(LearningRun):
+    """One training run of chapter 5 (§5.3–5.7): the single-robot task, the hose, the
+    algorithm, the training length and the test protocol."""
 
-    cell_size: float = 0.5
-    """Side of a discretisation cell, m; thesis §5.3–5.4 (0.5 or 0.2)."""
-    state_model: str = "X0"
-    """State variables, a key of ``STATE_MODELS``; thesis §5.3–5.6."""
-    reward_code: int = 10
-    """Reward system of Table 5.1; thesis §5.4 (10 in §5.3 and §5.6)."""
-    max_steps: int | None = None
-    """Episode step limit, steps; None = 10 at 0.5 m (thesis §5.6) and 25 at 0.2 m (our choice,
-    the same distance)."""
-    algorithm: str = "q_learning"
-    """"q_learning" (thesis §5.3–5.5) or "trq" (TRQ-learning, thesis §5.6)."""
-    n_episodes: int = 10_000
-    """Training episodes, episodes; thesis Tables 5.2–5.3 use millions (our profiles: fewer)."""
+    seed_name: ClassVar[str] = "ch5.DeployRun"
+    task_class: ClassVar[type] = TaskConfig
+
+    task: TaskConfig = None
+    """The task (:class:`~hosekit.deploy.settings.TaskConfig`); None = its defaults."""
     test_every: int = 1000
     """Training episodes between two learning-curve points, episodes; thesis §5.3 (1000)."""
     n_curve_tests: int = 100
     """Greedy test episodes per learning-curve point, episodes; thesis §5.3 (100)."""
-    n_validation: int = 1000
-    """Fresh greedy validation episodes after training, episodes; thesis §5.3, §5.6 (1000)."""
-    alpha: float = 1.0
-    """Step size α, dimensionless; thesis §5.3 (1: deterministic environment assumed)."""
-    gamma: float = 0.9
-    """Discount rate γ, dimensionless; thesis §5.3 (0.9)."""
-    epsilon: float = 0.2
-    """Exploration probability of ε-greedy, dimensionless; thesis §5.3, §5.6 (0.2)."""
-    new_configuration_rate: float = 0.5
-    """Probability that a training reset draws a fresh Algorithm 5.1 configuration instead of a
-    pooled state met while learning, dimensionless; our choice (§5.6 gives no rate)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
     protocol: int = 3
@@ -87,36 +71,10 @@ class DeployRun:
     the protocol changes its results keeps stale cached results from being read."""
 
     def __post_init__(self):
-        if self.algorithm not in ALGORITHM_LABELS:
-            raise ValueError(f"algorithm must be one of {sorted(ALGORITHM_LABELS)}, got "
-                             f"{self.algorithm!r}")
-        for name in ("n_episodes", "test_every", "n_curve_tests", "n_validation",
-                     "mismatch_samples"):
-            value = getattr(self, name)
-            minimum = 0 if name in ("n_episodes", "mismatch_samples") else 1
-            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-                raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-        self.task()  # validates the task fields
-        self.settings()
-
-    def task(self) -> TaskConfig:
-        """The :class:`TaskConfig` of this run (other task fields at their defaults)."""
-        return TaskConfig(cell_size=self.cell_size, state_model=self.state_model,
-                          reward_code=self.reward_code, max_steps=self.max_steps,
-                          new_configuration_rate=self.new_configuration_rate)
-
-    def hose_params(self) -> HoseParams:
-        """The hose of this run: the library's defaults (our choices, :class:`HoseParams`)."""
-        return HoseParams()
-
-    def settings(self) -> AgentSettings:
-        """The agent's settings; its step limit is the task's (§5.6: 10 steps)."""
-        return AgentSettings(alpha=self.alpha, gamma=self.gamma, policy="epsilon_greedy",
-                             epsilon=self.epsilon, max_steps=self.task().step_limit)
-
-    def replace(self, **changes) -> DeployRun:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+        super().__post_init__()
+        validate.integer("test_every", self.test_every, 1)
+        validate.integer("n_curve_tests", self.n_curve_tests, 1)
+        validate.integer("mismatch_samples", self.mismatch_samples, 0)
 
     @property
     def label(self) -> str:
@@ -127,64 +85,13 @@ class DeployRun:
 
 # --- greedy testing ---------------------------------------------------------------------------
 
-def greedy_outcomes(env: HoseDeployEnv, policy: np.ndarray, n_episodes: int,
-                    seed: np.random.SeedSequence | int, known: np.ndarray | None = None) -> dict:
-    """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
-
-    Each episode resets ``env`` with a seed drawn from ``seed`` and follows ``policy[state]``
-    until a terminal state (goal or failure) or the task's step limit (inconclusive, §5.3).
-    Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total steps,
-    "initial_states": [state of each reset], "reasons": {failure reason: k}}``; with
-    ``known`` (a boolean array over states, True where training observed the state) also
-    ``"unseen_decisions"``, the steps taken from states training never observed.
-    """
-    if n_episodes < 1:
-        raise ValueError(f"n_episodes must be >= 1, got {n_episodes!r}")
-    seeds = np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
-    counts = dict.fromkeys(OUTCOMES, 0)
-    steps = 0
-    initial_states = []
-    reasons: dict[str, int] = {}
-    unseen = 0
-    limit = env.config.step_limit
-    for episode_seed in seeds:
-        state, info = env.reset(seed=int(episode_seed))
-        initial_states.append(int(state))
-        for _ in range(limit):
-            if known is not None and not known[state]:
-                unseen += 1
-            state, _, terminated, truncated, info = env.step(int(policy[state]))
-            steps += 1
-            if terminated or truncated:
-                break
-        counts[info["outcome"]] += 1
-        if info["outcome"] == "failure":
-            reasons[info["reason"]] = reasons.get(info["reason"], 0) + 1
-    counts["steps"] = steps
-    counts["reasons"] = reasons
-    counts["initial_states"] = initial_states
-    if known is not None:
-        counts["unseen_decisions"] = unseen
-    return counts
-
-
 def greedy_episode(env: HoseDeployEnv, policy: np.ndarray, seed: int) -> dict:
-    """One greedy episode recorded for drawing (Figs. 5.2–5.3): the hose polyline and robot
-    position after every step, the actions, the outcome and its reason."""
-    state, info = env.reset(seed=int(seed))
-    hoses, robots, actions = [env.polyline()], [env.robot.copy()], []
-    initial = dict(info["variables"])
-    for _ in range(env.config.step_limit):
-        action = int(policy[state])
-        state, _, terminated, truncated, info = env.step(action)
-        hoses.append(env.polyline())
-        robots.append(env.robot.copy())
-        actions.append(ACTIONS[action])
-        if terminated or truncated:
-            break
-    return {"hoses": np.array(hoses), "robots": np.array(robots), "actions": actions,
-            "goal": env.goal.copy(), "outcome": info["outcome"], "reason": info["reason"],
-            "initial_variables": initial, "seed": int(seed)}
+    """One greedy episode recorded for drawing (Figs. 5.2–5.3): :func:`protocol.greedy_episode`
+    with the robot's positions as ``(steps + 1, 2)`` and the actions as names."""
+    episode = protocol.greedy_episode(env, policy, seed)
+    episode["robots"] = episode["robots"][:, 0]
+    episode["actions"] = [name for _, name in episode["actions"]]
+    return episode
 
 
 def lattice_reachable(env: HoseDeployEnv) -> bool:
@@ -231,29 +138,10 @@ def reference_outcomes(env: HoseDeployEnv, n_episodes: int, seed) -> dict:
 
 # --- the job ----------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class SensitivityRun(DeployRun):
-    """A :class:`DeployRun` with two physical values the thesis leaves unstated varied: the
-    robot's force limit and the hose's Young's modulus (our study of how much of the gap to the
-    thesis they explain). Its own class, so the seeds of plain ``DeployRun`` jobs are unchanged.
-    """
-
-    robot_max_force: float = 10.0
-    """Largest force the robot can exert on the hose, N (``TaskConfig.robot_max_force``)."""
-    youngs_modulus: float = 5.0e6
-    """Young's modulus of the hose, Pa (``HoseParams.youngs_modulus``)."""
-
-    def task(self) -> TaskConfig:
-        return super().task().replace(robot_max_force=self.robot_max_force)
-
-    def hose_params(self) -> HoseParams:
-        return HoseParams(youngs_modulus=self.youngs_modulus)
-
-
-def sensitivity_configs(base: DeployRun, forces, moduli) -> list[SensitivityRun]:
-    """One :class:`SensitivityRun` per (force limit, Young's modulus), else as ``base``."""
-    fields = {f.name: getattr(base, f.name) for f in dataclasses.fields(DeployRun)}
-    return [SensitivityRun(**fields, robot_max_force=float(force), youngs_modulus=float(modulus))
+def sensitivity_configs(base: DeployRun, forces, moduli) -> list[DeployRun]:
+    """``base`` with the robot's force limit and the hose's Young's modulus varied (our study
+    of two values the thesis leaves unstated), one run per pair."""
+    return [base.replace(robot_max_force=float(force), youngs_modulus=float(modulus))
             for force in forces for modulus in moduli]
 
 
@@ -279,9 +167,9 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     tic = time.perf_counter()
     root = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4))
     train_seed, curve_seed, validation_seed, mismatch_seed = root.spawn(4)
-    task = config.task()
-    train_env = HoseDeployEnv(task, hose_params=config.hose_params(), state_pool=True)
-    test_env = HoseDeployEnv(task, hose_params=config.hose_params(), state_pool=False)
+    task = config.task
+    train_env = HoseDeployEnv(task, hose_params=config.hose, state_pool=True)
+    test_env = HoseDeployEnv(task, hose_params=config.hose, state_pool=False)
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(train_seed))
     curve_rng = np.random.default_rng(curve_seed)
@@ -357,13 +245,7 @@ SCALAR_COLUMNS = ("episodes", "success", "failure", "inconclusive", "n_validatio
 def results_frame(sweep) -> pd.DataFrame:
     """One row per finished job of a sweep of :func:`train_and_test`: configuration fields,
     replicate and the scalar results."""
-    rows = []
-    for job, result in sweep.done():
-        row = {name: getattr(job.config, name) for name in CONFIG_COLUMNS}
-        row["replicate"] = job.replicate
-        row.update({name: result[name] for name in SCALAR_COLUMNS})
-        rows.append(row)
-    return pd.DataFrame(rows)
+    return protocol.results_frame(sweep, CONFIG_COLUMNS, SCALAR_COLUMNS)
 
 
 def curves_frame(sweep) -> pd.DataFrame:
@@ -376,26 +258,6 @@ def curves_frame(sweep) -> pd.DataFrame:
         frame["replicate"] = job.replicate
         frames.append(frame)
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
-
-
-def summarise(frame: pd.DataFrame, by, columns=("success", "failure", "inconclusive"),
-              confidence: float = 0.95) -> pd.DataFrame:
-    """Mean and CI (:func:`rate_ci` for rates) of ``columns`` over seeds, per group ``by``."""
-    by = list(by)
-    rows = []
-    for key, group in frame.groupby(by, sort=True):
-        key = key if isinstance(key, tuple) else (key,)
-        row = dict(zip(by, key, strict=True))
-        row["n_seeds"] = len(group)
-        for column in columns:
-            if column in ("success", "failure", "inconclusive"):
-                mean, low, high = rate_ci(group[column], int(group["n_validation"].iloc[0]),
-                                          confidence)
-            else:
-                mean, low, high = mean_ci(group[column], confidence)
-            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
-        rows.append(row)
-    return pd.DataFrame(rows)
 
 
 def reward_ranks(frame: pd.DataFrame, within=("cell_size", "state_model", "algorithm")
@@ -532,7 +394,7 @@ def table_5_3_configs(size: StudySize) -> list[DeployRun]:
     for model, algorithm in (("X0", "q_learning"), ("X1", "trq"), ("X2", "trq"),
                              ("X0", "trq")):
         episodes = size.table_episodes or 1000 * THESIS_TABLE_5_3[model]["episodes_k"]
-        configs.append(DeployRun(state_model=model, algorithm=algorithm, reward_code=10,
+        configs.append(DeployRun.of(state_model=model, algorithm=algorithm, reward_code=10,
                                  n_episodes=episodes, test_every=size.test_every,
                                  n_curve_tests=size.n_curve_tests,
                                  n_validation=size.n_validation))
@@ -551,7 +413,7 @@ def sweep_configs(size: StudySize) -> list[DeployRun]:
             thesis = THESIS_TABLE_5_2.get((model, cell))
             k = thesis[REWARD_CODES.index(code)] if thesis else None
             episodes = 1000 * k if k else 10_000_000
-        configs.append(DeployRun(cell_size=cell, state_model=model, reward_code=code,
+        configs.append(DeployRun.of(cell_size=cell, state_model=model, reward_code=code,
                                  algorithm="q_learning", n_episodes=episodes,
                                  test_every=max(size.test_every, episodes // 20),
                                  n_curve_tests=size.sweep_curve_tests,
@@ -570,7 +432,7 @@ def diagnostic_configs(size: StudySize) -> list[DeployRun]:
     test whether α = 1 on a state that does not determine the hose is what holds Q-learning
     back, and whether V helps once the values are averaged."""
     episodes = size.table_episodes or 10_000_000
-    return [DeployRun(state_model=model, algorithm="q_learning", reward_code=10,
+    return [DeployRun.of(state_model=model, algorithm="q_learning", reward_code=10,
                       alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
                       n_curve_tests=size.n_curve_tests, n_validation=size.n_validation)
             for model in ("X0", "X1")]

@@ -7,36 +7,33 @@ protocol); :func:`train_and_test` is the job that :func:`hosekit.sweeps.run_swee
 1. train with ε-greedy (ε = 0.2, γ = 0.9, α = 1, thesis §5.3/§5.6) on a training environment
    with a pool of initial states (§5.6);
 2. validate with ``n_validation`` greedy episodes from fresh Algorithm 5.1 configurations on a
-   test environment drawn from an independent seed stream; the test environment shares the
-   training environment's :class:`~hosekit.deploy.team.StateIndex`, so a state has one row of
-   the Q-table in both.
+   test environment drawn from an independent seed stream. Both environments are wrapped in a
+   :class:`~hosekit.deploy.team.TabularIndex` sharing one
+   :class:`~hosekit.deploy.team.StateIndex`, so a state has one row of the Q-table in both.
 
 The generator handed to the job is split once into independent ``SeedSequence`` children
 (training, validation). :func:`results_frame` and :func:`summarise` turn a sweep into tables
-with confidence intervals over seeds (Student t; Wilson for a single seed). The interval
-helpers are copies of those of :mod:`hosekit.ch5.single` (kept here so this module
-depends only on the stable pieces).
+with confidence intervals over seeds (Student t; Wilson for a single seed), both from
+:mod:`hosekit.ch5.protocol`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections import Counter
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
 
-from hosekit.agents import AgentSettings, make_agent
-from hosekit.deploy.team import TEAM_ACTIONS, HoseTeamEnv, TeamConfig
-from hosekit.stats import mean_ci, rate_ci, wilson_interval
-
-OUTCOMES = ("goal", "failure", "inconclusive")
-"""Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
-
-ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
-"""Display names of the algorithms of §5.9."""
+from hosekit import validate
+from hosekit.agents import make_agent
+from hosekit.ch5 import protocol
+from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
+from hosekit.deploy.settings import TeamConfig
+from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
+from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 FAILURE_KINDS = {
     "infeasible move (robot force above its limit)": "blocked",
@@ -60,15 +57,15 @@ def failure_kind(reason: str) -> str:
 
 
 @dataclass(frozen=True)
-class TeamRun:
-    """One training run of §5.9: team task, algorithm, training length and test protocol."""
+class TeamRun(LearningRun):
+    """One training run of §5.9: the team task, the hose, the algorithm, the training length
+    and the test protocol."""
 
-    n_robots: int = 2
-    """Robots on the hose; thesis §5.8: 2 (3 and 4: beyond the thesis)."""
-    cell_size: float = 0.5
-    """Side of a discretisation cell, m; thesis §5.8 (0.5 or 0.2)."""
-    reward_code: int = 210
-    """Reward system: Table 5.1 (lead robot only) or Tables 5.4–5.5; thesis §5.9."""
+    seed_name: ClassVar[str] = "ch5.TeamRun"
+    task_class: ClassVar[type] = TeamConfig
+
+    task: TeamConfig = None
+    """The team task (:class:`~hosekit.deploy.settings.TeamConfig`); None = its defaults."""
     algorithm: str = "trq"
     """"q_learning" or "trq" (TRQ-learning); thesis §5.9 compares both."""
     n_episodes: int = 1000
@@ -77,87 +74,41 @@ class TeamRun:
     """Fresh greedy test episodes after training; our choice (thesis §5.6 uses 1000)."""
     state_capacity: int = 200_000
     """Rows of the Q-table (distinct states numbered on first visit); our choice."""
-    robot_max_force: float = 10.0
-    """Force limit of every robot, N; our choice (the single-robot task's 10 N; other values
-    only for the sensitivity study)."""
-    alpha: float = 1.0
-    """Step size α; thesis §5.3 (1: deterministic environment assumed)."""
-    gamma: float = 0.9
-    """Discount rate γ; thesis §5.3 (0.9)."""
-    epsilon: float = 0.2
-    """Exploration probability of ε-greedy; thesis §5.6 (0.2)."""
 
     def __post_init__(self):
-        if self.algorithm not in ALGORITHM_LABELS:
-            raise ValueError(f"algorithm must be one of {sorted(ALGORITHM_LABELS)}, got "
-                             f"{self.algorithm!r}")
-        for name, minimum in (("n_episodes", 0), ("n_validation", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-                raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-        self.task()
-        self.settings()
-
-    def task(self) -> TeamConfig:
-        """The :class:`TeamConfig` of this run (other fields at their defaults)."""
-        return TeamConfig(n_robots=self.n_robots, cell_size=self.cell_size,
-                          reward_code=self.reward_code, state_capacity=self.state_capacity,
-                          robot_max_force=self.robot_max_force)
-
-    def settings(self) -> AgentSettings:
-        """The agent's settings; its step limit is the task's (§5.8)."""
-        return AgentSettings(alpha=self.alpha, gamma=self.gamma, policy="epsilon_greedy",
-                             epsilon=self.epsilon, max_steps=self.task().step_limit)
-
-    def replace(self, **changes) -> TeamRun:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+        super().__post_init__()
+        validate.integer("state_capacity", self.state_capacity, 1)
 
 
-# --- greedy testing ---------------------------------------------------------------------------
-
-def greedy_outcomes(env: HoseTeamEnv, policy: np.ndarray, n_episodes: int, seed) -> dict:
-    """Run ``n_episodes`` greedy episodes of ``policy`` (no learning) and count outcomes.
-
-    Returns ``{"goal", "failure", "inconclusive": counts, "steps": total steps,
-    "failures": Counter of failure kinds (:func:`failure_kind`)}``.
-    """
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be an integer >= 1, got {n_episodes!r}")
-    seeds = np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
-    counts = dict.fromkeys(OUTCOMES, 0)
-    failures: Counter = Counter()
-    steps = 0
-    for episode_seed in seeds:
-        state, info = env.reset(seed=int(episode_seed))
-        for _ in range(env.config.step_limit):
-            state, _, terminated, truncated, info = env.step(int(policy[state]))
-            steps += 1
-            if terminated or truncated:
-                break
-        counts[info["outcome"]] += 1
-        if info["outcome"] == "failure":
-            failures[failure_kind(info["reason"])] += 1
-    return {**counts, "steps": steps, "failures": failures}
+def learning_envs(config: TeamRun) -> tuple[TabularIndex, TabularIndex]:
+    """The training (with a pool of initial states) and test environments of a run, sharing
+    one :class:`StateIndex`."""
+    index = StateIndex(config.state_capacity)
+    train_env = TabularIndex(HoseTeamEnv(config.task, hose_params=config.hose,
+                                         state_pool=True), index)
+    test_env = TabularIndex(HoseTeamEnv(config.task, hose_params=config.hose), index)
+    return train_env, test_env
 
 
-def greedy_episode(env: HoseTeamEnv, policy: np.ndarray, seed: int) -> dict:
-    """One greedy episode recorded for drawing: hose polyline and robot positions after every
-    step, the acting robot and action of each step, the outcome and its reason."""
-    state, info = env.reset(seed=int(seed))
-    hoses, robots, actions = [env.polyline()], [env.robots.copy()], []
-    for _ in range(env.config.step_limit):
-        action = int(policy[state])
-        state, _, terminated, truncated, info = env.step(action)
-        hoses.append(env.polyline())
-        robots.append(env.robots.copy())
-        actions.append((info["robot"], TEAM_ACTIONS[action]))
-        if terminated or truncated:
-            break
-    return {"hoses": np.array(hoses), "robots": np.array(robots), "actions": actions,
-            "goal": env.goal.copy(), "goal_cell": env.cell_center(env.cell(env.goal)),
-            "cell_size": env.config.cell_size, "workspace": env.config.workspace,
-            "outcome": info["outcome"], "reason": info["reason"], "seed": int(seed)}
+def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed) -> dict:
+    """:func:`protocol.greedy_outcomes` with ``"failures"``, a Counter of failure kinds
+    (:func:`failure_kind`)."""
+    counts = protocol.greedy_outcomes(env, policy, n_episodes, seed)
+    counts["failures"] = Counter()
+    for reason, k in counts["reasons"].items():
+        counts["failures"][failure_kind(reason)] += k
+    return counts
+
+
+greedy_episode = protocol.greedy_episode
+
+
+def _trained_agent(config: TeamRun, train_env, seed):
+    agent = make_agent(config.algorithm, train_env, config.settings(),
+                       rng=np.random.default_rng(seed))
+    agent.train(train_env, config.n_episodes, deterministic=True, restore_state=restore_row,
+                progress=False)
+    return agent
 
 
 # --- the job ----------------------------------------------------------------------------------
@@ -178,13 +129,9 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
     tic = time.perf_counter()
     train_seed, validation_seed = np.random.SeedSequence(
         rng.integers(0, 2**63 - 1, size=4)).spawn(2)
-    task = config.task()
-    train_env = HoseTeamEnv(task, state_pool=True)
-    test_env = HoseTeamEnv(task, state_index=train_env.state_index)
-    agent = make_agent(config.algorithm, train_env, config.settings(),
-                       rng=np.random.default_rng(train_seed))
-    agent.train(train_env, config.n_episodes, deterministic=True, progress=False)
-    states_visited = len(train_env.state_index)
+    train_env, test_env = learning_envs(config)
+    agent = _trained_agent(config, train_env, train_seed)
+    states_visited = len(train_env.index)
     counts = greedy_outcomes(test_env, agent.greedy_policy(), config.n_validation,
                              validation_seed)
     n = config.n_validation
@@ -203,7 +150,7 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
         "cache_fraction": counters.cache_fraction,
         "train_time_s": counters.wall_time_s,
         "states_visited": states_visited,
-        "states_after_test": len(train_env.state_index),
+        "states_after_test": len(train_env.index),
     }
     for kind in ("blocked", "collision", "self_crossing", "hose_out", "robot_out", "other"):
         result["blocked" if kind == "blocked" else f"fail_{kind}"] = counts["failures"][kind] / n
@@ -250,13 +197,8 @@ def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 5
     the one in which the robots move most. Returns :func:`greedy_episode`'s record plus
     ``searched`` (episodes tried)."""
     train_seed, test_seed = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(2)
-    task = config.task()
-    train_env = HoseTeamEnv(task, state_pool=True)
-    test_env = HoseTeamEnv(task, state_index=train_env.state_index)
-    agent = make_agent(config.algorithm, train_env, config.settings(),
-                       rng=np.random.default_rng(train_seed))
-    agent.train(train_env, config.n_episodes, deterministic=True, progress=False)
-    policy = agent.greedy_policy()
+    train_env, test_env = learning_envs(config)
+    policy = _trained_agent(config, train_env, train_seed).greedy_policy()
     best = None
     seeds = np.random.default_rng(test_seed).integers(0, 2**63 - 1, size=n_search)
     for k, seed in enumerate(seeds):
@@ -280,33 +222,13 @@ RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked")
 
 def results_frame(sweep) -> pd.DataFrame:
     """One row per finished job of a sweep of :func:`train_and_test`."""
-    rows = []
-    for job, result in sweep.done():
-        row = {name: getattr(job.config, name) for name in CONFIG_COLUMNS}
-        row["replicate"] = job.replicate
-        row.update(result)
-        rows.append(row)
-    return pd.DataFrame(rows)
+    return protocol.results_frame(sweep, CONFIG_COLUMNS)
 
 
 def summarise(frame: pd.DataFrame, by, columns=RATE_COLUMNS,
               confidence: float = 0.95) -> pd.DataFrame:
-    """Mean and CI of ``columns`` over seeds per group ``by`` (:func:`rate_ci` for rates)."""
-    by = list(by)
-    rows = []
-    for key, group in frame.groupby(by, sort=True):
-        key = key if isinstance(key, tuple) else (key,)
-        row = dict(zip(by, key, strict=True))
-        row["n_seeds"] = len(group)
-        for column in columns:
-            if column in RATE_COLUMNS:
-                mean, low, high = rate_ci(group[column], int(group["n_validation"].iloc[0]),
-                                          confidence)
-            else:
-                mean, low, high = mean_ci(group[column], confidence)
-            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
-        rows.append(row)
-    return pd.DataFrame(rows)
+    """Mean and CI of ``columns`` over seeds per group ``by`` (rate intervals for the rates)."""
+    return protocol.summarise(frame, by, columns, RATE_COLUMNS, confidence)
 
 
 def best_reward_share(frame: pd.DataFrame, reward_code: int,

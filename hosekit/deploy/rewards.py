@@ -1,4 +1,5 @@
-"""Reward systems of Table 5.1 (thesis §5.4), selected by their code.
+"""Reward systems of Table 5.1 (thesis §5.4) and of the team task, Tables 5.4–5.5 (§5.9),
+selected by their code.
 
 ``outcome`` is the class of the state reached: "goal" (S_G), "failure" (S_F) or "inconclusive"
 (S_I). ``distance`` is d(pr, pg) between the robot and the goal, expressed in the task's
@@ -8,7 +9,11 @@ the binary state variables of the state reached.
 
 from __future__ import annotations
 
-from hosekit.deploy.config import REWARD_CODES
+import math
+
+import numpy as np
+
+from hosekit.deploy.settings import REWARD_CODES, TEAM_REWARD_CODES_ALL
 
 OUTCOMES = ("goal", "failure", "inconclusive")
 
@@ -78,3 +83,82 @@ def reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0) -> 
     if outcome == "inconclusive":
         return float(inconclusive_reward(code, distance, int(i), int(c)))
     raise ValueError(f"outcome must be one of {OUTCOMES}, got {outcome!r}")
+
+
+# --- the team task (Tables 5.4–5.5) -----------------------------------------------------------
+
+def spacing_ratio(lead, middle, source=(0.0, 0.0)) -> float:
+    """g(pr1, pr2) = max(|r1|, |r2|) of Tables 5.4–5.5, with
+    r1 = d(pr1, pr2) / d(pr2, (0, 0)) (∞ if d(pr2, (0, 0)) = 0) and
+    r2 = d(pr2, (0, 0)) / d(pr1, pr2) (∞ if d(pr1, pr2) = 0).
+
+    g >= 1, and g = 1 when the middle robot is as far from the source as from the lead robot.
+    """
+    lead, middle, source = (np.asarray(p, dtype=float) for p in (lead, middle, source))
+    outer = float(np.linalg.norm(lead - middle))
+    inner = float(np.linalg.norm(middle - source))
+    r1 = outer / inner if inner != 0 else math.inf
+    r2 = inner / outer if outer != 0 else math.inf
+    return max(abs(r1), abs(r2))
+
+
+def team_spacing_ratio(robots, source=(0.0, 0.0)) -> float:
+    """g for a team: the largest :func:`spacing_ratio` over consecutive triples of the chain
+    lead, robot 2, ..., robot n, source. For two robots it is exactly the thesis's g(pr1, pr2);
+    for more robots this extension is our choice."""
+    chain = [np.asarray(p, dtype=float) for p in robots] + [np.asarray(source, dtype=float)]
+    if len(chain) < 3:
+        raise ValueError("team_spacing_ratio needs at least two robots")
+    return max(spacing_ratio(chain[k], chain[k + 1], chain[k + 2])
+               for k in range(len(chain) - 2))
+
+
+TEAM_REWARD_TERMS = {200: (20.0, False), 210: (20.0, True), 220: (70.0, True)}
+"""(numerator of the spacing term, whether o(Vr1, Vr2) is added) of systems 200, 210, 220."""
+
+
+def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0,
+                spacing: float = 1.0, collision_flags: int = 0) -> float:
+    """Immediate reward of reaching a state of class ``outcome`` (``"goal"``, ``"failure"``,
+    ``"inconclusive"``) under system ``code``.
+
+    Parameters
+    ----------
+    code
+        10..90: Table 5.1 applied to the lead robot (``spacing`` and ``collision_flags`` are
+        ignored); 200, 210, 220: Tables 5.4–5.5.
+    distance
+        d(pr1, pg) in the task's distance unit (cm by default).
+    i, c
+        The lead robot's binary state variables.
+    spacing
+        g(pr1, pr2) (:func:`spacing_ratio`), >= 1 or ``math.inf``; the term k/g is 0 at ∞.
+    collision_flags
+        Σ_i Vr1,i + Σ_i Vr2,i, the number of set V flags over the team.
+
+    Notes
+    -----
+    Tables 5.4–5.5 as written: +100 on S_G, -100 on S_F, and on S_I
+    f = -(d/10 + 10 i + 10 c) + k / g  (+ o(V) for 210 and 220), k = 20 (200, 210) or 70 (220),
+    o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i. The tables add o with a plus sign, so a predicted
+    collision *raises* the reward; we implement the sign as written.
+    """
+    if code in REWARD_CODES:
+        return reward(code, outcome, distance, i, c)
+    if code not in TEAM_REWARD_TERMS:
+        raise ValueError(f"reward code must be one of {TEAM_REWARD_CODES_ALL}, got {code!r}")
+    if outcome == "goal":
+        return 100.0
+    if outcome == "failure":
+        return -100.0
+    if outcome != "inconclusive":
+        raise ValueError(f"outcome must be 'goal', 'failure' or 'inconclusive', got {outcome!r}")
+    numerator, with_flags = TEAM_REWARD_TERMS[code]
+    if not spacing >= 1 and not math.isinf(spacing):
+        raise ValueError(f"spacing must be >= 1 or inf (g is a max of x and 1/x), got "
+                         f"{spacing!r}")
+    value = -(distance / 10.0 + 10.0 * int(i) + 10.0 * int(c))
+    value += 0.0 if math.isinf(spacing) else numerator / spacing
+    if with_flags:
+        value += 5.0 * int(collision_flags)
+    return float(value)

@@ -1,10 +1,13 @@
-"""Settings of the single-robot hose-deployment task (thesis §5.1–5.6)."""
+"""Settings of the hose-deployment task (thesis §5.1–5.9): what one robot and a team share
+(:class:`TaskSettings`), the single-robot task (:class:`TaskConfig`) and the team task
+(:class:`TeamConfig`). Every field states its unit and where its value comes from."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from hosekit import validate
 
@@ -35,27 +38,49 @@ ACTION_STEPS = ((0.0, 1.0), (0.0, -1.0), (1.0, 0.0), (-1.0, 0.0))
 MAX_STATES = 20_000_000
 """Largest tabular state space accepted (a Q-table of 4 actions is then 640 MB)."""
 
+TEAM_ACTIONS = ("North", "South", "East", "West", "None")
+"""Actions of the robot whose turn it is (§5.8): one cell in a compass direction, or stay."""
+
+TEAM_ACTION_STEPS = ((0.0, 1.0), (0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 0.0))
+"""Unit displacement of each team action (x east, y north)."""
+
+N_MOVES = 4
+"""Team actions that move the robot (the V flags exist for these only: staying cannot collide)."""
+
+TEAM_REWARD_CODES = (200, 210, 220)
+"""The reward systems of Tables 5.4–5.5, which consider both robots."""
+
+TEAM_REWARD_CODES_ALL = REWARD_CODES + TEAM_REWARD_CODES
+"""Every reward system the team task accepts: Table 5.1 (lead robot only) and Tables 5.4–5.5."""
+
+THESIS_STEP_LIMITS = {0.5: 30, 0.2: 100}
+"""Episode step limits of the two-robot system by cell size, m -> steps (thesis §5.8)."""
+
+MAX_ENCODED_STATES = 2**62
+"""Largest dense state space whose codes fit a 64-bit observation (team task)."""
+
 
 @dataclass(frozen=True)
-class TaskConfig:
-    """One hose-deployment task: workspace, discretisation, state model, reward, episode limit."""
+class TaskSettings:
+    """What every hose-deployment task shares (thesis §5.2–5.3, §5.8): workspace, cells, the
+    robots' moves, the GEDS hose's discretisation, Algorithm 5.1 and the pool of initial states.
+    """
 
     cell_size: float = 0.5
-    """Side of a discretisation cell, m (thesis §5.3–5.4: 0.5 or 0.2); must tile the workspace."""
+    """Side of a discretisation cell, m (thesis §5.3–5.4, §5.8: 0.5 or 0.2); must tile the
+    workspace."""
     workspace: float = 2.0
     """Side of the square workspace centred on the source, m (thesis §5.3: 2 x 2 m)."""
-    state_model: str = "X0"
-    """State variables, a key of STATE_MODELS (thesis §5.3–5.6)."""
     reward_code: int = 10
-    """Reward system of Table 5.1 (10, 20, ..., 90)."""
+    """Reward system: Table 5.1 (10, 20, ..., 90); the team task also 200, 210, 220."""
     max_steps: int | None = None
-    """Episode step limit; None picks 10 at 0.5 m (thesis §5.6) and 25 at 0.2 m (our choice:
-    the same distance in cells, 10 x 0.5 / 0.2)."""
+    """Episode step limit; None picks the task's default (:attr:`step_limit`)."""
     robot_speed: float = 0.5
-    """Speed of the robot's one-cell move, m/s (our choice; the thesis gives none)."""
+    """Speed of a robot's one-cell move, m/s (our choice; the thesis gives none)."""
     robot_max_force: float = 10.0
-    """Largest force the robot can exert on the hose, N; a move needing more is infeasible and
-    fails (our choice: a small mobile robot; dragging the whole 1 m hose takes about 1 N)."""
+    """Largest force a robot can exert on the hose, N; a move needing more is infeasible and
+    fails (our choice: a small mobile robot; dragging the whole 1 m hose takes about 1 N).
+    Every robot's force is checked, the holding ones' too."""
     dt: float = 0.2
     """GEDS time step during a move, s (our choice: benchmarks/bench_geds.py shows shape
     errors near 2 mm against a 0.002 s reference)."""
@@ -69,58 +94,40 @@ class TaskConfig:
     corner_radius: float = 0.25
     """Radius of the arcs that round the corners of Algorithm 5.1's polyline before the GEDS
     hose is laid through it, m (our choice: a hose bends, it does not kink)."""
-    tip_clearance: float = 0.06
-    """Length of hose next to the robot ignored by the crossing and collision tests, m (our
-    choice: the robot holds the tip, so the hose always touches it there)."""
     distance_unit: float = 0.01
-    """Unit of the distance d(pr, pg) in the reward functions of Table 5.1, m (our reading:
-    centimetres, so that the terms 100 - d/2 and d/10 matter in a 2 m workspace)."""
+    """Unit of the distances d(., .) in the reward functions of Tables 5.1, 5.4–5.5, m (our
+    reading: centimetres, so that the terms 100 - d/2 and d/10 matter in a 2 m workspace)."""
     new_configuration_rate: float = 0.5
     """Probability that a training reset draws a fresh Algorithm 5.1 configuration rather than
     one from the pool of states found during learning (§5.6; the rate is our choice)."""
     pool_size: int = 5000
     """Largest number of configurations kept in the pool of initial states (our choice)."""
 
+    reward_codes = REWARD_CODES
+    """Reward systems this task accepts (a class constant, not a field)."""
+
     def __post_init__(self):
-        validate.positive("cell_size", self.cell_size)
-        validate.positive("workspace", self.workspace)
+        validate.positive("cell_size", self.cell_size, "m")
+        validate.positive("workspace", self.workspace, "m")
         cells = self.workspace / self.cell_size
         if abs(cells - round(cells)) > 1e-9 or round(cells) < 2:
             raise ValueError(f"cell_size must tile the workspace ({self.workspace:g} m) into at "
                              f"least 2 cells per side, got cell_size={self.cell_size!r}")
-        if self.state_model not in STATE_MODELS:
-            raise ValueError(f"state_model must be one of {sorted(STATE_MODELS)}, got "
-                             f"{self.state_model!r}")
-        if self.reward_code not in REWARD_CODES:
-            raise ValueError(f"reward_code must be one of {REWARD_CODES} (Table 5.1), got "
-                             f"{self.reward_code!r}")
-        if self.max_steps is not None and (int(self.max_steps) != self.max_steps
-                                           or self.max_steps < 1):
-            raise ValueError(f"max_steps must be a positive integer or None, got "
-                             f"{self.max_steps!r}")
-        validate.positive("robot_speed", self.robot_speed)
-        validate.positive("robot_max_force", self.robot_max_force)
-        validate.positive("dt", self.dt)
-        if int(self.n_control) != self.n_control or self.n_control < 4:
-            raise ValueError(f"n_control must be an integer >= 4, got {self.n_control!r}")
-        if int(self.hose_corners) != self.hose_corners or self.hose_corners < 1:
-            raise ValueError(f"hose_corners must be a positive integer, got "
-                             f"{self.hose_corners!r}")
-        if not 0 < self.max_turn_deg <= 180:
-            raise ValueError(f"max_turn_deg must lie in (0, 180], got {self.max_turn_deg!r}")
-        validate.positive("corner_radius", self.corner_radius)
-        if not 0 <= self.tip_clearance < 0.5:
-            raise ValueError(f"tip_clearance must lie in [0, 0.5) m, got {self.tip_clearance!r}")
-        validate.positive("distance_unit", self.distance_unit)
-        if not 0 <= self.new_configuration_rate <= 1:
-            raise ValueError(f"new_configuration_rate must lie in [0, 1], got "
-                             f"{self.new_configuration_rate!r}")
-        if int(self.pool_size) != self.pool_size or self.pool_size < 1:
-            raise ValueError(f"pool_size must be a positive integer, got {self.pool_size!r}")
-        if self.n_states > MAX_STATES:
-            raise ValueError(f"state_model {self.state_model!r} at cell_size {self.cell_size:g} m "
-                             f"has {self.n_states:,} states, more than {MAX_STATES:,}: use a "
-                             "coarser cell_size or a smaller state model")
+        if self.reward_code not in self.reward_codes:
+            raise ValueError(f"reward_code must be one of {self.reward_codes} (Tables 5.1, 5.4, "
+                             f"5.5), got {self.reward_code!r}")
+        if self.max_steps is not None:
+            validate.integer("max_steps", self.max_steps, 1)
+        validate.positive("robot_speed", self.robot_speed, "m/s")
+        validate.positive("robot_max_force", self.robot_max_force, "N")
+        validate.positive("dt", self.dt, "s")
+        validate.integer("n_control", self.n_control, 4)
+        validate.integer("hose_corners", self.hose_corners, 1)
+        validate.number("max_turn_deg", self.max_turn_deg, 0, 180, low_open=True, unit="degrees")
+        validate.positive("corner_radius", self.corner_radius, "m")
+        validate.positive("distance_unit", self.distance_unit, "m")
+        validate.number("new_configuration_rate", self.new_configuration_rate, 0, 1)
+        validate.integer("pool_size", self.pool_size, 1)
 
     @property
     def cells_per_side(self) -> int:
@@ -131,6 +138,49 @@ class TaskConfig:
     def n_cells(self) -> int:
         """Cells in the workspace."""
         return self.cells_per_side**2
+
+    @property
+    def move_duration(self) -> float:
+        """Duration of one action, s."""
+        return self.cell_size / self.robot_speed
+
+    def replace(self, **changes):
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class TaskConfig(TaskSettings):
+    """The single-robot task (thesis §5.3–5.6): one robot at the hose tip, a state model."""
+
+    state_model: str = "X0"
+    """State variables, a key of STATE_MODELS (thesis §5.3–5.6)."""
+    tip_clearance: float = 0.06
+    """Length of hose next to the robot ignored by the crossing and collision tests, m (our
+    choice: the robot holds the tip, so the hose always touches it there)."""
+
+    def __post_init__(self):
+        super().__post_init__()
+        validate.choice("state_model", self.state_model, sorted(STATE_MODELS))
+        validate.number("tip_clearance", self.tip_clearance, 0, 0.5, high_open=True, unit="m")
+        if self.n_states > MAX_STATES:
+            raise ValueError(f"state_model {self.state_model!r} at cell_size {self.cell_size:g} m "
+                             f"has {self.n_states:,} states, more than {MAX_STATES:,}: use a "
+                             "coarser cell_size or a smaller state model")
+
+    @property
+    def n_robots(self) -> int:
+        """One robot, at the tip."""
+        return 1
+
+    @property
+    def clearances(self) -> float:
+        """Hose length ignored on each side of a robot's attachment, m."""
+        return self.tip_clearance
+
+    def robot_knots(self, length: float) -> list[float]:
+        """Attachment knot of the robot: the tip, u = ``length``."""
+        return [length]
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -151,16 +201,78 @@ class TaskConfig:
 
     @property
     def step_limit(self) -> int:
-        """The episode step limit in force."""
+        """The episode step limit in force: ``max_steps``, else 10 at 0.5 m (thesis §5.6) and
+        the same distance in cells at other sizes (our choice: 25 at 0.2 m)."""
         if self.max_steps is not None:
             return int(self.max_steps)
         return max(1, int(round(10 * 0.5 / self.cell_size)))
 
-    @property
-    def move_duration(self) -> float:
-        """Duration of one action, s."""
-        return self.cell_size / self.robot_speed
 
-    def replace(self, **changes) -> TaskConfig:
-        """A copy with some fields changed (validated again)."""
-        return TaskConfig(**{**asdict(self), **changes})
+@dataclass(frozen=True)
+class TeamConfig(TaskSettings):
+    """The team task (thesis §5.8): ``n_robots`` robots on the hose, one acting per step.
+
+    Robot ``r`` (0-based, 0 the lead) holds the hose at the rest arc length
+    ``u = (n - r) L / n``: two robots sit at ``L`` and ``L/2`` (the thesis), ``n`` robots at
+    ``j L / n`` (our choice for ``n > 2``).
+    """
+
+    reward_code: int = 210
+    """Reward system: Table 5.1 (10..90, lead robot only) or Tables 5.4–5.5 (200, 210, 220)."""
+    n_robots: int = 2
+    """Robots on the hose; thesis §5.8: 2 (tip and middle); 3 and 4 are beyond the thesis."""
+    attach_clearance: float = 0.06
+    """Length of hose on each side of a robot's attachment ignored by that robot's crossing
+    and collision tests, m (our choice: the robot holds the hose there, so it always touches
+    it; the single-robot task's tip_clearance)."""
+
+    reward_codes = TEAM_REWARD_CODES_ALL
+
+    def __post_init__(self):
+        validate.integer("n_robots", self.n_robots, 1)
+        super().__post_init__()
+        limit = 0.5 / self.n_robots
+        if not 0 <= self.attach_clearance < limit:
+            raise ValueError(f"attach_clearance must lie in [0, {limit:g}) m (half the spacing "
+                             f"of the robots), got {self.attach_clearance!r}")
+        if self.n_states > MAX_ENCODED_STATES:
+            raise ValueError(f"n_robots={self.n_robots} at cell_size {self.cell_size:g} m has "
+                             f"{self.n_states:.3g} encoded states, more than 2**62: use fewer "
+                             "robots or a coarser cell_size")
+
+    @property
+    def clearances(self) -> float:
+        """Hose length ignored on each side of a robot's attachment, m."""
+        return self.attach_clearance
+
+    def robot_knots(self, length: float) -> list[float]:
+        """Attachment knots u of robots 0 (lead, tip) .. n-1 for a hose of rest ``length``."""
+        n = self.n_robots
+        return [length * (n - r) / n for r in range(n)]
+
+    @functools.cached_property
+    def radices(self) -> tuple[int, ...]:
+        """Values of each variable of :meth:`state_tuple`'s order: turn, pr1, i, c, Vr1,
+        pr2, Vr2, ..., prn, Vrn, pg."""
+        per_robot = (self.n_cells, 2**N_MOVES)
+        rest = per_robot * (self.n_robots - 1)
+        return (self.n_robots, self.n_cells, 2, 2, 2**N_MOVES, *rest, self.n_cells)
+
+    @property
+    def n_states(self) -> int:
+        """Size of the dense state space (the observation space; never allocated): 8.4 million
+        for two robots at 0.5 m."""
+        return math.prod(self.radices)
+
+    product_states = n_states
+
+    @property
+    def step_limit(self) -> int:
+        """The episode step limit in force: ``max_steps``, else thesis §5.8's 30 at 0.5 m and
+        100 at 0.2 m for two robots, scaled by n_robots / 2 (our choice: the same moves per
+        robot)."""
+        if self.max_steps is not None:
+            return int(self.max_steps)
+        two_robot = THESIS_STEP_LIMITS.get(round(self.cell_size, 9),
+                                           max(1, round(15.0 / self.cell_size)))
+        return max(1, round(two_robot * self.n_robots / 2))

@@ -1,14 +1,18 @@
-"""State variables of the hose-deployment task and their integer encoding (thesis §5.3–5.6).
+"""State variables of the hose-deployment task and their integer encoding (thesis §5.3–5.8).
 
-- ``Pr``, ``Pd``: the cells of the robot (the hose tip) and of the goal;
-- ``i``: the segment Pr–Pd crosses the hose;
-- ``c``: the axis-aligned box with corners Pr, Pd meets the hose;
+Per robot ``k`` (0 the lead robot, at the hose tip):
+
+- ``Pr`` (``pr_k`` in the team task): the robot's cell; ``Pd`` (``pg``): the goal's cell;
+- ``i``: the segment from the lead robot to the goal crosses the hose;
+- ``c``: the axis-aligned box with corners at the lead robot and the goal meets the hose;
 - ``P1``, ``P2``: the cells of the hose points at one and two thirds of its length;
-- ``V``: one flag per action (bit k for action k), set where that action's one-cell path
+- ``V`` (``Vr_k``): one flag per move (bit k for action k), set where that move's one-cell path
   would run the robot into the hose.
 
-The geometric tests use the continuous positions and ignore the hose's last
-``tip_clearance`` metres, which the robot holds; only the encoding is in cell coordinates.
+The geometric tests use continuous positions and ignore the hose within the task's clearance of
+each robot's own attachment (the robot holds the hose there); only the encoding is in cell
+coordinates. Every observation is a mixed-radix integer of the variables, so it is a function of
+the configuration alone (any instance, any history, any process).
 """
 
 from __future__ import annotations
@@ -18,76 +22,107 @@ import math
 import numpy as np
 from numba import njit
 
-from hosekit.deploy.config import ACTION_STEPS, TaskConfig
+from hosekit.deploy.settings import TaskSettings
 from hosekit.geometry import _box_hits_polyline, _segment_hits_polyline
-
-_STEPS = np.array(ACTION_STEPS)
 
 
 @njit(cache=True)
-def _perceive(poly, stop, rx, ry, gx, gy, cell, steps):
-    """(i, c, V) for robot (rx, ry), goal (gx, gy) and hose segments [0, stop)."""
-    i = 1 if stop > 0 and _segment_hits_polyline(rx, ry, gx, gy, poly, 0, stop) else 0
-    c = 0
-    if stop > 0:
-        x0, x1 = min(rx, gx), max(rx, gx)
-        y0, y1 = min(ry, gy), max(ry, gy)
-        c = 1 if _box_hits_polyline(x0, y0, x1, y1, poly, 0, stop - 1) else 0
+def _move_flags(poly, a, b, rx, ry, cell, steps, n_moves):
+    """V: bit k set where robot (rx, ry)'s one-cell path of action k meets the hose segments
+    [0, a) or [b, m) (the segments near its attachment excluded)."""
+    m = poly.shape[0] - 1
     v = 0
-    for k in range(steps.shape[0]):
+    for k in range(n_moves):
         tx = rx + cell * steps[k, 0]
         ty = ry + cell * steps[k, 1]
-        if stop > 0 and _segment_hits_polyline(rx, ry, tx, ty, poly, 0, stop):
+        if _segment_hits_polyline(rx, ry, tx, ty, poly, 0, a) or \
+                _segment_hits_polyline(rx, ry, tx, ty, poly, b, m):
             v |= 1 << k
-    return i, c, v
+    return v
+
+
+@njit(cache=True)
+def _goal_flags(poly, a, rx, ry, gx, gy):
+    """(i, c) of the lead robot (rx, ry) and goal (gx, gy), hose segments [0, a) only."""
+    if a <= 0:
+        return 0, 0
+    i = 1 if _segment_hits_polyline(rx, ry, gx, gy, poly, 0, a) else 0
+    c = 1 if _box_hits_polyline(min(rx, gx), min(ry, gy), max(rx, gx), max(ry, gy), poly, 0,
+                                a - 1) else 0
+    return i, c
 
 
 class Perception:
-    """Computes the state variables of one task configuration from a hose polyline."""
+    """The geometric state variables of one task's configurations, from a hose polyline.
 
-    def __init__(self, config: TaskConfig, n_points: int, hose_length: float):
+    Parameters
+    ----------
+    config
+        The task settings (cells, clearance).
+    n_points
+        Points of the hose polyline handed to :meth:`flags` (evenly spaced in arc length).
+    knots
+        Rest arc length of each robot's attachment, m, lead robot first.
+    hose_length
+        Rest length of the hose, m.
+    steps
+        ``(n_moves, 2)`` unit displacements of the moves that get a V flag.
+    """
+
+    def __init__(self, config: TaskSettings, n_points: int, knots, hose_length: float, steps):
         self.config = config
         self.half = 0.5 * config.workspace
-        spacing = hose_length / (n_points - 1)
-        skip = math.ceil(config.tip_clearance / spacing - 1e-9)
-        self.stop = max(0, (n_points - 1) - skip)
-        self.third = (n_points - 1) // 3
+        self.steps = np.ascontiguousarray(steps, dtype=np.float64)
+        m = n_points - 1
+        spacing = hose_length / m
+        self.ranges = []
+        """Per robot, the polyline segments ``[0, a)`` and ``[b, m)`` outside its attachment."""
+        for u in knots:
+            a = max(0, math.floor((u - config.clearances) / spacing + 1e-9))
+            b = min(m, math.ceil((u + config.clearances) / spacing - 1e-9))
+            self.ranges.append((a, b if b > a else m))
+        self.third = m // 3
 
     def cell(self, point) -> int:
         """Cell index ``row * n + col`` of a point (clipped to the workspace)."""
-        n = self.config.cells_per_side
-        col = min(n - 1, max(0, int(math.floor((point[0] + self.half) / self.config.cell_size))))
-        row = min(n - 1, max(0, int(math.floor((point[1] + self.half) / self.config.cell_size))))
+        n, size = self.config.cells_per_side, self.config.cell_size
+        col = min(n - 1, max(0, int(math.floor((point[0] + self.half) / size))))
+        row = min(n - 1, max(0, int(math.floor((point[1] + self.half) / size))))
         return row * n + col
 
     def cell_center(self, index: int) -> np.ndarray:
         """Centre of cell ``index``, m."""
-        n = self.config.cells_per_side
-        row, col = divmod(int(index), n)
+        row, col = divmod(int(index), self.config.cells_per_side)
         size = self.config.cell_size
         return np.array([(col + 0.5) * size - self.half, (row + 0.5) * size - self.half])
 
-    def variables(self, polyline: np.ndarray, robot, goal) -> dict:
-        """All state variables (whatever the model) of a configuration."""
-        i, c, v = _perceive(polyline, self.stop, float(robot[0]), float(robot[1]),
-                            float(goal[0]), float(goal[1]), self.config.cell_size, _STEPS)
-        return {"Pr": self.cell(robot), "Pd": self.cell(goal), "i": i, "c": c,
-                "P1": self.cell(polyline[self.third]),
-                "P2": self.cell(polyline[2 * self.third]), "V": v}
+    def flags(self, polyline: np.ndarray, robots: np.ndarray, goal) -> tuple[int, int, list]:
+        """``(i, c, [V of each robot])`` of a configuration (continuous geometry)."""
+        lead = robots[0]
+        i, c = _goal_flags(polyline, self.ranges[0][0], float(lead[0]), float(lead[1]),
+                           float(goal[0]), float(goal[1]))
+        flags = [_move_flags(polyline, a, b, float(r[0]), float(r[1]), self.config.cell_size,
+                             self.steps, self.steps.shape[0])
+                 for r, (a, b) in zip(robots, self.ranges, strict=True)]
+        return int(i), int(c), flags
 
-    def encode(self, variables: dict) -> int:
-        """Mixed-radix integer of the model's variables (the agent's Discrete observation)."""
-        index = 0
-        for name, radix in zip(self.config.variables, self.config.radices, strict=True):
-            index = index * radix + int(variables[name])
-        return index
 
-    def decode(self, index: int) -> dict:
-        """Inverse of :meth:`encode`."""
-        if not 0 <= index < self.config.n_states:
-            raise ValueError(f"state index must lie in [0, {self.config.n_states}), got {index}")
-        values = {}
-        for name, radix in zip(reversed(self.config.variables), reversed(self.config.radices),
-                               strict=True):
-            index, values[name] = divmod(index, radix)
-        return dict(reversed(list(values.items())))
+def encode(values, radices) -> int:
+    """Mixed-radix integer of ``values`` (each in ``[0, radix)``), most significant first."""
+    index = 0
+    for value, radix in zip(values, radices, strict=True):
+        index = index * radix + int(value)
+    return index
+
+
+def decode(index: int, radices) -> list[int]:
+    """Inverse of :func:`encode`; ``ValueError`` outside ``[0, prod(radices))``."""
+    total = math.prod(radices)
+    if not 0 <= int(index) < total:
+        raise ValueError(f"state index must lie in [0, {total}), got {index!r}")
+    index = int(index)
+    values = []
+    for radix in reversed(radices):
+        index, value = divmod(index, radix)
+        values.append(value)
+    return values[::-1]

@@ -1,0 +1,209 @@
+"""What the single-robot and the team experiments of chapter 5 share: the run settings composed of
+the task settings and the hose parameters, greedy testing, and tables over seeds.
+
+:class:`LearningRun` holds a task's settings (``task``), the hose (``hose``) and the learning
+fields; the task's and the hose's fields are read through it (``run.cell_size``) and changed with
+:meth:`LearningRun.replace` (``run.replace(cell_size=0.2, youngs_modulus=1e6)``), so every
+default lives once, in :mod:`hosekit.deploy.settings` or :class:`hosekit.geds.HoseParams`.
+Sweep seeds hash each class's declared ``seed_name`` (see :func:`hosekit.sweeps.canonical`), never
+its module path, so moving code never changes a result.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+import pandas as pd
+
+from hosekit import validate
+from hosekit.agents import AgentSettings
+from hosekit.deploy import TaskSettings
+from hosekit.geds import HoseParams
+from hosekit.stats import mean_ci, rate_ci
+
+OUTCOMES = ("goal", "failure", "inconclusive")
+"""Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
+
+RATES = ("success", "failure", "inconclusive")
+"""Result columns that are rates over the validation episodes (success is reaching S_G)."""
+
+ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
+"""Display names of the algorithms used in chapter 5."""
+
+
+@dataclass(frozen=True)
+class LearningRun:
+    """One training run: the task, the hose, the algorithm and its training length."""
+
+    seed_name: ClassVar[str] = "ch5.LearningRun"
+    task_class: ClassVar[type[TaskSettings]] = TaskSettings
+
+    task: TaskSettings = None
+    """The task's settings (:mod:`hosekit.deploy.settings`); None = the task's defaults."""
+    hose: HoseParams = field(default_factory=HoseParams)
+    """The hose (:class:`hosekit.geds.HoseParams`; its defaults are our choices)."""
+    algorithm: str = "q_learning"
+    """"q_learning" (thesis §5.3–5.5) or "trq" (TRQ-learning, thesis §5.6)."""
+    n_episodes: int = 10_000
+    """Training episodes; thesis Tables 5.2–5.3 use millions (our profiles: fewer)."""
+    n_validation: int = 1000
+    """Fresh greedy validation episodes after training; thesis §5.3, §5.6 (1000)."""
+    alpha: float = 1.0
+    """Step size α, dimensionless; thesis §5.3 (1: deterministic environment assumed)."""
+    gamma: float = 0.9
+    """Discount rate γ, dimensionless; thesis §5.3 (0.9)."""
+    epsilon: float = 0.2
+    """Exploration probability of ε-greedy, dimensionless; thesis §5.3, §5.6 (0.2)."""
+
+    def __post_init__(self):
+        if self.task is None:
+            object.__setattr__(self, "task", self.task_class())
+        if not isinstance(self.task, self.task_class):
+            raise ValueError(f"task must be a {self.task_class.__name__}, got "
+                             f"{type(self.task).__name__}")
+        if not isinstance(self.hose, HoseParams):
+            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
+        validate.choice("algorithm", self.algorithm, sorted(ALGORITHM_LABELS))
+        validate.integer("n_episodes", self.n_episodes, 0)
+        validate.integer("n_validation", self.n_validation, 1)
+        self.settings()
+
+    def __getattr__(self, name):
+        # the task's and the hose's fields read through the run (run.cell_size)
+        if name.startswith("_") or name in ("task", "hose"):
+            raise AttributeError(name)
+        for part in (self.task, self.hose):
+            if hasattr(part, name):
+                return getattr(part, name)
+        raise AttributeError(f"{type(self).__name__} has no field {name!r}")
+
+    @classmethod
+    def of(cls, **fields):
+        """A run from flat fields: the run's own, the task's and the hose's (by name)."""
+        return cls().replace(**fields)
+
+    def replace(self, **changes):
+        """A copy with some fields changed, the task's and the hose's among them (validated
+        again); ``ValueError`` for a name that is none of them."""
+        own = {f.name for f in dataclasses.fields(self)}
+        task_fields = {f.name for f in dataclasses.fields(self.task)}
+        hose_fields = {f.name for f in dataclasses.fields(self.hose)}
+        unknown = sorted(set(changes) - own - task_fields - hose_fields)
+        if unknown:
+            raise ValueError(f"{type(self).__name__} has no field(s) {unknown} (its own, "
+                             f"{type(self.task).__name__}'s or HoseParams')")
+        mine = {k: v for k, v in changes.items() if k in own}
+        task = {k: v for k, v in changes.items() if k in task_fields and k not in own}
+        hose = {k: v for k, v in changes.items() if k in hose_fields and k not in own}
+        if task:
+            mine["task"] = mine.get("task", self.task).replace(**task)
+        if hose:
+            mine["hose"] = mine.get("hose", self.hose).replace(**hose)
+        return dataclasses.replace(self, **mine)
+
+    def settings(self) -> AgentSettings:
+        """The agent's settings; its step limit is the task's."""
+        return AgentSettings(alpha=self.alpha, gamma=self.gamma, policy="epsilon_greedy",
+                             epsilon=self.epsilon, max_steps=self.task.step_limit)
+
+
+def validation_seeds(seed, n_episodes: int) -> np.ndarray:
+    """The reset seeds of ``n_episodes`` test episodes drawn from ``seed``."""
+    validate.integer("n_episodes", n_episodes, 1)
+    return np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
+
+
+def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed, known=None) -> dict:
+    """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
+
+    ``env`` is a hose task environment, or a wrapper of one whose observations index
+    ``policy``. Each episode resets ``env`` with a seed drawn from ``seed`` and follows
+    ``policy[state]`` until a terminal state (goal or failure) or the task's step limit
+    (inconclusive, §5.3). Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total
+    steps, "initial_states": [state of each reset], "reasons": Counter of failure reasons}``;
+    with ``known`` (a boolean array over states, True where training observed the state) also
+    ``"unseen_decisions"``, the steps taken from states training never observed.
+    """
+    counts = dict.fromkeys(OUTCOMES, 0)
+    steps = unseen = 0
+    initial_states = []
+    reasons: Counter = Counter()
+    limit = env.unwrapped.config.step_limit
+    for episode_seed in validation_seeds(seed, n_episodes):
+        state, info = env.reset(seed=int(episode_seed))
+        initial_states.append(int(state))
+        for _ in range(limit):
+            if known is not None and not known[state]:
+                unseen += 1
+            state, _, terminated, truncated, info = env.step(int(policy[state]))
+            steps += 1
+            if terminated or truncated:
+                break
+        counts[info["outcome"]] += 1
+        if info["outcome"] == "failure":
+            reasons[info["reason"]] += 1
+    counts.update(steps=steps, reasons=reasons, initial_states=initial_states)
+    if known is not None:
+        counts["unseen_decisions"] = unseen
+    return counts
+
+
+def greedy_episode(env, policy: np.ndarray, seed: int) -> dict:
+    """One greedy episode recorded for drawing: the hose polyline and the robots' positions
+    after every step, the acting robot and action of each step, the outcome and its reason."""
+    task = env.unwrapped
+    state, info = env.reset(seed=int(seed))
+    hoses, robots, actions = [task.polyline()], [task.robots.copy()], []
+    initial = dict(info["variables"])
+    for _ in range(task.config.step_limit):
+        action = int(policy[state])
+        state, _, terminated, truncated, info = env.step(action)
+        hoses.append(task.polyline())
+        robots.append(task.robots.copy())
+        actions.append((info["robot"], task.actions[action]))
+        if terminated or truncated:
+            break
+    return {"hoses": np.array(hoses), "robots": np.array(robots), "actions": actions,
+            "goal": task.goal.copy(), "goal_cell": task.cell_center(task.cell(task.goal)),
+            "cell_size": task.config.cell_size, "workspace": task.config.workspace,
+            "outcome": info["outcome"], "reason": info["reason"],
+            "initial_variables": initial, "seed": int(seed)}
+
+
+def results_frame(sweep, config_columns, scalar_columns=None) -> pd.DataFrame:
+    """One row per finished job of a sweep: ``config_columns`` read from the job's run (its
+    own, its task's or its hose's fields), the replicate and the results (all, or
+    ``scalar_columns``)."""
+    rows = []
+    for job, result in sweep.done():
+        row = {name: getattr(job.config, name) for name in config_columns}
+        row["replicate"] = job.replicate
+        row.update(result if scalar_columns is None
+                   else {name: result[name] for name in scalar_columns})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def summarise(frame: pd.DataFrame, by, columns=RATES, rates=RATES,
+              confidence: float = 0.95) -> pd.DataFrame:
+    """Mean and CI of ``columns`` over seeds per group ``by``: :func:`~hosekit.stats.rate_ci`
+    for the columns in ``rates`` (rates over ``n_validation`` episodes), Student t otherwise."""
+    by = list(by)
+    rows = []
+    for key, group in frame.groupby(by, sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        row = dict(zip(by, key, strict=True))
+        row["n_seeds"] = len(group)
+        for column in columns:
+            if column in rates:
+                mean, low, high = rate_ci(group[column], int(group["n_validation"].iloc[0]),
+                                          confidence)
+            else:
+                mean, low, high = mean_ci(group[column], confidence)
+            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
+        rows.append(row)
+    return pd.DataFrame(rows)

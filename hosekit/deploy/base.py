@@ -1,0 +1,373 @@
+"""What the single-robot and the team hose-deployment environments share (thesis §5.2–5.8).
+
+:class:`HoseTaskEnv` holds the GEDS hose with its robots' attachments, laying and relaxing a
+hose through Algorithm 5.1's polyline, reset with the pool of initial states (§5.6), the physics
+of one step and its terminal checks, the TRQ support (representatives, restore, the determinism
+measure) and rendering. A concrete task supplies only:
+
+- ``_make_perception()``: its :class:`~hosekit.deploy.states.Perception`;
+- ``_encode(poly)``: the state variables (``self.variables``) and their integer code;
+- ``_targets(action)``: which robot acts and where every robot is sent;
+- ``reward(outcome)``: the immediate reward;
+- ``_label(robot)``: how failure reasons name the acting robot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from hosekit import bspline
+from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerline
+from hosekit.deploy.settings import TaskSettings
+from hosekit.deploy.states import Perception
+from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
+from hosekit.geometry import _self_intersects
+
+N_POLYLINE = 51
+"""Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
+BOUNDARY_TOLERANCE = 1e-9
+"""A point this close outside the workspace's edge still counts as inside, m."""
+SETTLE_TIME = 0.4
+"""Seconds a new configuration is left to relax its interpolation pre-strain (our choice)."""
+
+ROBOT_COLOURS = ("#d9480f", "#7048e8", "#0c8599", "#e8590c")
+"""Colours of robots 1 (lead), 2, 3, 4 in drawings."""
+
+
+class HoseTaskEnv(gym.Env):
+    """Base of the hose-deployment environments; see :class:`~hosekit.deploy.env.HoseDeployEnv`
+    and :class:`~hosekit.deploy.team.HoseTeamEnv` for the tasks themselves."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+    deterministic = True
+    settings_class: type[TaskSettings] = TaskSettings
+    actions: tuple[str, ...] = ()
+    action_steps: tuple[tuple[float, float], ...] = ()
+
+    def __init__(self, config: TaskSettings | None = None, *,
+                 hose_params: HoseParams | None = None, state_pool: bool = False,
+                 render_mode: str | None = None, **fields):
+        super().__init__()
+        kind = self.settings_class
+        if config is None:
+            config = kind(**fields)
+        elif not isinstance(config, kind):
+            raise ValueError(f"config must be a {kind.__name__}, got {type(config).__name__}")
+        elif fields:
+            config = config.replace(**fields)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if hose_params is not None and not isinstance(hose_params, HoseParams):
+            raise ValueError(f"hose_params must be a HoseParams, got {type(hose_params).__name__}")
+        self.config = config
+        self.n_robots = config.n_robots
+        self.hose_params = HoseParams() if hose_params is None else hose_params
+        self.state_pool = bool(state_pool)
+        self.render_mode = render_mode
+        self.observation_space = spaces.Discrete(config.n_states)
+        self.action_space = spaces.Discrete(len(self.actions))
+        solver = SolverParams(n_control=config.n_control, dt=config.dt)
+        length = self.hose_params.length
+        self.robot_knots = np.array(config.robot_knots(length))
+        self.hose = Hose.straight(self.hose_params, solver, robot_knots=self.robot_knots)
+        self._n_source_rows = self.hose.targets.size - 2 * self.n_robots
+        self._polyline_basis = bspline.basis_matrix(self.hose.knots,
+                                                    np.linspace(0.0, length, N_POLYLINE))
+        self._greville = bspline.greville_abscissae(self.hose.knots)
+        self._interpolation = np.linalg.inv(bspline.basis_matrix(self.hose.knots,
+                                                                 self._greville))
+        self.perception = self._make_perception()
+        self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
+        self._steps_array = np.array(self.action_steps)
+        self.pool: list[dict] = []
+        self.representatives: dict[int, dict] = {}
+        """The first configuration observed in each state (TRQ's restore point)."""
+        self.sources: dict[tuple[int, int], np.ndarray] = {}
+        """The hose configuration each (state, action) was first simulated from."""
+        self.latest: dict[int, dict] = {}
+        """The latest inconclusive configuration observed in each state."""
+        self.robots = np.zeros((self.n_robots, 2))
+        self.goal = np.zeros(2)
+        self.turn = 0
+        self.steps = 0
+        self.variables: dict = {}
+        self._flags: tuple[int, ...] = (0,) * self.n_robots
+        self.state = 0
+        self.trajectory: list[np.ndarray] = []
+
+    # ------------------------------------------------------------------ task hooks
+    def _make_perception(self) -> Perception:
+        return Perception(self.config, N_POLYLINE, self.robot_knots, self.hose_params.length,
+                          self._move_steps())
+
+    def _move_steps(self) -> np.ndarray:
+        """Unit displacements of the actions that move a robot (they get V flags)."""
+        return np.array(self.action_steps)
+
+    def _encode(self, poly: np.ndarray) -> int:
+        raise NotImplementedError
+
+    def _targets(self, action: int) -> tuple[int, np.ndarray]:
+        raise NotImplementedError
+
+    def reward(self, outcome: str) -> float:
+        """The immediate reward for reaching the current configuration with ``outcome``."""
+        raise NotImplementedError
+
+    def _label(self, robot: int) -> tuple[str, str]:
+        """How a failure reason names robot ``robot``: (as the one that collides, as the one
+        that leaves the workspace)."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ configurations
+    def polyline(self) -> np.ndarray:
+        """The hose as ``N_POLYLINE`` points, m."""
+        return self._polyline_basis @ self.hose.control_points
+
+    def cell(self, point) -> int:
+        """Cell index ``row * n + col`` of a point (clipped to the workspace)."""
+        return self.perception.cell(point)
+
+    def cell_center(self, index: int) -> np.ndarray:
+        """Centre of cell ``index``, m."""
+        return self.perception.cell_center(index)
+
+    def _lay(self, centerline) -> bool:
+        """Lay the hose through a centerline and let it relax; False if the result is invalid."""
+        samples = bspline.arc_length_samples(centerline, self._greville / self._greville[-1])
+        self.hose.reset_shape(self._interpolation @ samples)
+        try:
+            self.hose.settle(SETTLE_TIME)
+        except SimulationError:
+            return False
+        self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
+        poly = self.polyline()
+        half = 0.5 * self.config.workspace + BOUNDARY_TOLERANCE
+        return bool(np.all(np.abs(poly) <= half) and not _self_intersects(poly))
+
+    def new_configuration(self, rng: np.random.Generator) -> None:
+        """Algorithm 5.1: a fresh hose, robots on it and a goal whose cell is not the tip's
+        (retrying until valid)."""
+        cfg = self.config
+        length = self.hose_params.length
+        for _ in range(1000):
+            polyline = random_polyline(rng, length, cfg.hose_corners, cfg.max_turn_deg)
+            if not self._lay(rounded_centerline(polyline, cfg.corner_radius)):
+                continue
+            for _ in range(20):
+                goal = random_goal(rng, length)
+                if self.cell(goal) != self.cell(self.robots[0]):
+                    self.goal = goal
+                    self.turn = 0
+                    return
+        raise RuntimeError("Algorithm 5.1 produced no valid configuration in 1000 tries")
+
+    def set_configuration(self, centerline, goal) -> int:
+        """Lay the hose through ``centerline`` (from the source; its length within 5 % of the
+        hose's), put every robot at its attachment and the goal at ``goal``, turn 0; return the
+        state. Raises ``ValueError`` if the centerline does not start at the source, or if the
+        laid hose leaves the workspace or crosses itself."""
+        centerline = np.asarray(centerline, dtype=float)
+        if centerline.ndim != 2 or centerline.shape[1] != 2 or \
+                np.linalg.norm(centerline[0]) > 1e-9:
+            raise ValueError("centerline must be an (m, 2) array starting at the source (0, 0)")
+        length = bspline.polyline_length(centerline)
+        if abs(length - self.hose_params.length) > 0.05 * self.hose_params.length:
+            raise ValueError(f"centerline length {length:.3g} m must be within 5 % of the hose "
+                             f"length {self.hose_params.length:g} m")
+        if not self._lay(rounded_centerline(centerline, self.config.corner_radius)):
+            raise ValueError("the hose laid through centerline leaves the workspace or crosses "
+                             "itself")
+        self.goal = np.asarray(goal, dtype=float).copy()
+        self.turn = 0
+        self.steps = 0
+        self.trajectory = [self.robots.copy()]
+        return self._observe()
+
+    def _snapshot(self) -> dict:
+        return {"hose": self.hose.get_state(), "robots": self.robots.copy(),
+                "goal": self.goal.copy(), "turn": self.turn}
+
+    def _load(self, snapshot: dict) -> None:
+        self.hose.set_state(snapshot["hose"])
+        self.robots = snapshot["robots"].copy()
+        self.goal = snapshot["goal"].copy()
+        self.turn = int(snapshot["turn"])
+
+    def _observe(self, poly=None) -> int:
+        if poly is None:
+            poly = self.polyline()
+        self.state = self._encode(poly)
+        if self.state not in self.representatives:
+            self.representatives[self.state] = self._snapshot()
+        return self.state
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        use_pool = self.state_pool and self.pool and rng.uniform() >= \
+            self.config.new_configuration_rate
+        if use_pool:
+            self._load(self.pool[int(rng.integers(len(self.pool)))])
+        else:
+            self.new_configuration(rng)
+        self.steps = 0
+        self.trajectory = [self.robots.copy()]
+        state = self._observe()
+        return state, self._info("inconclusive", "reset", self.turn)
+
+    def step(self, action):
+        # the agents pass plain ints: skip the (slower) general space check for them
+        n_actions = len(self.actions)
+        if not (type(action) is int and 0 <= action < n_actions) and \
+                not self.action_space.contains(action):
+            raise ValueError(f"action must be an integer in [0, {n_actions}) "
+                             f"({', '.join(self.actions)}), got {action!r}")
+        action = int(action)
+        if (self.state, action) not in self.sources:
+            self.sources[(self.state, action)] = self.hose.control_points.copy()
+        robot, targets = self._targets(action)
+        outcome, reason, poly = self._move(robot, action, targets)
+        self.steps += 1
+        self.turn = (self.turn + 1) % self.n_robots
+        self.trajectory.append(self.robots.copy())
+        state = self._observe(poly)
+        if outcome == "inconclusive":
+            snapshot = self._snapshot()  # never mutated: _load copies what it reads
+            self.latest[state] = snapshot
+            if self.state_pool:
+                self._add_to_pool(snapshot)
+        r = self.reward(outcome)
+        terminated = outcome != "inconclusive"
+        truncated = not terminated and self.steps >= self.config.step_limit
+        return state, r, terminated, truncated, self._info(outcome, reason, robot)
+
+    def _move(self, robot: int, action: int, targets: np.ndarray):
+        """Execute one action (§5.3, §5.8): ``(outcome, reason, polyline or None)``."""
+        cfg = self.config
+        half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
+        collides, leaves = self._label(robot)
+        if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
+            return "failure", f"{collides} runs into the hose", None
+        if np.any(np.abs(targets[robot]) > half):
+            return "failure", f"{leaves} leaves the workspace", None
+        before = self.hose.get_state()
+        try:
+            move = self.hose.move_robots(targets, cfg.move_duration, self._n_move_steps)
+            force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))
+        except SimulationError:
+            force = math.inf
+        if force > cfg.robot_max_force:  # the robots stall: the hose stays as it was
+            self.hose.set_state(before)
+            return "failure", "infeasible move (robot force above its limit)", None
+        self.robots = targets
+        poly = self.polyline()
+        if np.any(np.abs(poly) > half):
+            return "failure", "hose leaves the workspace", poly
+        if _self_intersects(poly):
+            return "failure", "hose crosses itself", poly
+        if self.cell(self.robots[0]) == self.cell(self.goal):
+            return "goal", "tip in the goal cell", poly
+        return "inconclusive", "", poly
+
+    def _add_to_pool(self, snapshot: dict) -> None:
+        if len(self.pool) < self.config.pool_size:
+            self.pool.append(snapshot)
+        else:
+            self.pool[int(self.np_random.integers(len(self.pool)))] = snapshot
+
+    def _info(self, outcome: str, reason: str, robot: int) -> dict:
+        return {"outcome": outcome, "reason": reason, "steps": self.steps, "robot": robot,
+                "variables": {k: list(v) if isinstance(v, list) else v
+                              for k, v in self.variables.items()}}
+
+    # ------------------------------------------------------------------ TRQ support
+    def restore_state(self, state: int) -> None:
+        """Put the simulator into the representative configuration of ``state`` (the first one
+        observed in it); raises ``KeyError`` for a state never observed."""
+        self._load(self.representatives[int(state)])
+        self._observe()
+
+    def transition_mismatch(self, transitions, rng: np.random.Generator,
+                            n_samples: int = 200) -> dict:
+        """How often a cached transition ``T(s, a)`` differs from a fresh simulation of ``a``
+        from another configuration observed in ``s``.
+
+        ``transitions`` is an ``(n_states, n_actions)`` array of cached next states (negative
+        where unknown). A pair is compared only if the latest configuration observed in ``s``
+        differs from the one ``(s, a)`` was first simulated from (the one the cache holds);
+        otherwise no mismatch could be seen. Returns the pairs compared, the pairs that had no
+        such alternative, and the fraction of compared pairs whose next state differs. The
+        environment's pool, representatives, trajectory and step count are left as they were.
+        """
+        known = [tuple(int(v) for v in k) for k in np.argwhere(np.asarray(transitions) >= 0)]
+        candidates = [(s, a) for s, a in known if s in self.latest and (s, a) in self.sources
+                      and not np.array_equal(self.latest[s]["hose"]["control_points"],
+                                             self.sources[(s, a)])]
+        without = len(known) - len(candidates)
+        if not candidates:
+            return {"compared": 0, "without_alternative": without,
+                    "mismatch_fraction": math.nan}
+        picks = rng.choice(len(candidates), size=min(n_samples, len(candidates)), replace=False)
+        saved = (self._snapshot(), self.steps, dict(self.variables), self.state,
+                 list(self.trajectory), dict(self.latest), list(self.pool),
+                 dict(self.representatives), dict(self.sources))
+        differ = 0
+        for pick in picks:
+            state, action = candidates[pick]
+            self._load(self.latest[state])
+            self._observe()
+            next_state, *_ = self.step(action)
+            differ += int(next_state != int(transitions[state, action]))
+        self._load(saved[0])
+        (self.steps, self.variables, self.state, self.trajectory, self.latest, self.pool,
+         self.representatives, self.sources) = saved[1:]
+        return {"compared": len(picks), "without_alternative": without,
+                "mismatch_fraction": differ / len(picks)}
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """An RGB array of :meth:`draw` (``render_mode="rgb_array"``); drawn on its own
+        Agg canvas, so it never touches the session's matplotlib backend."""
+        if self.render_mode != "rgb_array":
+            return None
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(4, 4), dpi=80)
+        canvas = FigureCanvasAgg(fig)
+        self.draw(fig.add_subplot())
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+
+    def draw(self, ax, trajectory: bool = True) -> None:
+        """Draw the grid, goal cell, hose, source, robots (lead in orange) and their paths."""
+        from matplotlib.patches import Rectangle
+
+        half, size = 0.5 * self.config.workspace, self.config.cell_size
+        for t in np.linspace(-half, half, self.config.cells_per_side + 1):
+            ax.axhline(t, color="0.85", lw=0.6)
+            ax.axvline(t, color="0.85", lw=0.6)
+        corner = self.cell_center(self.cell(self.goal)) - size / 2
+        ax.add_patch(Rectangle(tuple(corner), size, size, color="#b2f2bb", alpha=0.8, zorder=0))
+        ax.plot(*self.polyline().T, color="#1f3b73", lw=2.5, label="hose")
+        ax.plot(0, 0, "ks", ms=6, label="source")
+        path = np.array(self.trajectory)
+        for r in range(self.n_robots):
+            colour = ROBOT_COLOURS[r % len(ROBOT_COLOURS)]
+            if trajectory and len(path) > 1:
+                ax.plot(*path[:, r].T, ":o" if self.n_robots == 1 else ":", color=colour,
+                        ms=3, lw=1)
+            label = "robot (tip)" if r == 0 else f"robot {r + 1}"
+            ax.plot(*self.robots[r], "o", color=colour, ms=9 if r == 0 else 7, label=label)
+        ax.plot(*self.goal, "*", color="#2b8a3e", ms=13, label="goal")
+        ax.set_xlim(-half, half)
+        ax.set_ylim(-half, half)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
