@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from hosekit import validate
 from hosekit.control.consensus import (
     _consensus_step,
     check_consensus_gain,
@@ -33,7 +34,6 @@ from hosekit.control.consensus import (
 )
 from hosekit.control.controllers import _cooperation_velocity, _tracker_force
 from hosekit.control.path import Path, _formation_position, _path_point
-from hosekit import validate
 from hosekit.spring import _chain_step, check_force_bound, hose_model_code
 from hosekit.stats import mean_ci
 
@@ -101,7 +101,8 @@ class ControlParams:
     b Kp / (m Ki) = 4; the integral removes the lag at constant speed)."""
     force_bound: str = "commanded"
     """What Fmax_i bounds: "commanded" (the tracker's own force, the hose adds to it: the
-    literal §3.4) or "net" (own force plus hose, own drive unbounded); hosekit.spring.FORCE_BOUNDS."""
+    literal §3.4) or "net" (own force plus hose, own drive unbounded); see
+    hosekit.spring.FORCE_BOUNDS."""
     hose_model: str = "two_sided"
     """How the hose acts: "two_sided" (eq. 3.3 as printed), or our variants "one_sided" (never
     tows the robot behind) and "load_only" (loads a drive, never helps it); hosekit.spring."""
@@ -377,8 +378,8 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
                  np.array(config.fmax), p.speed, p.dt, p.consensus_gain, int(p.delay_steps),
                  p.cooperation_kp, p.cooperation_ki, p.tracker_kp, p.tracker_ki,
                  p.force_bound == "net", hose_model_code(p.hose_model), p.start == "cruise",
-                 estimates0, delivered, int(record_every), e_pos, e_dis, rec_positions, rec_references,
-                 rec_estimates, rec_forces, rec_delivered)
+                 estimates0, delivered, int(record_every), e_pos, e_dis, rec_positions,
+                 rec_references, rec_estimates, rec_forces, rec_delivered)
     trace = None
     if record_every:
         times = np.arange(k) * record_every * p.dt
@@ -503,129 +504,211 @@ def table_layout(frame: pd.DataFrame) -> pd.DataFrame:
     return table[sorted(c for c in table.columns if c != "total") + ["total"]]
 
 
-def propagation_pattern(effect: HoseEffect, weak_robot: int) -> dict:
-    """The per-robot pattern §3.4.1 describes, measured per seed.
-
-    With ``increase_i = e_pos_i(hose) - e_pos_i(no hose)``:
-
-    - ``monotone_share``: share of seeds where the increase falls strictly with distance from
-      the weak robot on each side of it (the error 'is damped through the system');
-    - ``far_near_ratio``: per seed, the increase of the robot farthest ahead of the weak robot
-      divided by that of its neighbour ahead (thesis Table 3.1: (0.7-0.2)/(6.9-0.2) = 0.075).
-    - ``healthy_increase``: per seed, the summed increase of all robots but the weak one (m^2).
-    """
-    increase = effect.e_pos(True) - effect.e_pos(False)
-    n = increase.shape[1]
-    if not 0 <= weak_robot < n - 1:
-        raise ValueError(f"weak_robot must be in [0, {n - 2}] to have a robot ahead, "
-                         f"got {weak_robot!r}")
-    ahead = increase[:, weak_robot + 1:]
-    behind = increase[:, :weak_robot][:, ::-1]
-    monotone = np.all(np.diff(ahead, axis=1) < 0, axis=1)
-    if behind.shape[1] > 1:
-        monotone &= np.all(np.diff(behind, axis=1) < 0, axis=1)
-    healthy = np.delete(increase, weak_robot, axis=1).sum(axis=1)
-    return {"monotone_share": float(monotone.mean()),
-            "far_near_ratio": ahead[:, -1] / ahead[:, 0],
-            "healthy_increase": healthy}
-
-
-def thesis_pattern(thesis: dict, weak_robot: int) -> dict:
-    """:func:`propagation_pattern`'s quantities computed from a thesis table (reference only)."""
-    increase = np.array(thesis["e_pos"][40]) - np.array(thesis["e_pos"][0])
-    ahead = increase[weak_robot + 1:]
-    behind = increase[:weak_robot][::-1]
-    monotone = bool(np.all(np.diff(ahead) < 0) and (behind.size < 2 or
-                                                    np.all(np.diff(behind) < 0)))
-    return {"monotone_share": float(monotone), "far_near_ratio": float(ahead[-1] / ahead[0]),
-            "healthy_increase": 1e-3 * float(np.delete(increase, weak_robot).sum())}
-
-
-def sweep_stiffness_fmax(stiffnesses, weak_fmaxes, rngs, weak_robot: int = 0,
-                         params: ControlParams | None = None,
-                         progress: bool = True) -> pd.DataFrame:
-    """e_pos growth (%) over a grid of hose stiffness ``Ks`` (N/m) and weak-robot bound (N).
-
-    Each (Fmax, seed) has one ``Ks = 0`` baseline; every run of that seed reuses the same
-    random draws (common random numbers). Returns one row per (Ks, weak_fmax) with the seed mean
-    and standard deviation of the growth.
-    """
-    from tqdm.auto import tqdm
-
-    stiffnesses = [float(k) for k in stiffnesses]
-    weak_fmaxes = [float(f) for f in weak_fmaxes]
-    rngs = list(rngs)
-    if not stiffnesses or not weak_fmaxes or not rngs:
-        raise ValueError("stiffnesses, weak_fmaxes and rngs must be non-empty")
-    states = [rng.bit_generator.state for rng in rngs]
-    rows = []
-    bar = tqdm(total=len(weak_fmaxes) * len(rngs) * (len(stiffnesses) + 1), disable=not progress,
-               desc="Ks x Fmax sweep")
-    for fmax in weak_fmaxes:
-        growth = np.empty((len(stiffnesses), len(rngs)))
-        for seed, (rng, state) in enumerate(zip(rngs, states, strict=True)):
-            rng.bit_generator.state = state
-            base = run_experiment(weak_robot_config(weak_robot, 0.0, fmax, params=params), rng)
-            bar.update()
-            for k, ks in enumerate(stiffnesses):
-                rng.bit_generator.state = state
-                result = run_experiment(weak_robot_config(weak_robot, ks, fmax, params=params),
-                                        rng)
-                growth[k, seed] = 100.0 * (result.e_pos_total / base.e_pos_total - 1.0)
-                bar.update()
-        for k, ks in enumerate(stiffnesses):
-            rows.append({"Ks": ks, "weak_fmax": fmax, "growth_percent": growth[k].mean(),
-                         "growth_sd": growth[k].std(ddof=1) if len(rngs) > 1 else math.nan,
-                         "n_seeds": len(rngs)})
-    bar.close()
+def effect_measures(effect: HoseEffect, weak_robot: int) -> pd.DataFrame:
+    """:func:`growth_measures` for every seed of ``effect``, one row per seed."""
+    rows = [growth_measures(without.e_pos, with_hose.e_pos, weak_robot)
+            for without, with_hose in zip(effect.without, effect.with_hose, strict=True)]
     return pd.DataFrame(rows)
 
 
-def sweep_cell(config: dict, rng: np.random.Generator) -> dict:
-    """One job of the Ks x Fmax sweep: for one weak-robot bound and one seed, the ``Ks = 0``
-    baseline and every stiffness of ``config["stiffnesses"]``, all on the same random draws
-    (common random numbers). ``config``: ``weak_robot``, ``weak_fmax``, ``stiffnesses``,
-    ``params`` (a :class:`ControlParams`). Returns the e_pos growth (%) per stiffness."""
+def increase_table(effect: HoseEffect, thesis: dict) -> pd.DataFrame:
+    """Per robot, the e_pos increase with the hose (1e-3 m^2): seed mean, 95 % interval, and the
+    thesis's ``e_pos(Ks=40) - e_pos(Ks=0)`` (column ``thesis``)."""
+    increase = 1e3 * (effect.e_pos(True) - effect.e_pos(False))
+    rows = []
+    for i in range(increase.shape[1]):
+        mean, low, high = mean_ci(increase[:, i])
+        rows.append({"robot": i, "increase": mean, "increase_low": low, "increase_high": high,
+                     "without": 1e3 * effect.e_pos(False)[:, i].mean(),
+                     "with_hose": 1e3 * effect.e_pos(True)[:, i].mean(),
+                     "thesis": thesis["e_pos"][40][i] - thesis["e_pos"][0][i],
+                     "n_seeds": increase.shape[0]})
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class HoseModel:
+    """One model of how the hose acts on the robots: a hose law and a reading of the bound."""
+
+    hose_model: str
+    """One of hosekit.spring.HOSE_MODELS."""
+    force_bound: str
+    """One of hosekit.spring.FORCE_BOUNDS."""
+    label: str
+    """Short name used in tables, figures and replication rows."""
+    printed: bool
+    """True when the model is a reading of the printed eq. 3.3 and §3.4."""
+
+
+MODELS = {
+    "literal": HoseModel("two_sided", "commanded", "eq. 3.3 as printed", True),
+    "net": HoseModel("two_sided", "net", "eq. 3.3 with Fmax bounding drive + hose", True),
+    "one_sided": HoseModel("one_sided", "commanded", "variant: hose never tows (not eq. 3.3)",
+                           False),
+    "load_only": HoseModel("load_only", "commanded",
+                           "variant: hose only loads drives (not eq. 3.3)", False),
+}
+"""The models compared in the notebook. ``literal`` is the primary one; ``net`` is the other
+reading of the bound of §3.4 (a robot's own drive is then unbounded, hosekit.spring.FORCE_BOUNDS);
+``one_sided`` and ``load_only`` are our variants (hosekit.spring.HOSE_MODELS)."""
+
+
+def model_params(model: str, params: ControlParams | None = None) -> ControlParams:
+    """``params`` (default :class:`ControlParams`) with the hose law and bound of ``model``."""
+    validate.choice("model", model, MODELS)
+    params = ControlParams() if params is None else params
+    if not isinstance(params, ControlParams):
+        raise ValueError(f"params must be a ControlParams, got {type(params).__name__}")
+    return replace(params, hose_model=MODELS[model].hose_model,
+                   force_bound=MODELS[model].force_bound)
+
+
+def growth_job(config: dict, rng: np.random.Generator) -> dict:
+    """One seed of the hose comparison for several models (a :func:`hosekit.sweeps.run_sweep`
+    job): the ``Ks = 0`` run once, then every model at every stiffness, all on the same random
+    draws (common random numbers; at ``Ks = 0`` every model is the same).
+
+    ``config`` keys: ``weak_robot``, ``weak_fmax``, ``healthy_fmax`` (N), ``stiffnesses``
+    (tuple, N/m), ``models`` (tuple of :data:`MODELS` keys), ``params`` (a
+    :class:`ControlParams`, whose hose law and bound are replaced per model), and optionally
+    ``labels`` (a dict copied to the output rows). Returns per-robot e_pos (m^2) without the hose
+    and per model and stiffness.
+    """
     state = rng.bit_generator.state
-    params = config["params"]
-    base = run_experiment(weak_robot_config(config["weak_robot"], 0.0, config["weak_fmax"],
-                                            params=params), rng)
-    growth = []
-    for ks in config["stiffnesses"]:
+
+    def run(stiffness, params):
         rng.bit_generator.state = state
-        result = run_experiment(weak_robot_config(config["weak_robot"], ks, config["weak_fmax"],
-                                                  params=params), rng)
-        growth.append(100.0 * (result.e_pos_total / base.e_pos_total - 1.0))
-    return {"growth_percent": growth}
+        return run_experiment(weak_robot_config(config["weak_robot"], stiffness,
+                                                config["weak_fmax"], config["healthy_fmax"],
+                                                params=params), rng).e_pos.tolist()
+
+    with_hose = {}
+    for model in config["models"]:
+        params = model_params(model, config["params"])
+        with_hose[model] = [run(float(ks), params) for ks in config["stiffnesses"]]
+    return {"e_pos_without": run(0.0, config["params"]), "e_pos_with": with_hose}
 
 
-def sweep_stiffness_fmax_parallel(stiffnesses, weak_fmaxes, n_seeds: int, root_seed: int,
-                                  weak_robot: int = 0, params: ControlParams | None = None,
-                                  progress: bool = True, **sweep_options) -> pd.DataFrame:
-    """:func:`sweep_stiffness_fmax` as independent jobs (one per weak-robot bound and seed) on
-    :func:`hosekit.sweeps.run_sweep`: local processes by default, a Dask cluster when a
-    scheduler is set, results cached on disk. ``sweep_options`` go to ``run_sweep``
-    (``executor``, ``scheduler``, ``cache_dir``, ...). Same table layout."""
+def growth_configs(models, stiffnesses, params: ControlParams | None = None,
+                   experiments=("A", "B"), weak_fmax: float = 2.5, healthy_fmax: float = 5.0,
+                   **axes) -> list[dict]:
+    """The :func:`growth_job` configurations of a sweep: every experiment (``"A"``, ``"B"``) times
+    the cartesian product of ``axes``, each a :class:`ControlParams` field (``speed=[...]``) or
+    ``weak_fmax``; the axis values are copied to ``labels``."""
+    import itertools
+
+    models = tuple(validate.choice("models", m, MODELS) for m in models)
+    stiffnesses = tuple(validate.non_negative("stiffnesses", k, "N/m") for k in stiffnesses)
+    if not models or not stiffnesses:
+        raise ValueError("models and stiffnesses must be non-empty")
+    params = ControlParams() if params is None else params
+    fields = set(ControlParams.__dataclass_fields__) | {"weak_fmax"}
+    unknown = sorted(set(axes) - fields)
+    if unknown:
+        raise ValueError(f"axes must be ControlParams fields or weak_fmax, got {unknown}")
+    configs = []
+    for experiment in experiments:
+        validate.choice("experiments", experiment, EXPERIMENT_WEAK_ROBOT)
+        for values in itertools.product(*(list(v) for v in axes.values())):
+            changes = dict(zip(axes, values, strict=True))
+            fmax = float(changes.pop("weak_fmax", weak_fmax))
+            configs.append({"weak_robot": EXPERIMENT_WEAK_ROBOT[experiment], "weak_fmax": fmax,
+                            "healthy_fmax": float(healthy_fmax), "stiffnesses": stiffnesses,
+                            "models": models, "params": replace(params, **changes),
+                            "labels": {"experiment": experiment,
+                                       **dict(zip(axes, values, strict=True))}})
+    return configs
+
+
+def run_growth_sweep(configs, n_seeds: int, root_seed: int, progress: bool = True,
+                     **sweep_options) -> pd.DataFrame:
+    """Run :func:`growth_job` for every configuration and seed on
+    :func:`hosekit.sweeps.run_sweep` (local processes by default, Dask when a scheduler is set,
+    cached on disk; ``sweep_options`` go to ``run_sweep``). One row per (configuration, seed,
+    model, Ks) with the labels and :func:`growth_measures`."""
     from hosekit.sweeps import jobs, run_sweep
 
-    params = ControlParams() if params is None else params
-    stiffnesses = tuple(float(k) for k in stiffnesses)
-    weak_fmaxes = [float(f) for f in weak_fmaxes]
-    if not stiffnesses or not weak_fmaxes or int(n_seeds) != n_seeds or n_seeds < 1:
-        raise ValueError("stiffnesses and weak_fmaxes must be non-empty and n_seeds >= 1")
-    configs = [{"weak_robot": int(weak_robot), "weak_fmax": fmax, "stiffnesses": stiffnesses,
-                "params": params} for fmax in weak_fmaxes]
-    sweep = run_sweep(jobs(sweep_cell, configs, int(n_seeds)), root_seed, progress=progress,
+    n_seeds = validate.integer("n_seeds", n_seeds, minimum=1)
+    sweep = run_sweep(jobs(growth_job, list(configs), n_seeds), root_seed, progress=progress,
                       **sweep_options)
     sweep.raise_if_failed()
-    growth = {}
-    for job, result in sweep.done():
-        growth.setdefault(job.config["weak_fmax"], []).append(result["growth_percent"])
     rows = []
-    for fmax in weak_fmaxes:
-        values = np.array(growth[fmax])
-        for k, ks in enumerate(stiffnesses):
-            rows.append({"Ks": ks, "weak_fmax": fmax, "growth_percent": values[:, k].mean(),
-                         "growth_sd": values[:, k].std(ddof=1) if len(values) > 1 else math.nan,
-                         "n_seeds": len(values)})
+    for job, result in sweep.done():
+        config = job.config
+        without = np.array(result["e_pos_without"])
+        for model, per_ks in result["e_pos_with"].items():
+            for ks, e_pos in zip(config["stiffnesses"], per_ks, strict=True):
+                rows.append({**config["labels"], "model": model, "Ks": ks,
+                             "replicate": job.replicate,
+                             **growth_measures(without, np.array(e_pos), config["weak_robot"])})
+    return pd.DataFrame(rows)
+
+
+def growth_measures(e_pos_without, e_pos_with, weak_robot: int) -> dict:
+    """The hose's effect on one run pair (per-robot e_pos in m^2, without and with the hose):
+    ``growth_percent`` of the total, ``weak_change_percent`` of the weak robot's own e_pos,
+    ``healthy_increase`` (summed increase of the other robots, m^2) and ``damped`` (the
+    increase falls strictly with distance from the weak robot on each side, 1.0 or 0.0)."""
+    without = np.asarray(e_pos_without, dtype=np.float64)
+    with_hose = np.asarray(e_pos_with, dtype=np.float64)
+    increase = with_hose - without
+    return {"growth_percent": 100.0 * (with_hose.sum() / without.sum() - 1.0),
+            "weak_change_percent": 100.0 * (with_hose[weak_robot] / without[weak_robot] - 1.0),
+            "healthy_increase": float(np.delete(increase, weak_robot).sum()),
+            "damped": float(_damped(increase, weak_robot))}
+
+
+def _damped(increase, weak_robot):
+    ahead = increase[weak_robot + 1:]
+    behind = increase[:weak_robot][::-1]
+    return bool(np.all(np.diff(ahead) < 0) and np.all(np.diff(behind) < 0))
+
+
+def summarise(frame: pd.DataFrame, by, measures=("growth_percent", "weak_change_percent",
+                                                  "healthy_increase", "damped")) -> pd.DataFrame:
+    """Seed means of ``measures`` with Student-t 95 % intervals (``<measure>_low``/``_high``)
+    per group of ``by`` columns, and ``n_seeds``."""
+    rows = []
+    for key, group in frame.groupby(list(by), sort=False):
+        row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
+        for measure in measures:
+            mean, low, high = mean_ci(group[measure].to_numpy())
+            row.update({measure: mean, f"{measure}_low": low, f"{measure}_high": high})
+        row["n_seeds"] = len(group)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def thesis_measures(thesis: dict, weak_robot: int) -> dict:
+    """:func:`growth_measures` computed from a thesis table (Ks = 0 and Ks = 40 rows; reference
+    values only)."""
+    return growth_measures(1e-3 * np.array(thesis["e_pos"][0]),
+                           1e-3 * np.array(thesis["e_pos"][40]), weak_robot)
+
+
+def thesis_consistency(thesis: dict, name: str) -> pd.DataFrame:
+    """Whether a thesis table's e_dis can hold together with its e_pos.
+
+    If every robot's error lies along the path and the references keep the formation
+    (``|H(s_i) - H(s_{i+1})| = L``), then ``|P_i - P_{i+1}| - L = a_i - a_{i+1}`` with ``a_i`` the
+    signed lag of robot ``i``, and Minkowski's inequality bounds the time mean,
+
+        (sqrt(e_pos_i) - sqrt(e_pos_{i+1}))^2 <= e_dis_i <= (sqrt(e_pos_i) + sqrt(e_pos_{i+1}))^2.
+
+    Returns one row per Ks and pair with the printed e_dis, both bounds (1e-3 m^2) and whether the
+    printed value (to its one printed decimal, +- 0.05) lies between them; the smallest stretch
+    force implied, ``Ks sqrt(lower bound)`` (rms, N), is given for Ks > 0.
+    """
+    rows = []
+    for ks in (0, 40):
+        e_pos = np.array(thesis["e_pos"][ks])
+        for i, printed in enumerate(thesis["e_dis"][ks]):
+            low = (math.sqrt(e_pos[i]) - math.sqrt(e_pos[i + 1])) ** 2
+            high = (math.sqrt(e_pos[i]) + math.sqrt(e_pos[i + 1])) ** 2
+            rows.append({"table": name, "Ks": ks, "pair": f"{i}-{i + 1}", "e_dis printed": printed,
+                         "e_pos_i": e_pos[i], "e_pos_i+1": e_pos[i + 1],
+                         "e_dis lower bound": low, "e_dis upper bound": high,
+                         "consistent": bool(printed + 0.05 >= low and printed - 0.05 <= high),
+                         "rms hose force at the bound (N)":
+                             ks * math.sqrt(1e-3 * low) if ks else math.nan})
     return pd.DataFrame(rows)
