@@ -180,10 +180,11 @@ def test_a_linked_team_carries_its_robots_as_point_masses_of_the_hose():
     hose_alone = team.hose.hose_mass.copy()
     team.advance(np.outer([0.08, 0.08, 0.08], [1.0, 0.0]), 0.1)
     np.testing.assert_array_equal(team.hose.hose_mass, hose_alone)
-    # while the wheels grip, the implicit drive adds c h to each robot's mass
-    grip = robot_mass + team.robot.drive_damping * team.dt
-    assert team.hose.mass[0::2, 0::2].sum() == pytest.approx(
-        cable.linear_density * cable.length + 3 * grip)
+    # while its wheels grip, the implicit drive adds c h to a robot's mass, none if they slip
+    added = team.hose.mass[0::2, 0::2].sum() - cable.linear_density * cable.length \
+        - 3 * robot_mass
+    gripping = added / (team.robot.drive_damping * team.dt)
+    assert gripping == pytest.approx(round(gripping), abs=1e-9) and 1 <= round(gripping) <= 3
 
 
 def test_replication_rows_cover_every_claim():

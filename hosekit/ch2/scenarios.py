@@ -22,6 +22,14 @@ def arc_centerline(length: float, turn: float, n_points: int = 200) -> np.ndarra
     return np.column_stack([radius * np.sin(s / radius), radius * (1 - np.cos(s / radius))])
 
 
+def wavy_centerline(length: float = 1.0, n_points: int = 600) -> np.ndarray:
+    """A densely sampled wavy centerline of ``length`` m (the hose drawn in Fig. 2.12 is ours:
+    ``y = 0.15 sin(2 pi x) + 0.1 x^2`` on ``x in [0, 1]``, rescaled)."""
+    s = np.linspace(0, 1, n_points)
+    wavy = np.column_stack([s, 0.15 * np.sin(2 * np.pi * s) + 0.1 * s**2])
+    return wavy * (length / np.sum(np.hypot(*np.diff(wavy, axis=0).T)))
+
+
 @dataclass
 class DragRun:
     """A recorded GEDS run: hose snapshots and the robots' forces over time."""

@@ -8,6 +8,8 @@ points), and the steady force needed to drag a straight hose along its axis.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_bvp
@@ -16,6 +18,7 @@ from tqdm.auto import tqdm
 from hosekit.bspline import gauss_points
 from hosekit.geds.hose import Hose
 from hosekit.geds.params import HoseParams, SolverParams
+from hosekit.report import replication_row
 
 
 def axial_stretch(params: HoseParams, force: float, n_control: int = 10) -> dict:
@@ -184,3 +187,23 @@ def prestrain_by_selection(centerlines, params: HoseParams | None = None,
             rows.append({"hose": k, "selection": selection,
                          "max_strain": hose.energies()["max_strain"]})
     return pd.DataFrame(rows)
+
+
+def params_table(params: HoseParams) -> pd.DataFrame:
+    """The hose's parameters, one row per field, then its stiffnesses and mass per length."""
+    return pd.DataFrame([{"field": f.name, "value": getattr(params, f.name)}
+                         for f in dataclasses.fields(params)]
+                        + [{"field": "E A (N)", "value": params.stretching_stiffness},
+                           {"field": "E I (N m^2)", "value": params.bending_stiffness},
+                           {"field": "mu (kg/m)", "value": params.linear_density}])
+
+
+def replication_rows(table: pd.DataFrame, profile: str) -> list[dict]:
+    """Rows of ``data/replication.csv`` from :func:`validation_table`: the axial stretch of
+    eq. 2.6 (the thesis states the law, no value)."""
+    axial = table[table["case"].str.startswith("axial")]
+    if axial.empty:
+        raise ValueError("table must hold the axial stretch case of validation_table")
+    return [replication_row("eq_2_6", "axial stretch at 5 N (mm), ours against our own formula",
+                            "dL = F L / (E A) (eq. 2.6; no value given)",
+                            axial.iloc[0]["simulated"] * 1e3, n_seeds=1, profile=profile)]
