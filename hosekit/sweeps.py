@@ -253,12 +253,12 @@ def grid(base, **axes) -> list:
             raise ValueError(f"grid axis {name!r} must be a list of values, got {values!r}")
     is_dataclass = dataclasses.is_dataclass(base) and not isinstance(base, type)
     own_replace = is_dataclass and callable(getattr(base, "replace", None))
+    if not is_dataclass and not isinstance(base, Mapping):
+        raise ValueError(f"base must be a dataclass instance or a dict, got {base!r}")
     if is_dataclass and not own_replace:
         unknown = sorted(set(axes) - {f.name for f in dataclasses.fields(base)})
         if unknown:
             raise ValueError(f"{type(base).__name__} has no field(s) {unknown}")
-    elif not isinstance(base, Mapping):
-        raise ValueError(f"base must be a dataclass instance or a dict, got {base!r}")
     configs = []
     for values in itertools.product(*(list(v) for v in axes.values())):
         changes = dict(zip(axes, values, strict=True))

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.patches import Rectangle
 
 from hosekit.ch5.team import ALGORITHM_LABELS
-from hosekit.deploy.team import ROBOT_COLOURS
+from hosekit.deploy.base import ROBOT_COLOURS
 
 RATE_TITLES = {"success": "success rate (goal reached)", "failure": "failure rate",
                "inconclusive": "inconclusive rate (step limit reached)",

@@ -1,0 +1,209 @@
+"""The tables and replication rows of chapter 5, built from the sweeps' result frames (what the
+notebooks used to assemble in their cells). Thesis values come from
+:data:`hosekit.ch5.single.THESIS_TABLE_5_3` and enter only the ``thesis`` columns."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from hosekit.ch5 import single as ex
+from hosekit.ch5.team import best_reward_share
+from hosekit.report import replication_row
+from hosekit.stats import mean_ci
+
+TABLE_5_3_ROWS = (("X0", "q_learning"), ("X1", "trq"), ("X2", "trq"), ("X0", "trq"))
+"""(state model, algorithm) of the rows of Table 5.3: the thesis's three, and our like-for-like
+X0 TRQ row (no thesis value)."""
+
+
+def table_5_3(table_runs: pd.DataFrame) -> pd.DataFrame:
+    """Table 5.3: for each row of :data:`TABLE_5_3_ROWS`, the thesis's episodes, time and rates
+    (``thesis_*``) beside ours, with intervals over seeds."""
+    summary_5_3 = ex.summarise(table_runs, ["state_model", "algorithm"],
+                               columns=("success", "failure", "inconclusive", "train_time_s",
+                                        "env_steps", "episodes", "cache_fraction"))
+    rows = []
+    no_thesis = {"episodes_k": np.nan, "time_ks": np.nan, "success": np.nan, "failure": np.nan,
+                 "inconclusive": np.nan}
+    for model, algorithm in TABLE_5_3_ROWS:
+        thesis = ex.THESIS_TABLE_5_3[model]
+        thesis = thesis if thesis["algorithm"] == algorithm else no_thesis
+        ours = summary_5_3[(summary_5_3.state_model == model)
+                           & (summary_5_3.algorithm == algorithm)].iloc[0]
+        row = {"state_model": model, "algorithm": algorithm,
+               "thesis_episodes_k": thesis["episodes_k"], "episodes_k": ours["episodes"] / 1000,
+               "thesis_time_ks": thesis["time_ks"], "time_ks": ours["train_time_s"] / 1000,
+               "time_ks_low": ours["train_time_s_low"] / 1000,
+               "time_ks_high": ours["train_time_s_high"] / 1000,
+               "simulator_steps": ours["env_steps"], "n_seeds": int(ours["n_seeds"])}
+        for rate in ("success", "failure", "inconclusive"):
+            row[f"thesis_{rate}"] = thesis[rate]
+            row[rate], row[f"{rate}_low"], row[f"{rate}_high"] = (
+                ours[rate], ours[f"{rate}_low"], ours[f"{rate}_high"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def per_seed(frame: pd.DataFrame, model: str, algorithm: str, column: str) -> np.ndarray:
+    """``column`` of the runs of one state model and algorithm, ordered by replicate."""
+    part = frame[(frame.state_model == model) & (frame.algorithm == algorithm)]
+    return part.sort_values("replicate")[column].to_numpy(dtype=float)
+
+
+def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
+                      sweep_runs: pd.DataFrame, diagnostic_runs: pd.DataFrame, size,
+                      profile: str) -> list[dict]:
+    """The replication rows of §5.3–5.7: Table 5.3, the reward systems, V, the cell size, the
+    step-size diagnostic, TRQ's cost, cache and determinism."""
+    n = size.table_seeds
+    rows = []
+    for model in ("X0", "X1", "X2"):
+        algorithm = ex.THESIS_TABLE_5_3[model]["algorithm"]
+        item = f"Table 5.3 ({model}, {ex.ALGORITHM_LABELS[algorithm]})"
+        row = table_5_3[(table_5_3.state_model == model)
+                        & (table_5_3.algorithm == algorithm)].iloc[0]
+        for rate in ("success", "failure", "inconclusive"):
+            rows.append(replication_row(item, f"{rate} rate (%)",
+                                        100 * ex.THESIS_TABLE_5_3[model][rate], 100 * row[rate],
+                                        100 * row[f"{rate}_low"], 100 * row[f"{rate}_high"], n,
+                                        profile))
+        rows.append(replication_row(item, "training episodes (thousands)",
+                                    ex.THESIS_TABLE_5_3[model]["episodes_k"], row["episodes_k"],
+                                    n_seeds=n, profile=profile))
+        thesis_ms = 1e6 * ex.THESIS_TABLE_5_3[model]["time_ks"] / (
+            1000 * ex.THESIS_TABLE_5_3[model]["episodes_k"])
+        ms = 1000 * per_seed(table_runs, model, row["algorithm"], "train_time_s") / \
+            per_seed(table_runs, model, row["algorithm"], "episodes")
+        rows.append(replication_row(item, "training time per episode (ms)", round(thesis_ms, 3),
+                                    *mean_ci(ms), n, profile))
+
+    ranks = ex.reward_ranks(sweep_runs, within=("cell_size", "state_model", "algorithm"))
+    for code, verdict in ((50, "consistently good"), (80, "consistently good"),
+                          (40, "consistently bad"), (90, "consistently bad")):
+        rows.append(replication_row("§5.7 reward systems", f"reward {code}: mean success rank "
+                                    "of 9 systems (1 = best), over state models and cell sizes",
+                                    verdict, *mean_ci(ex.mean_rank_by_seed(ranks, code)),
+                                    size.n_seeds, profile))
+    for model, baseline in (("X1", "X0"), ("X2", "Xc")):
+        difference = ex.paired_difference(sweep_runs, "success", "state_model", model, baseline)
+        if difference.size:
+            rows.append(replication_row("§5.5/§5.7 V improves success",
+                                        f"success {model} minus {baseline}, same reward, 0.5 m, "
+                                        "Q-learning (percentage points)",
+                                        "> 0 (V gives the best results)",
+                                        *(100 * np.array(mean_ci(difference))), len(difference),
+                                        profile))
+    for model in ("X1", "X2"):
+        difference = per_seed(table_runs, model, "trq", "success") - \
+            per_seed(table_runs, "X0", "trq", "success")
+        rows.append(replication_row("§5.5/§5.7 V improves success",
+                                    f"success {model} minus X0, TRQ-learning, reward 10, 0.5 m, "
+                                    "Table 5.3 runs (percentage points)",
+                                    "> 0 (Table 5.3: X1 +6, X2 +19 over X0 with Q-learning)",
+                                    *(100 * np.array(mean_ci(difference))), n, profile))
+    coarse_vs_fine = ex.paired_difference(sweep_runs, "success", "cell_size", 0.5, 0.2,
+                                          match=("state_model", "reward_code", "algorithm",
+                                                 "replicate"))
+    if coarse_vs_fine.size:
+        rows.append(replication_row("§5.4 discretisation step", "success 0.5 m minus 0.2 m, same "
+                                    "state model and reward, Q-learning (percentage points)",
+                                    "> 0 in 15 of 18 cases (Figs. 5.11-5.12)",
+                                    *(100 * np.array(mean_ci(coarse_vs_fine))),
+                                    len(coarse_vs_fine), profile))
+    alpha_gain = per_seed(diagnostic_runs, "X0", "q_learning", "success") - \
+        per_seed(table_runs, "X0", "q_learning", "success")
+    rows.append(replication_row("our diagnostic: Q-learning step size", "success with alpha = "
+                                f"{ex.DIAGNOSTIC_ALPHA:g} minus alpha = 1, X0, reward 10, 0.5 m "
+                                "(percentage points)", "not studied (alpha = 1 assumed, §5.3)",
+                                *(100 * np.array(mean_ci(alpha_gain))), n, profile))
+    v_gain = per_seed(diagnostic_runs, "X1", "q_learning", "success") - \
+        per_seed(diagnostic_runs, "X0", "q_learning", "success")
+    rows.append(replication_row("§5.5/§5.7 V improves success", "success X1 minus X0, Q-learning "
+                                f"with alpha = {ex.DIAGNOSTIC_ALPHA:g}, reward 10, 0.5 m "
+                                "(percentage points)", "> 0 (V gives the best results)",
+                                *(100 * np.array(mean_ci(v_gain))), n, profile))
+    q_steps = per_seed(table_runs, "X0", "q_learning", "env_steps")
+    trq_steps = per_seed(table_runs, "X0", "trq", "env_steps")
+    q_time = per_seed(table_runs, "X0", "q_learning", "train_time_s")
+    trq_time = per_seed(table_runs, "X0", "trq", "train_time_s")
+    thesis_ratio = (21_000 / 17_390_000) / (623_000 / 76_000_000)
+    rows += [
+        replication_row("§5.6 TRQ cheaper than Q-learning", "simulator steps, TRQ / Q-learning, "
+                        "X0, reward 10, same episodes", "< 1", *mean_ci(trq_steps / q_steps), n,
+                        profile),
+        replication_row("§5.6 TRQ cheaper than Q-learning", "training time per episode, TRQ / "
+                        "Q-learning, X0, reward 10", round(thesis_ratio, 4),
+                        *mean_ci(trq_time / q_time), n, profile),
+        replication_row("§5.6 TRQ cheaper than Q-learning", "success, TRQ minus Q-learning, X0, "
+                        "reward 10 (percentage points)", "not reported",
+                        *(100 * np.array(mean_ci(per_seed(table_runs, "X0", "trq", "success")
+                                                    - per_seed(table_runs, "X0", "q_learning",
+                                                               "success")))), n, profile),
+    ]
+    for model in ("X1", "X2"):
+        rows.append(replication_row(f"§5.6 TRQ determinism ({model})", "cached transitions "
+                                    "differing from a fresh simulation (fraction)",
+                                    "0 (assumed deterministic)",
+                                    *mean_ci(per_seed(table_runs, model, "trq",
+                                                         "mismatch_fraction")), n, profile))
+        rows.append(replication_row(f"§5.6 TRQ cache ({model})", "steps served by the cache "
+                                    "(fraction)", "grows with learning",
+                                    *mean_ci(per_seed(table_runs, model, "trq",
+                                                         "cache_fraction")), n, profile))
+    return rows
+
+
+def _rate(frame: pd.DataFrame, column: str, **where) -> np.ndarray:
+    chosen = frame
+    for key, value in where.items():
+        chosen = chosen[chosen[key] == value]
+    return chosen.groupby("replicate")[column].mean().to_numpy()
+
+
+def team_rows(two: pd.DataFrame, team: pd.DataFrame, rewards_05, team_sizes,
+              profile: str) -> list[dict]:
+    """The replication rows of §5.9 (Figs. 5.20–5.22) and of our team-size study; ``two`` holds
+    the two-robot runs, ``team`` the team-size runs."""
+
+    def row(item, quantity, thesis, values, rate_bounds=False):
+        mean, low, high = mean_ci(values)
+        if rate_bounds:  # a rate's interval is clipped to [0, 1]
+            low, high = max(0.0, low), min(1.0, high)
+        return replication_row(item, quantity, thesis, mean, low, high, n_seeds=len(values),
+                               profile=profile)
+
+    rate = _rate
+    rows = [row("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots", "almost 90 % (0.9)",
+                rate(two, "success", algorithm="trq", reward_code=210, cell_size=0.5),
+                rate_bounds=True)]
+    rows.append(row("fig_5_20", "share of (cell, algorithm) combinations where 210 is best",
+                    "210 gives the best results (1.0)", best_reward_share(two, 210),
+                    rate_bounds=True))
+    others = [c for c in rewards_05 if c != 220]
+    rows.append(row("fig_5_20", "success, reward 220, mean over algorithms, 0.5 m",
+                    "rather catastrophic", rate(two, "success", reward_code=220, cell_size=0.5),
+                    rate_bounds=True))
+    rows.append(row("fig_5_20", "success of 220 minus mean of the other rewards, 0.5 m",
+                    "negative (220 catastrophic)",
+                    rate(two[two["reward_code"] == 220], "success", cell_size=0.5)
+                    - rate(two[two["reward_code"].isin(others)], "success", cell_size=0.5)))
+    rows.append(row("fig_5_21", "blocked (infeasible move) rate, TRQ, 0.2 m",
+                    "quite frequently a blocking state",
+                    rate(two, "blocked", algorithm="trq", cell_size=0.2), rate_bounds=True))
+    rows.append(row("fig_5_21", "blocked rate, TRQ minus Q-learning, 0.2 m",
+                    "positive (Q-learning: similar, less pronounced)",
+                    rate(two, "blocked", algorithm="trq", cell_size=0.2)
+                    - rate(two, "blocked", algorithm="q_learning", cell_size=0.2)))
+    rows.append(row("fig_5_22", "inconclusive rate, TRQ minus Q-learning, all cells and rewards",
+                    "negative (TRQ below Q-learning)",
+                    rate(two, "inconclusive", algorithm="trq")
+                    - rate(two, "inconclusive", algorithm="q_learning")))
+    for n in team_sizes:
+        rows.append(row("sec_5_9_team_size", f"success, {n} robots, TRQ, reward 210, 0.2 m",
+                        "not studied (future work)", rate(team, "success", n_robots=n),
+                        rate_bounds=True))
+        rows.append(row("sec_5_9_team_size", f"distinct states visited, {n} robots, 0.2 m",
+                        "not studied (future work)",
+                        rate(team, "states_visited", n_robots=n)))
+    return rows
