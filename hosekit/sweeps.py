@@ -99,7 +99,8 @@ def canonical(value) -> str:
     Accepts dataclass instances (tagged with :func:`stable_name`: the ``seed_name`` their class
     declares, else its qualified name without the module, so that moving a class never changes
     a seed), mappings with string keys (sorted), lists and tuples, ``str``, ``int``, ``float``
-    (by ``repr``, exact), ``bool``, ``None``, enums, paths, NumPy scalars and arrays (dtype, shape and a hash of the bytes).
+    (by ``repr``, exact), ``bool``, ``None``, enums, paths, NumPy scalars and arrays (dtype,
+    shape and a hash of the bytes).
     Raises ``ValueError`` for anything else (a generator, an open file, a lambda...).
     """
     return _canonical(value, "config")
