@@ -85,17 +85,21 @@ def robot_strength(params: PathFollowingParams, robots: dict, seeds) -> pd.DataF
 
 
 def off_resistance_sensitivity(params: PathFollowingParams, robot: RobotParams, resistances,
-                               seed: int) -> pd.DataFrame:
+                               seeds) -> pd.DataFrame:
     """How catastrophic is a switched-off robot (Fig. 2.7)? The switched-off case with the
-    rear robot resisting each of ``resistances`` (N): its travel and the others' errors (m)."""
+    rear robot resisting each of ``resistances`` (N), for each of ``seeds``: one row per run,
+    its travel and the others' errors (m). Near the others' combined traction the outcome
+    depends on the noise, so each seed is shown, not a mean."""
     rows = []
     for resistance in resistances:
-        run = run_path_following("switched_off", params, robot.replace(off_resistance=resistance),
-                                 seed=seed)
-        rows.append({"off_resistance_N": resistance, "switched_off_travel_m": run.travelled()[2],
-                     "leader_mean_error_m": run.errors[:, 0].mean(),
-                     "middle_mean_error_m": run.errors[:, 1].mean(),
-                     "middle_final_error_m": run.errors[-1, 1]})
+        for seed in _check_seeds(seeds):
+            run = run_path_following("switched_off", params,
+                                     robot.replace(off_resistance=resistance), seed=seed)
+            rows.append({"off_resistance_N": resistance, "seed": seed,
+                         "switched_off_travel_m": run.travelled()[2],
+                         "leader_mean_error_m": run.errors[:, 0].mean(),
+                         "middle_mean_error_m": run.errors[:, 1].mean(),
+                         "middle_final_error_m": run.errors[-1, 1]})
     return pd.DataFrame(rows)
 
 
