@@ -88,3 +88,64 @@ def test_invalid_traction_arguments_are_refused():
         spring_tractions([[0, 0, 0], [1, 0, 0]], 0.2, 40.0)
     with pytest.raises(ValueError, match="fmax"):
         clamp_forces([[1.0, 0.0]], fmax=-1.0)
+
+
+# --- the hose laws on hand-built chains (hosekit.spring.HOSE_MODELS) ---------------------------
+
+STRETCHED_PAIR = [[0.0, 0.0], [0.3, 0.0]]  # 0.1 m beyond L = 0.2 m: T_0 = 40 * 0.1 = 4 N along +x
+
+
+def test_two_sided_hose_is_action_and_reaction():
+    # eq. 3.3 as printed: whatever holds the front robot back tows the rear robot forward
+    net = hose_forces(STRETCHED_PAIR, spacing=0.2, stiffness=40.0, hose_model="two_sided")
+    np.testing.assert_allclose(net, [[4.0, 0.0], [-4.0, 0.0]])
+    np.testing.assert_allclose(net.sum(axis=0), 0.0, atol=1e-12)
+
+
+def test_one_sided_hose_holds_the_front_robot_back_and_never_tows():
+    net = hose_forces(STRETCHED_PAIR, spacing=0.2, stiffness=40.0, hose_model="one_sided")
+    np.testing.assert_allclose(net, [[0.0, 0.0], [-4.0, 0.0]])
+    chain = SpringChain(STRETCHED_PAIR, spacing=0.2, stiffness=40.0, mass=1.0, fmax=5.0,
+                        hose_model="one_sided")
+    for _ in range(10):
+        chain.step(np.zeros((2, 2)), dt=0.01)
+    assert np.all(chain.positions[0] == 0.0) and np.all(chain.velocities[0] == 0.0)
+    assert chain.velocities[1, 0] < 0.0  # momentum is not conserved: the hose is one-sided
+
+
+def test_load_only_hose_loads_a_drive_and_never_helps_it():
+    forward = np.array([[3.0, 0.0], [3.0, 0.0]])
+    net = hose_forces(STRETCHED_PAIR, 0.2, 40.0, hose_model="load_only", drive=forward)
+    # the rear robot would be towed along its drive: dropped; the front one is held back: kept
+    np.testing.assert_allclose(net, [[0.0, 0.0], [-4.0, 0.0]])
+    backward = -forward
+    net = hose_forces(STRETCHED_PAIR, 0.2, 40.0, hose_model="load_only", drive=backward)
+    np.testing.assert_allclose(net, [[4.0, 0.0], [0.0, 0.0]])
+    # a drive across the hose is neither loaded nor helped; a drive at 45 degrees is loaded by
+    # the hose's component against it
+    across = np.array([[0.0, 1.0], [0.0, 1.0]])
+    np.testing.assert_allclose(hose_forces(STRETCHED_PAIR, 0.2, 40.0, "load_only", across), 0.0)
+    slanted = np.array([[0.0, 0.0], [1.0, 1.0]])
+    net = hose_forces(STRETCHED_PAIR, 0.2, 40.0, "load_only", slanted)
+    np.testing.assert_allclose(net[1], [-2.0, -2.0])
+
+
+def test_net_bound_lets_the_drive_exceed_fmax():
+    # the front robot commands 10 N forward (Fmax 5 N) against the hose's 4 N pull back
+    commanded = np.array([[0.0, 0.0], [10.0, 0.0]])
+    chain = SpringChain(STRETCHED_PAIR, 0.2, 40.0, mass=1.0, fmax=5.0, force_bound="net")
+    drive = chain.step(commanded, dt=1e-3)
+    np.testing.assert_allclose(drive[1], [9.0, 0.0])  # own drive 9 N > Fmax: only the sum is 5 N
+    np.testing.assert_allclose(chain.hose[1], [-4.0, 0.0])
+    literal = SpringChain(STRETCHED_PAIR, 0.2, 40.0, mass=1.0, fmax=5.0)
+    np.testing.assert_allclose(literal.step(commanded, dt=1e-3)[1], [5.0, 0.0])
+    np.testing.assert_allclose(literal.velocities[1, 0] / 1e-3, 5.0 - 4.0)
+
+
+def test_invalid_hose_law_arguments_are_refused():
+    with pytest.raises(ValueError, match="hose_model"):
+        hose_forces(STRETCHED_PAIR, 0.2, 40.0, hose_model="rigid")
+    with pytest.raises(ValueError, match="drive"):
+        hose_forces(STRETCHED_PAIR, 0.2, 40.0, hose_model="load_only", drive=[[1.0, 0.0]])
+    with pytest.raises(ValueError, match="hose_model"):
+        SpringChain(STRETCHED_PAIR, 0.2, 40.0, mass=1.0, fmax=5.0, hose_model="elastic")

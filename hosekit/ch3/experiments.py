@@ -590,11 +590,12 @@ def growth_job(config: dict, rng: np.random.Generator) -> dict:
 
 
 def growth_configs(models, stiffnesses, params: ControlParams | None = None,
-                   experiments=("A", "B"), weak_fmax: float = 2.5, healthy_fmax: float = 5.0,
+                   experiments=("A", "B"), weak_fmax=2.5, healthy_fmax: float = 5.0,
                    **axes) -> list[dict]:
-    """The :func:`growth_job` configurations of a sweep: every experiment (``"A"``, ``"B"``) times
-    the cartesian product of ``axes``, each a :class:`ControlParams` field (``speed=[...]``) or
-    ``weak_fmax``; the axis values are copied to ``labels``."""
+    """The :func:`growth_job` configurations of a sweep: every experiment (``"A"``, ``"B"``),
+    every weak-robot bound (``weak_fmax``, N: a number or a list) and the cartesian product of
+    ``axes``, each a :class:`ControlParams` field with a list of values (``speed=[0.1, 0.2]``).
+    The experiment, the bound and the axis values are copied to ``labels``."""
     import itertools
 
     models = tuple(validate.choice("models", m, MODELS) for m in models)
@@ -602,21 +603,24 @@ def growth_configs(models, stiffnesses, params: ControlParams | None = None,
     if not models or not stiffnesses:
         raise ValueError("models and stiffnesses must be non-empty")
     params = ControlParams() if params is None else params
-    fields = set(ControlParams.__dataclass_fields__) | {"weak_fmax"}
-    unknown = sorted(set(axes) - fields)
+    unknown = sorted(set(axes) - set(ControlParams.__dataclass_fields__))
     if unknown:
-        raise ValueError(f"axes must be ControlParams fields or weak_fmax, got {unknown}")
+        raise ValueError(f"axes must be ControlParams fields, got {unknown}")
+    fmaxes = list(np.atleast_1d(weak_fmax))
+    fmaxes = [validate.positive("weak_fmax", float(f), "N") for f in fmaxes]
+    healthy_fmax = validate.positive("healthy_fmax", healthy_fmax, "N")
     configs = []
     for experiment in experiments:
         validate.choice("experiments", experiment, EXPERIMENT_WEAK_ROBOT)
-        for values in itertools.product(*(list(v) for v in axes.values())):
-            changes = dict(zip(axes, values, strict=True))
-            fmax = float(changes.pop("weak_fmax", weak_fmax))
-            configs.append({"weak_robot": EXPERIMENT_WEAK_ROBOT[experiment], "weak_fmax": fmax,
-                            "healthy_fmax": float(healthy_fmax), "stiffnesses": stiffnesses,
-                            "models": models, "params": replace(params, **changes),
-                            "labels": {"experiment": experiment,
-                                       **dict(zip(axes, values, strict=True))}})
+        for fmax in fmaxes:
+            for values in itertools.product(*(list(v) for v in axes.values())):
+                changes = dict(zip(axes, values, strict=True))
+                configs.append({"weak_robot": EXPERIMENT_WEAK_ROBOT[experiment],
+                                "weak_fmax": fmax, "healthy_fmax": healthy_fmax,
+                                "stiffnesses": stiffnesses, "models": models,
+                                "params": replace(params, **changes),
+                                "labels": {"experiment": experiment, "weak_fmax": fmax,
+                                           **changes}})
     return configs
 
 
@@ -689,15 +693,17 @@ def thesis_measures(thesis: dict, weak_robot: int) -> dict:
 def thesis_consistency(thesis: dict, name: str) -> pd.DataFrame:
     """Whether a thesis table's e_dis can hold together with its e_pos.
 
-    If every robot's error lies along the path and the references keep the formation
-    (``|H(s_i) - H(s_{i+1})| = L``), then ``|P_i - P_{i+1}| - L = a_i - a_{i+1}`` with ``a_i`` the
-    signed lag of robot ``i``, and Minkowski's inequality bounds the time mean,
+    With the references ``L`` apart (``|H(s_i) - H(s_{i+1})| = L``) the triangle inequality gives
+    ``| |P_i - P_{i+1}| - L | <= |E_i| + |E_{i+1}|`` for any errors ``E_i = P_i - H(s_i)``, and
+    Minkowski's inequality turns it into ``e_dis_i <= (sqrt(e_pos_i) + sqrt(e_pos_{i+1}))^2``.
+    If moreover the errors lie along the path (signed lags ``a_i``, as on a straight path), then
+    ``|P_i - P_{i+1}| - L = a_i - a_{i+1}`` and ``e_dis_i >= (sqrt(e_pos_i) -
+    sqrt(e_pos_{i+1}))^2``.
 
-        (sqrt(e_pos_i) - sqrt(e_pos_{i+1}))^2 <= e_dis_i <= (sqrt(e_pos_i) + sqrt(e_pos_{i+1}))^2.
-
-    Returns one row per Ks and pair with the printed e_dis, both bounds (1e-3 m^2) and whether the
-    printed value (to its one printed decimal, +- 0.05) lies between them; the smallest stretch
-    force implied, ``Ks sqrt(lower bound)`` (rms, N), is given for Ks > 0.
+    Returns one row per Ks and pair with the printed e_dis, both bounds (1e-3 m^2), whether the
+    printed value (one decimal, so +- 0.05) lies within them, and for Ks > 0 the largest rms hose
+    force the printed e_dis allows, ``Ks sqrt(e_dis + 0.05e-3)`` (N): the spring pulls only as
+    much as it is stretched.
     """
     rows = []
     for ks in (0, 40):
@@ -707,8 +713,10 @@ def thesis_consistency(thesis: dict, name: str) -> pd.DataFrame:
             high = (math.sqrt(e_pos[i]) + math.sqrt(e_pos[i + 1])) ** 2
             rows.append({"table": name, "Ks": ks, "pair": f"{i}-{i + 1}", "e_dis printed": printed,
                          "e_pos_i": e_pos[i], "e_pos_i+1": e_pos[i + 1],
-                         "e_dis lower bound": low, "e_dis upper bound": high,
-                         "consistent": bool(printed + 0.05 >= low and printed - 0.05 <= high),
-                         "rms hose force at the bound (N)":
-                             ks * math.sqrt(1e-3 * low) if ks else math.nan})
+                         "lower bound (errors along the path)": low,
+                         "upper bound (any errors)": high,
+                         "within lower bound": bool(printed + 0.05 >= low),
+                         "within upper bound": bool(printed - 0.05 <= high),
+                         "largest rms hose force (N)":
+                             ks * math.sqrt(1e-3 * (printed + 0.05)) if ks else math.nan})
     return pd.DataFrame(rows)

@@ -1,21 +1,29 @@
 """Figures of chapter 3 (Figs. 3.1-3.13 and the Ks x Fmax sweep), drawn from library results.
 
 Each function returns ``(fig, ax)`` (or ``(fig, axes)``); saving is the caller's business
-(:func:`hosekit.report.savefig`). matplotlib is imported lazily.
+(:func:`hosekit.report.savefig`). Figures are drawn on the current backend (never switched), so
+they show inline in JupyterLab; legends sit outside the data.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+MODEL_COLORS = {"literal": "tab:blue", "net": "tab:gray", "one_sided": "tab:red",
+                "load_only": "tab:orange"}
+"""One colour per model of :data:`hosekit.ch3.experiments.MODELS`."""
+
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _legend_right(ax, **kwargs):
+    """A legend outside the axes, to their right."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8,
+              **kwargs)
 
 
 def _robot_colors(n):
@@ -51,7 +59,7 @@ def plot_path(path, spacing=None, n_robots=None, ax=None):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    ax.legend(loc="upper left", fontsize=8)
+    _legend_right(ax)
     ax.set_title(f"Path of experiments A and B ({path.length:.2f} m, our choice)")
     return fig, ax
 
@@ -84,7 +92,7 @@ def plot_scene(path, trace, sample, ax=None):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(f"Robots, references and goal at t = {trace.times[sample]:.1f} s")
-    ax.legend(loc="upper left", fontsize=8)
+    _legend_right(ax)
     return fig, ax
 
 
@@ -102,7 +110,7 @@ def plot_consensus_estimates(consensus_trace, loss_probability, ax=None):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("local estimate ξ_i − v t (m)")
     ax.set_title(f"Consensus on ξ with {100 * loss_probability:.0f} % of messages lost")
-    ax.legend(fontsize=8)
+    _legend_right(ax)
     ax.grid(alpha=0.3)
     return fig, ax
 
@@ -196,7 +204,7 @@ def plot_reference_error(trace, title, ax=None):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("reference-position error |P_i − H(s_i)| (cm)")
     ax.set_title(title)
-    ax.legend(fontsize=8, ncol=2)
+    _legend_right(ax)
     ax.grid(alpha=0.3)
     return fig, ax
 
@@ -215,39 +223,146 @@ def plot_distances(trace, spacing, title, ax=None):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("distance |P_i − P_{i+1}| (cm)")
     ax.set_title(title)
-    ax.legend(fontsize=8, ncol=2)
+    _legend_right(ax)
     ax.grid(alpha=0.3)
     return fig, ax
 
 
-def plot_sweep(frame, title):
-    """Heat map(s) of e_pos growth (%) over Ks (x) and the weak robot's Fmax (y).
+def plot_sweep(frame, title, labels=None):
+    """Heat maps of e_pos growth (%) over Ks (x) and the weak robot's Fmax (y), one panel per
+    model.
 
-    ``frame`` has columns ``Ks, weak_fmax, growth_percent`` and optionally ``force_bound``
-    (one panel per value). A diverging colour map centred on 0 %: red where the hose makes
-    tracking worse, blue where it helps.
+    ``frame`` has columns ``model, Ks, weak_fmax, growth_percent`` (seed means). The diverging
+    colour scale is centred on 0 % and symmetric (``-m .. m`` with ``m`` the largest magnitude):
+    red where the hose makes tracking worse than the unlinked design, blue where it helps.
+    ``labels`` maps a model to its panel title.
     """
     plt = _plt()
-    from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.colors import Normalize
 
-    groups = list(frame.groupby("force_bound")) if "force_bound" in frame else [("", frame)]
-    fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 4.2), squeeze=False)
-    values = frame["growth_percent"].to_numpy()
-    low, high = min(values.min(), -1.0), max(values.max(), 1.0)
-    norm = TwoSlopeNorm(vcenter=0.0, vmin=low, vmax=high)
+    labels = labels or {}
+    groups = list(frame.groupby("model", sort=False))
+    columns = min(2, len(groups))
+    rows = -(-len(groups) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(5.0 * columns + 1.2, 3.9 * rows),
+                             squeeze=False, sharex=True, sharey=True, layout="constrained")
+    magnitude = max(1.0, float(np.nanmax(np.abs(frame["growth_percent"].to_numpy()))))
+    norm = Normalize(vmin=-magnitude, vmax=magnitude)
     image = None
-    for ax, (name, group) in zip(axes[0], groups, strict=True):
+    for ax, (name, group) in zip(axes.flat, groups, strict=False):
         table = group.pivot(index="weak_fmax", columns="Ks", values="growth_percent")
         ks, fmax = table.columns.to_numpy(), table.index.to_numpy()
         image = ax.pcolormesh(_edges(ks), _edges(fmax), table.to_numpy(), cmap="RdBu_r",
                               norm=norm, shading="flat")
+        ax.grid(False)
+        ax.plot([40], [2.5], "k*", ms=11, mfc="gold", label="thesis setting (40 N/m, 2.5 N)")
+        ax.set_title(labels.get(name, name), fontsize=10)
         ax.set_xlabel("hose stiffness Ks (N/m)")
         ax.set_ylabel("weak robot's Fmax (N)")
-        ax.set_title(f"Fmax bounds the {name} force" if name else title, fontsize=10)
-        ax.plot([40], [2.5], "k*", ms=10, label="thesis setting")
-        ax.legend(loc="lower right", fontsize=8)
-    fig.colorbar(image, ax=axes[0].tolist(), label="e_pos growth vs Ks = 0 (%)")
+    for ax in list(axes.flat)[len(groups):]:
+        ax.set_visible(False)
+    fig.colorbar(image, ax=axes, label="e_pos growth vs Ks = 0 (%)", shrink=0.9)
+    handles, names = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", fontsize=8)
     fig.suptitle(title, fontsize=11)
+    return fig, axes
+
+
+def plot_growth_lines(summary, axis, xlabel, thesis_growth, labels=None, xscale="linear"):
+    """Line plots of e_pos growth (%) against one unstated value, one panel per experiment, one
+    line per model with its 95 % interval as a band; the thesis's growth dashed.
+
+    ``summary`` comes from :func:`hosekit.ch3.experiments.summarise` grouped by
+    ``experiment, axis, model``; ``thesis_growth`` maps an experiment to the thesis's growth.
+    """
+    plt = _plt()
+    labels = labels or {}
+    experiments = list(dict.fromkeys(summary["experiment"]))
+    fig, axes = plt.subplots(1, len(experiments), figsize=(5.0 * len(experiments) + 2.6, 3.9),
+                             squeeze=False, sharey=True, layout="constrained")
+    for ax, experiment in zip(axes[0], experiments, strict=True):
+        part = summary[summary["experiment"] == experiment]
+        for model, group in part.groupby("model", sort=False):
+            group = group.sort_values(axis)
+            color = MODEL_COLORS.get(model)
+            ax.plot(group[axis], group["growth_percent"], "o-", color=color, ms=4,
+                    label=labels.get(model, model))
+            ax.fill_between(group[axis], group["growth_percent_low"],
+                            group["growth_percent_high"], color=color, alpha=0.18, lw=0)
+        ax.axhline(thesis_growth[experiment], color="k", ls="--", lw=1, label="thesis")
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xscale(xscale)
+        ax.set_xlabel(xlabel)
+        ax.set_title(f"Experiment {experiment}", fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("e_pos growth with the hose (%)")
+    _legend_right(axes[0, -1])
+    return fig, axes[0]
+
+
+def plot_start_effect(summary, thesis_growth, labels=None):
+    """Bars of e_pos growth (%) per model, robots starting at rest against at cruise speed, with
+    95 % intervals; one panel per experiment. ``summary`` is grouped by
+    ``experiment, start, model``."""
+    plt = _plt()
+    labels = labels or {}
+    experiments = list(dict.fromkeys(summary["experiment"]))
+    fig, axes = plt.subplots(1, len(experiments), figsize=(4.6 * len(experiments) + 2.4, 3.8),
+                             squeeze=False, sharey=True, layout="constrained")
+    starts = list(dict.fromkeys(summary["start"]))
+    for ax, experiment in zip(axes[0], experiments, strict=True):
+        part = summary[summary["experiment"] == experiment]
+        models = list(dict.fromkeys(part["model"]))
+        width = 0.8 / len(starts)
+        for k, start in enumerate(starts):
+            rows = part[part["start"] == start].set_index("model").loc[models]
+            x = np.arange(len(models)) + (k - (len(starts) - 1) / 2) * width
+            error = np.vstack([rows["growth_percent"] - rows["growth_percent_low"],
+                               rows["growth_percent_high"] - rows["growth_percent"]])
+            ax.bar(x, rows["growth_percent"], width, yerr=error, capsize=3,
+                   color=["tab:blue", "tab:green"][k % 2], alpha=0.8,
+                   label=f"robots start {'at rest' if start == 'rest' else 'at cruise speed'}")
+        ax.axhline(thesis_growth[experiment], color="k", ls="--", lw=1, label="thesis")
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xticks(np.arange(len(models)), [labels.get(m, m) for m in models], rotation=20,
+                      ha="right", fontsize=8)
+        ax.set_title(f"Experiment {experiment}", fontsize=10)
+        ax.grid(alpha=0.3, axis="y")
+    axes[0, 0].set_ylabel("e_pos growth with the hose (%)")
+    _legend_right(axes[0, -1])
+    return fig, axes[0]
+
+
+def plot_increase_pattern(tables, labels=None):
+    """Per robot, the e_pos increase with the hose (1e-3 m^2) for every model beside the
+    thesis's (Tables 3.1, 3.2), one panel per experiment, with 95 % intervals.
+
+    ``tables`` maps ``(experiment, model)`` to :func:`hosekit.ch3.experiments.increase_table`.
+    """
+    plt = _plt()
+    labels = labels or {}
+    experiments = list(dict.fromkeys(e for e, _ in tables))
+    fig, axes = plt.subplots(1, len(experiments), figsize=(5.0 * len(experiments) + 2.6, 3.9),
+                             squeeze=False, layout="constrained")
+    for ax, experiment in zip(axes[0], experiments, strict=True):
+        models = [m for e, m in tables if e == experiment]
+        width = 0.8 / (len(models) + 1)
+        first = tables[experiment, models[0]]
+        robots = first["robot"].to_numpy()
+        ax.bar(robots - 0.4 + width / 2, first["thesis"], width, color="k", alpha=0.75,
+               label="thesis")
+        for k, model in enumerate(models, start=1):
+            table = tables[experiment, model]
+            error = np.vstack([table["increase"] - table["increase_low"],
+                               table["increase_high"] - table["increase"]])
+            ax.bar(robots - 0.4 + (k + 0.5) * width, table["increase"], width, yerr=error,
+                   capsize=2, color=MODEL_COLORS.get(model), label=labels.get(model, model))
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xticks(robots, [f"robot {i}" for i in robots])
+        ax.set_ylabel("e_pos increase with the hose (1e-3 m²)")
+        ax.set_title(f"Experiment {experiment}", fontsize=10)
+        ax.grid(alpha=0.3, axis="y")
+    _legend_right(axes[0, -1])
     return fig, axes[0]
 
 
