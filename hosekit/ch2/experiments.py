@@ -75,7 +75,7 @@ class LineFollowingRun:
     ratios: np.ndarray
     """Box ratio of the segment ahead of robots 1 and 2, ``(k, 2)``."""
     states: np.ndarray
-    """States of robots 1 and 2 (strings of :data:`STATES`), ``(k, 2)``."""
+    """States of robots 1 and 2 (strings of :data:`hosekit.ch2.heuristics.STATES`), ``(k, 2)``."""
     control_points: np.ndarray
     """Hose control points, m, ``(k, n, 2)``."""
     knots: np.ndarray
