@@ -651,15 +651,19 @@ def run_growth_sweep(configs, n_seeds: int, root_seed: int, progress: bool = Tru
 def growth_measures(e_pos_without, e_pos_with, weak_robot: int) -> dict:
     """The hose's effect on one run pair (per-robot e_pos in m^2, without and with the hose):
     ``growth_percent`` of the total, ``weak_change_percent`` of the weak robot's own e_pos,
-    ``healthy_increase`` (summed increase of the other robots, m^2) and ``damped`` (the
-    increase falls strictly with distance from the weak robot on each side, 1.0 or 0.0)."""
+    ``healthy_increase`` (summed increase of the other robots, m^2), ``damped`` (the increase
+    falls strictly with distance from the weak robot on each side, 1.0 or 0.0), and without the
+    hose the weak robot's e_pos ``weak_without`` and the other robots' mean ``healthy_without``
+    (m^2)."""
     without = np.asarray(e_pos_without, dtype=np.float64)
     with_hose = np.asarray(e_pos_with, dtype=np.float64)
     increase = with_hose - without
     return {"growth_percent": 100.0 * (with_hose.sum() / without.sum() - 1.0),
             "weak_change_percent": 100.0 * (with_hose[weak_robot] / without[weak_robot] - 1.0),
             "healthy_increase": float(np.delete(increase, weak_robot).sum()),
-            "damped": float(_damped(increase, weak_robot))}
+            "damped": float(_damped(increase, weak_robot)),
+            "weak_without": float(without[weak_robot]),
+            "healthy_without": float(np.delete(without, weak_robot).mean())}
 
 
 def _damped(increase, weak_robot):
@@ -669,7 +673,8 @@ def _damped(increase, weak_robot):
 
 
 def summarise(frame: pd.DataFrame, by, measures=("growth_percent", "weak_change_percent",
-                                                  "healthy_increase", "damped")) -> pd.DataFrame:
+                                                  "healthy_increase", "damped", "weak_without",
+                                                  "healthy_without")) -> pd.DataFrame:
     """Seed means of ``measures`` with Student-t 95 % intervals (``<measure>_low``/``_high``)
     per group of ``by`` columns, and ``n_seeds``."""
     rows = []
