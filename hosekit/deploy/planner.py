@@ -1,0 +1,408 @@
+"""The task's ceiling: which configurations *some* action sequence solves (thesis §5.3, §5.6).
+
+A learnt policy can succeed at most where some sequence of actions within the step limit brings
+the tip to the goal's cell (S_G, §5.3) without first entering the failure set S_F. The planner
+answers that question for one configuration by searching the action sequences through the
+simulator itself, saving and restoring the hose's state between branches; over many fresh
+Algorithm 5.1 configurations the fraction it solves is the best success rate any policy can have
+on the task as simulated (the same hose, the same force limit, the same failure tests as the
+learning runs).
+
+- :func:`plan`: a depth-limited search from an environment's current configuration;
+  :class:`PlanResult` its answer (reachable, unreachable or unknown), one winning sequence and
+  its cost;
+- :func:`ceiling`: :func:`plan` over fresh configurations, counted;
+- :class:`CeilingRun` and :func:`ceiling_job`: the same as a cached sweep job
+  (``run_sweep(jobs(ceiling_job, [CeilingRun(...)]), root_seed=seed)``), with a Wilson interval.
+
+Run the planner on an environment of its own, not on a training one: it leaves the environment
+as it found it (configuration, step count, trajectory, TRQ bookkeeping, pool, generator), but it
+needs the simulator for thousands of steps, and a shared instance would interleave them with
+training.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from hosekit import validate
+from hosekit.deploy.base import HoseTaskEnv
+from hosekit.deploy.env import HoseDeployEnv
+from hosekit.deploy.settings import TaskConfig, TeamConfig
+from hosekit.deploy.team import HoseTeamEnv
+from hosekit.geds import HoseParams
+from hosekit.stats import wilson_interval
+
+ANSWERS = ("reachable", "unreachable", "unknown")
+"""What :func:`plan` can say about a configuration: some sequence reaches S_G; none does (every
+sequence examined); the node budget ran out first."""
+
+DEFAULT_MAX_NODES = 50_000
+"""Default node budget of :func:`plan` and :func:`ceiling`, simulated steps (our choice: about
+12 s at 0.25 ms a step)."""
+
+DEFAULT_DEDUPE_RESOLUTION = 0.01
+"""Default grid on which configurations are compared for dedupe, m (our choice: 1 cm)."""
+
+_BOOKKEEPING = ("representatives", "sources", "latest", "pool")
+"""What ``step`` records besides the configuration; the planner hides them during a search."""
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What :func:`plan` found for one configuration."""
+
+    answer: str
+    """One of :data:`ANSWERS`."""
+    actions: tuple[int, ...]
+    """A winning action sequence (empty unless reachable); replayed with ``env.step`` from the
+    planned configuration it ends in S_G."""
+    nodes: int
+    """Simulated steps (calls of ``env.step``): the search's cost and what ``max_nodes``
+    bounds."""
+    merged: int
+    """Configurations reached but not searched again: one with the same dedupe key had already
+    been searched with at least as many steps left."""
+    bounded: int
+    """Configurations not searched because the tip could not reach the goal's cell in the steps
+    left, even moving straight towards it."""
+    max_steps: int
+    """Depth of the search, steps."""
+    seconds: float
+    """Wall time of the search, s."""
+
+    @property
+    def reachable(self) -> bool:
+        """Whether a sequence reaching the goal was found."""
+        return self.answer == "reachable"
+
+    @property
+    def complete(self) -> bool:
+        """Whether the answer is final: a sequence was found, or every sequence up to the depth
+        was examined (False when the search stopped at ``max_nodes``: unknown, not
+        unreachable)."""
+        return self.answer != "unknown"
+
+
+class _OutOfNodes(Exception):
+    """The node budget is spent."""
+
+
+def _lead_moves_left(turn: int, n_robots: int, steps_left: int) -> int:
+    """How many of the next ``steps_left`` steps are the lead robot's (round robin, §5.8)."""
+    first = (-turn) % n_robots
+    return 0 if first >= steps_left else 1 + (steps_left - 1 - first) // n_robots
+
+
+def _moves_to_goal(env: HoseTaskEnv) -> int:
+    """A lower bound on the lead robot's one-cell moves into the goal's cell: along each axis,
+    the distance to the cell's closed interval in whole cells (each move changes one coordinate
+    by one cell)."""
+    size = env.config.cell_size
+    centre = env.cell_center(env.cell(env.goal))
+    gaps = np.abs(env.robots[0] - centre) - 0.5 * size
+    return sum(math.ceil(gap / size - 1e-9) for gap in gaps if gap > 0)
+
+
+def _dedupe_key(env: HoseTaskEnv, resolution: float) -> bytes:
+    """The configuration on a grid of ``resolution`` metres: turn, robots, control points."""
+    grid = np.rint(np.concatenate([env.robots.ravel(), env.hose.control_points.ravel()])
+                   / resolution).astype(np.int64)
+    return bytes([env.turn]) + grid.tobytes()
+
+
+def _action_order(env: HoseTaskEnv) -> list[int]:
+    """The actions, those bringing the acting robot closest to the goal first."""
+    distances = []
+    for action in range(len(env.actions)):
+        robot, targets = env._targets(action)
+        distances.append(float(np.linalg.norm(targets[robot] - env.goal)))
+    return sorted(range(len(env.actions)), key=distances.__getitem__)
+
+
+def _task_env(env) -> HoseTaskEnv:
+    task = getattr(env, "unwrapped", env)
+    if not isinstance(task, HoseTaskEnv):
+        raise ValueError(f"env must be a hose task environment (HoseDeployEnv, HoseTeamEnv or a "
+                         f"wrapper of one), got {type(env).__name__}")
+    return task
+
+
+def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
+         dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION) -> PlanResult:
+    """Whether some action sequence brings the tip from the current configuration to the goal.
+
+    A depth-first search over action sequences of at most ``max_steps`` steps, simulated with
+    the environment's own ``step`` (so S_G and S_F are exactly the task's, §5.3), the hose saved
+    and restored between branches. The search stops at the first sequence reaching S_G; a
+    failure (S_F) ends its branch.
+
+    Parameters
+    ----------
+    env
+        A :class:`~hosekit.deploy.env.HoseDeployEnv` or :class:`~hosekit.deploy.team.HoseTeamEnv`
+        (or a wrapper of one: the search runs on ``env.unwrapped``), in the configuration to
+        plan from. Give the planner an instance of its own (see Notes).
+    max_steps
+        Depth of the search, steps; default the steps left in the episode,
+        ``config.step_limit - env.steps`` (§5.6: 10 at 0.5 m; §5.8: 30 for two robots).
+    max_nodes
+        Budget of simulated steps; when it runs out the answer is ``"unknown"``.
+    dedupe_resolution
+        Grid, m, on which two configurations count as the same (see Notes); ``None`` for an
+        exact search that never merges configurations.
+
+    Returns
+    -------
+    PlanResult
+        The answer, one winning sequence, the nodes simulated, the configurations merged and
+        bounded away, the depth and the wall time.
+
+    Notes
+    -----
+    Speed-ups, none of which changes an exact answer:
+
+    - actions are tried best first, those bringing the acting robot closest to the goal first,
+      so a direct route is usually found within a few nodes;
+    - a configuration from which the tip cannot reach the goal's cell in the lead robot's moves
+      left, even moving straight towards it, is not searched (an admissible bound);
+    - a terminal failure is not expanded.
+
+    Dedupe: a configuration whose key (the turn, the robots' positions and the hose's control
+    points, rounded to ``dedupe_resolution``) was already searched with at least as many steps
+    left is not searched again. Two hoses within the grid's rounding of each other, or with the
+    same shape but different velocities, are then taken for one, though the simulator may carry
+    them to different outcomes; so with dedupe a "reachable" answer is certain (its sequence is
+    a real simulation), an "unreachable" one is not proven, and the ceiling counted from
+    reachable answers is a lower bound. ``dedupe_resolution=None`` searches exactly.
+
+    The environment is left in the configuration it started in, with its step count,
+    trajectory, state variables, TRQ bookkeeping (representatives, sources, latest), pool and
+    generator as they were: ``step`` records into these, so the search swaps them for scratch
+    containers and switches the pool off while it runs, and sets the step count before each
+    branch so that the environment's own step limit counts from where the planner started.
+    Still, run the planner on its own instance (say ``HoseDeployEnv(config)``, state pool off),
+    not on an environment a learner is using.
+    """
+    task = _task_env(env)
+    steps_left = task.config.step_limit - task.steps
+    depth = max(steps_left, 0) if max_steps is None else validate.integer("max_steps", max_steps, 1)
+    budget = validate.integer("max_nodes", max_nodes, 1)
+    resolution = None if dedupe_resolution is None else \
+        validate.positive("dedupe_resolution", dedupe_resolution, "m")
+
+    tic = time.perf_counter()
+    start = task._snapshot()
+    start_steps, start_trajectory = task.steps, task.trajectory
+    saved = {name: getattr(task, name) for name in _BOOKKEEPING}
+    state_pool = task.state_pool
+    visited: dict[bytes, int] = {}
+    path: list[int] = []
+    counts = {"nodes": 0, "merged": 0, "bounded": 0}
+    n_robots = task.n_robots
+
+    def worth_searching(steps_left: int) -> bool:
+        if _moves_to_goal(task) > _lead_moves_left(task.turn, n_robots, steps_left):
+            counts["bounded"] += 1
+            return False
+        if resolution is not None:
+            key = _dedupe_key(task, resolution)
+            if visited.get(key, -1) >= steps_left:
+                counts["merged"] += 1
+                return False
+            visited[key] = steps_left
+        return True
+
+    def search(done: int) -> bool:
+        parent = task._snapshot()
+        for k, action in enumerate(_action_order(task)):
+            if counts["nodes"] >= budget:
+                raise _OutOfNodes
+            if k:
+                task._load(parent)
+                task._observe()
+            for name in _BOOKKEEPING:
+                getattr(task, name).clear()
+            task.steps = start_steps + done
+            task.trajectory = []
+            _, _, terminated, _, info = task.step(action)
+            counts["nodes"] += 1
+            path.append(action)
+            if info["outcome"] == "goal":
+                return True
+            left = depth - done - 1
+            if not terminated and left > 0 and worth_searching(left) and search(done + 1):
+                return True
+            path.pop()
+        return False
+
+    for name in _BOOKKEEPING:
+        setattr(task, name, [] if name == "pool" else {})
+    task.state_pool = False
+    try:
+        found = depth > 0 and worth_searching(depth) and search(0)
+        answer = "reachable" if found else "unreachable"
+    except _OutOfNodes:
+        answer = "unknown"
+    finally:
+        task._load(start)
+        task._observe()
+        for name, container in saved.items():
+            setattr(task, name, container)
+        task.state_pool = state_pool
+        task.steps, task.trajectory = start_steps, start_trajectory
+    return PlanResult(answer=answer, actions=tuple(path) if answer == "reachable" else (),
+                      nodes=counts["nodes"], merged=counts["merged"], bounded=counts["bounded"],
+                      max_steps=depth, seconds=time.perf_counter() - tic)
+
+
+def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
+            max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
+            dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION) -> dict:
+    """:func:`plan` from ``n_configurations`` fresh Algorithm 5.1 configurations.
+
+    Parameters
+    ----------
+    env
+        The task environment to plan on, without a state pool (each configuration is
+        ``env.reset(seed=...)``, a fresh Algorithm 5.1 draw); an instance of its own.
+    n_configurations
+        Configurations to plan from.
+    rng
+        Draws the reset seeds.
+    max_steps, max_nodes, dedupe_resolution
+        As in :func:`plan`; ``max_steps`` defaults to the task's step limit.
+
+    Returns
+    -------
+    dict
+        ``n_configurations``; the counts ``reachable``, ``unreachable``, ``unknown``; per
+        configuration, in order, the lists ``seeds`` (its reset seed, so other controllers can
+        be run on the same configurations), ``answers``, ``nodes``, ``seconds`` and
+        ``plan_lengths`` (steps of the winning sequence, 0 unless reachable); the totals
+        ``nodes_total`` and ``seconds_total``.
+    """
+    task = _task_env(env)
+    n = validate.integer("n_configurations", n_configurations, 1)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if task.state_pool:
+        raise ValueError("env must not use a state pool (state_pool=False): the ceiling plans "
+                         "from fresh Algorithm 5.1 configurations")
+    seeds = [int(s) for s in rng.integers(0, 2**63 - 1, size=n)]
+    result = {"n_configurations": n, **dict.fromkeys(ANSWERS, 0), "seeds": seeds,
+              "answers": [], "nodes": [], "seconds": [], "plan_lengths": []}
+    for seed in seeds:
+        task.reset(seed=seed)
+        found = plan(task, max_steps=max_steps, max_nodes=max_nodes,
+                     dedupe_resolution=dedupe_resolution)
+        result[found.answer] += 1
+        result["answers"].append(found.answer)
+        result["nodes"].append(found.nodes)
+        result["seconds"].append(found.seconds)
+        result["plan_lengths"].append(len(found.actions))
+    result["nodes_total"] = int(sum(result["nodes"]))
+    result["seconds_total"] = float(sum(result["seconds"]))
+    return result
+
+
+# --- the sweep job ------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CeilingRun:
+    """The ceiling of one task (§5.3, §5.6, §5.8) as a sweep job: the task's settings, the hose,
+    and the planner's budget. Every value here is our choice; the thesis measures no ceiling."""
+
+    seed_name: ClassVar[str] = "deploy.CeilingRun"
+
+    task: TaskConfig | TeamConfig = None
+    """The task (:class:`~hosekit.deploy.settings.TaskConfig` for one robot,
+    :class:`~hosekit.deploy.settings.TeamConfig` for a team); None = ``TaskConfig()``."""
+    hose: HoseParams = field(default_factory=HoseParams)
+    """The hose (:class:`hosekit.geds.HoseParams`; its defaults are our choices)."""
+    n_configurations: int = 400
+    """Fresh Algorithm 5.1 configurations planned from, configurations (our choice: a 95 %
+    Wilson interval about ±5 points wide)."""
+    max_nodes: int = DEFAULT_MAX_NODES
+    """Node budget of each configuration's search, simulated steps (our choice); a search
+    that spends it counts as unknown."""
+    dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION
+    """Grid on which configurations are merged, m (our choice: 1 cm); None = exact search."""
+
+    def __post_init__(self):
+        if self.task is None:
+            object.__setattr__(self, "task", TaskConfig())
+        if not isinstance(self.task, TaskConfig | TeamConfig):
+            raise ValueError(f"task must be a TaskConfig or a TeamConfig, got "
+                             f"{type(self.task).__name__}")
+        if not isinstance(self.hose, HoseParams):
+            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
+        validate.integer("n_configurations", self.n_configurations, 1)
+        validate.integer("max_nodes", self.max_nodes, 1)
+        if self.dedupe_resolution is not None:
+            validate.positive("dedupe_resolution", self.dedupe_resolution, "m")
+
+    def __getattr__(self, name):
+        # the task's and the hose's fields read through the run (run.cell_size)
+        if name.startswith("_") or name in ("task", "hose"):
+            raise AttributeError(name)
+        for part in (self.task, self.hose):
+            if hasattr(part, name):
+                return getattr(part, name)
+        raise AttributeError(f"{type(self).__name__} has no field {name!r}")
+
+    def replace(self, **changes):
+        """A copy with some fields changed, the task's and the hose's among them (validated
+        again); ``ValueError`` for a name that is none of them."""
+        own = {f.name for f in dataclasses.fields(self)}
+        task_fields = {f.name for f in dataclasses.fields(self.task)}
+        hose_fields = {f.name for f in dataclasses.fields(self.hose)}
+        unknown = sorted(set(changes) - own - task_fields - hose_fields)
+        if unknown:
+            raise ValueError(f"CeilingRun has no field(s) {unknown} (its own, "
+                             f"{type(self.task).__name__}'s or HoseParams')")
+        mine = {k: v for k, v in changes.items() if k in own}
+        task = {k: v for k, v in changes.items() if k in task_fields and k not in own}
+        hose = {k: v for k, v in changes.items() if k in hose_fields and k not in own}
+        if task:
+            mine["task"] = mine.get("task", self.task).replace(**task)
+        if hose:
+            mine["hose"] = mine.get("hose", self.hose).replace(**hose)
+        return dataclasses.replace(self, **mine)
+
+    def make_env(self) -> HoseTaskEnv:
+        """A fresh environment of the task (no state pool)."""
+        kind = HoseTeamEnv if isinstance(self.task, TeamConfig) else HoseDeployEnv
+        return kind(self.task, hose_params=self.hose)
+
+
+def ceiling_job(config: CeilingRun, rng: np.random.Generator) -> dict:
+    """The sweep job of a :class:`CeilingRun`: :func:`ceiling` on a fresh environment.
+
+    Returns the dict of :func:`ceiling` plus ``ceiling`` (reachable / n, the best success any
+    policy can have, a lower bound while some configurations are unknown or dedupe merged
+    configurations), ``ceiling_low`` and ``ceiling_high`` (its 95 % Wilson interval),
+    ``ceiling_at_most`` ((reachable + unknown) / n) with ``ceiling_at_most_high`` (its Wilson
+    upper bound), ``step_limit``, ``max_nodes`` and ``dedupe_resolution``; plain values only.
+    """
+    if not isinstance(config, CeilingRun):
+        raise ValueError(f"config must be a CeilingRun, got {type(config).__name__}")
+    result = ceiling(config.make_env(), config.n_configurations, rng,
+                     max_nodes=config.max_nodes, dedupe_resolution=config.dedupe_resolution)
+    n = result["n_configurations"]
+    low, high = wilson_interval(result["reachable"], n)
+    at_most = result["reachable"] + result["unknown"]
+    result.update(ceiling=result["reachable"] / n, ceiling_low=low, ceiling_high=high,
+                  ceiling_at_most=at_most / n, ceiling_at_most_high=wilson_interval(at_most, n)[1],
+                  step_limit=config.task.step_limit, max_nodes=config.max_nodes,
+                  dedupe_resolution=config.dedupe_resolution)
+    return result
+
+
+__all__ = ["ANSWERS", "CeilingRun", "PlanResult", "ceiling", "ceiling_job", "plan"]
