@@ -192,7 +192,7 @@ def _environment(variables: dict[str, str] | None):
 def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
             extra: dict | None = None, build_dir: Path = BUILD_DIR, progress: bool = True,
             notebook_dir=None, env: dict[str, str] | None = None,
-            show_output: bool = False) -> Path:
+            show_output: bool = False, label: str = "") -> Path:
     """Execute one notebook at ``profile``; return the executed copy's path.
 
     Raises ``ValueError`` (see :func:`prepare`) before anything runs; papermill's
@@ -200,14 +200,14 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     which case the executed copy, with the traceback, is still written. ``env`` holds
     environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``); ``show_output`` copies
     the cells' output (a sweep's progress bar, say) to this process's stdout and stderr as they
-    run.
+    run. ``label`` names a variant in the executed copy's file name.
     """
     import papermill
 
     notebook, params = prepare(name, profile, figures_dir, data_dir, extra, notebook_dir)
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
-    out = build_dir / f"{name}.{profile}.ipynb"
+    out = build_dir / _executed_name(name, label, profile)
     with _environment(env):
         papermill.execute_notebook(str(notebook), str(out), parameters=params,
                                    cwd=str(notebook.parent), kernel_name="python3",
@@ -215,6 +215,10 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
                                    stdout_file=sys.stdout if show_output else None,
                                    stderr_file=sys.stderr if show_output else None)
     return out
+
+
+def _executed_name(name: str, label: str, profile: str) -> str:
+    return f"{name}.{label}.{profile}.ipynb" if label else f"{name}.{profile}.ipynb"
 
 
 def describe_failure(name: str, error: Exception, params: dict, out: Path) -> str:
@@ -267,8 +271,23 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def variants(notebook: Path) -> list[dict]:
+    """The parameter sets ``make figures`` runs a notebook with: its metadata's
+    ``hosekit.variants`` (for example both readings of chapter 5), else one empty set."""
+    import nbformat
+
+    meta = nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {})
+    found = meta.get("variants") or [{}]
+    if not isinstance(found, list) or not all(isinstance(v, dict) for v in found):
+        raise ValueError(f"{notebook.name}: metadata hosekit.variants must be a list of "
+                         "parameter mappings")
+    return found
+
+
 def _plan(args) -> list[tuple[str, dict, dict]]:
-    """Check everything the command line asks for; ``[(name, extra, all parameters)]``."""
+    """Check everything the command line asks for; ``[(name, label, extra, all parameters)]``
+    with one entry per variant of each notebook (a variant whose parameters the command line
+    or the parameter file sets is run once, as they say)."""
     check_profile(args.profile)
     known = list_notebooks(args.notebook_dir)
     names = args.notebooks or known
@@ -287,10 +306,17 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
     root = args.out if args.out is not None else REPO_ROOT
     plan = []
     for name in names:
-        extra = {**common, **sections.get(name, {}), **command_line}
-        _, params = prepare(name, args.profile, Path(root) / "figures", Path(root) / "data",
-                            extra, args.notebook_dir)
-        plan.append((name, extra, params))
+        given = {**common, **sections.get(name, {}), **command_line}
+        runs = []
+        for variant in variants(notebook_folder(args.notebook_dir) / f"{name}.ipynb"):
+            extra = {**variant, **given}
+            if extra not in [run for _, run in runs]:
+                label = ".".join(str(extra[k]) for k in variant)
+                runs.append((label, extra))
+        for label, extra in runs:
+            _, params = prepare(name, args.profile, Path(root) / "figures",
+                                Path(root) / "data", extra, args.notebook_dir)
+            plan.append((name, label, extra, params))
     return plan
 
 
@@ -302,7 +328,7 @@ def main(argv=None) -> int:
     except ValueError as error:
         parser.error(str(error))  # exits with status 2 before anything has run
     if args.list:
-        for name, _, _ in plan:
+        for name in dict.fromkeys(name for name, *_ in plan):
             declared = declared_parameters(notebook_folder(args.notebook_dir) / f"{name}.ipynb")
             print(f"{name}: " + ", ".join(f"{k}={v.get('default')}" for k, v in declared.items()))
         return 0
@@ -314,20 +340,21 @@ def main(argv=None) -> int:
     root = args.out if args.out is not None else REPO_ROOT
     figures_dir, data_dir = Path(root) / "figures", Path(root) / "data"
     failures, started = [], time.perf_counter()
-    for number, (name, extra, params) in enumerate(plan, start=1):
+    for number, (name, label, extra, params) in enumerate(plan, start=1):
         start = time.perf_counter()
-        print(f"[hosekit.run] [{number}/{len(plan)}] {name} (profile={args.profile}) ...",
+        title = f"{name} [{label}]" if label else name
+        print(f"[hosekit.run] [{number}/{len(plan)}] {title} (profile={args.profile}) ...",
               flush=True)
-        out = Path(args.build) / f"{name}.{args.profile}.ipynb"
+        out = Path(args.build) / _executed_name(name, label, args.profile)
         try:
             out = execute(name, args.profile, figures_dir, data_dir, extra, build_dir=args.build,
                           notebook_dir=args.notebook_dir, env=env,
-                          show_output=args.show_output)
+                          show_output=args.show_output, label=label)
         except Exception as error:  # report and go on with the others
-            failures.append(name)
+            failures.append(title)
             print(describe_failure(name, error, params, out), file=sys.stderr, flush=True)
             continue
-        print(f"[hosekit.run] {name} done in {time.perf_counter() - start:.0f} s -> {out}",
+        print(f"[hosekit.run] {title} done in {time.perf_counter() - start:.0f} s -> {out}",
               flush=True)
     if args.out is None and not failures:  # a failed run must not mix stale rows in
         update_readme(data_dir=data_dir)

@@ -93,7 +93,7 @@ CACHE_ENV = "HOSEKIT_CACHE"
 
 # --- configurations, keys and seeds ---------------------------------------------------------
 
-def canonical(value) -> str:
+def canonical(value, *, seed: bool = False) -> str:
     """Stable text of a configuration: the same value gives the same text in every process.
 
     Accepts dataclass instances (tagged with :func:`stable_name`: the ``seed_name`` their class
@@ -102,8 +102,13 @@ def canonical(value) -> str:
     (by ``repr``, exact), ``bool``, ``None``, enums, paths, NumPy scalars and arrays (dtype,
     shape and a hash of the bytes).
     Raises ``ValueError`` for anything else (a generator, an open file, a lambda...).
+
+    With ``seed=True`` (the text :func:`job_seed` hashes), dataclass fields whose metadata
+    says ``{"seed": False}`` are left out: rules added to a settings class after results were
+    committed, so that the configurations that existed before keep their seeds. The cache key
+    always uses the full text.
     """
-    return _canonical(value, "config")
+    return _canonical(value, "config", seed)
 
 
 def stable_name(cls: type) -> str:
@@ -112,7 +117,7 @@ def stable_name(cls: type) -> str:
     return getattr(cls, "seed_name", None) or cls.__qualname__
 
 
-def _canonical(value, where: str) -> str:
+def _canonical(value, where: str, seed: bool = False) -> str:
     if value is None or isinstance(value, bool):
         return repr(value)
     if isinstance(value, enum.Enum):
@@ -132,17 +137,20 @@ def _canonical(value, where: str) -> str:
         digest = hashlib.sha256(data.tobytes()).hexdigest()
         return f"ndarray({data.dtype.str},{data.shape},{digest})"
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = ",".join(f"{f.name}={_canonical(getattr(value, f.name), f'{where}.{f.name}')}"
-                          for f in dataclasses.fields(value))
+        kept = [f.name for f in dataclasses.fields(value)
+                if not (seed and f.metadata.get("seed") is False)]
+        fields = ",".join(f"{name}=" + _canonical(getattr(value, name), f"{where}.{name}", seed)
+                          for name in kept)
         return f"{stable_name(type(value))}({fields})"
     if isinstance(value, Mapping):
         if not all(isinstance(k, str) for k in value):
             raise ValueError(f"{where}: mapping keys must be strings, got {list(value)!r}")
-        items = ",".join(f"{k!r}:{_canonical(value[k], f'{where}[{k!r}]')}"
+        items = ",".join(f"{k!r}:{_canonical(value[k], f'{where}[{k!r}]', seed)}"
                          for k in sorted(value))
         return "{" + items + "}"
     if isinstance(value, list | tuple):
-        return "[" + ",".join(_canonical(v, f"{where}[{i}]") for i, v in enumerate(value)) + "]"
+        return "[" + ",".join(_canonical(v, f"{where}[{i}]", seed)
+                              for i, v in enumerate(value)) + "]"
     raise ValueError(f"{where}: cannot build a stable key from {type(value).__name__} "
                      f"value {value!r}; use plain values, dataclasses, dicts, lists or arrays")
 
@@ -173,9 +181,9 @@ def job_seed(root_seed: int, config, replicate: int = 0) -> np.random.SeedSequen
     """The ``SeedSequence`` of the job ``(config, replicate)`` under ``root_seed``.
 
     ``SeedSequence(entropy=root_seed, spawn_key=(*first four 32-bit words of
-    sha256(canonical(config)), replicate))``; see the module's *Seeds* section.
+    sha256(canonical(config, seed=True)), replicate))``; see the module's *Seeds* section.
     """
-    digest = hashlib.sha256(canonical(config).encode()).digest()
+    digest = hashlib.sha256(canonical(config, seed=True).encode()).digest()
     words = tuple(int.from_bytes(digest[i:i + 4], "little") for i in range(0, 16, 4))
     return np.random.SeedSequence(_check_root_seed(root_seed),
                                   spawn_key=(*words, _check_replicate(replicate)))

@@ -39,12 +39,16 @@ def number(name: str, value, low: float | None = None, high: float | None = None
     return number_
 
 
-def positive(name: str, value, unit: str = "") -> float:
-    """``value`` as a ``float`` if it is a finite number > 0, else ``ValueError``."""
+def positive(name: str, value, unit: str = "", *, allow_inf: bool = False) -> float:
+    """``value`` as a ``float`` if it is a finite number > 0 (or ``math.inf`` with
+    ``allow_inf``: "no limit"), else ``ValueError``."""
     number_ = _plain_number(value)
-    if number_ is None or not math.isfinite(number_) or number_ <= 0:
+    ok = number_ is not None and number_ > 0 and (math.isfinite(number_) or
+                                                 (allow_inf and number_ == math.inf))
+    if not ok:
         suffix = f" ({unit})" if unit else ""
-        raise ValueError(f"{name} must be a positive finite number{suffix}, got {value!r}")
+        what = "a positive number or inf (no limit)" if allow_inf else "a positive finite number"
+        raise ValueError(f"{name} must be {what}{suffix}, got {value!r}")
     return number_
 
 

@@ -1,5 +1,7 @@
 """The hose-deployment task of chapter 5: state variables, rewards, Algorithm 5.1, terminals."""
 
+import math
+
 import gymnasium
 import numpy as np
 import pytest
@@ -8,6 +10,7 @@ from gymnasium.utils.env_checker import check_env
 import hosekit  # noqa: F401  (registers the environment)
 from hosekit.deploy import HoseDeployEnv, TaskConfig
 from hosekit.deploy import rewards as rw
+from hosekit.deploy.base import FORCE_LIMIT, SELF_CROSSING, STRAIN_CAP
 from hosekit.deploy.initial import random_polyline
 from hosekit.geometry import self_intersects
 
@@ -171,3 +174,69 @@ def test_transition_mismatch_sees_a_state_whose_configurations_disagree():
     assert env.state == state  # the measurement leaves the environment where it was
     env.latest[state] = {"hose": {"control_points": env.sources[(state, 1)]}}
     assert env.transition_mismatch(transitions, np.random.default_rng(0))["compared"] == 0
+
+
+# --- the two readings of the task's rules (§5.3) ----------------------------------------------
+
+def _one_move(reading, cell_size, centerline, action, **fields):
+    env = HoseDeployEnv(TaskConfig.for_reading(reading, cell_size=cell_size, **fields))
+    env.set_configuration(np.array(centerline, dtype=float), goal=(-0.9, -0.9))
+    before = env.robot.copy()
+    _, _, terminated, _, info = env.step(action)
+    return env, before, terminated, info
+
+
+def test_the_readings_are_named_presets():
+    assert TaskConfig().reading == "physical"  # today's choices stay the default
+    thesis = TaskConfig.for_reading("thesis", cell_size=0.2)
+    assert thesis.reading == "thesis" and thesis.robot_max_force == math.inf
+    assert thesis.cell_size == 0.2 and thesis.max_strain > TaskConfig().max_strain
+    assert TaskConfig(robot_max_force=25.0).reading == "custom"
+    with pytest.raises(ValueError, match="reading"):
+        TaskConfig.for_reading("literal")
+
+
+def test_a_force_limit_refusal_has_its_own_reason():
+    """North by 0.1 m from a taut hose stretches it by 8 %: about 80 N, over the 10 N limit of
+    the physical reading; under the thesis reading the robot just pulls."""
+    tip = (0.6, 0.8)
+    env, before, terminated, info = _one_move("physical", 0.1, [(0, 0), tip], 0)
+    assert terminated and info["reason"] == FORCE_LIMIT
+    assert np.array_equal(env.robot, before)  # refused: nothing moved
+    env, _, terminated, info = _one_move("thesis", 0.1, [(0, 0), tip], 0)
+    assert not terminated and info["outcome"] == "inconclusive"
+    assert np.linalg.norm(env.robot) == pytest.approx(np.hypot(0.6, 0.9))
+
+
+def test_a_strain_cap_refusal_is_not_reported_as_a_force_limit():
+    """East by 0.4 m from a taut hose would stretch it by 25 %: the physical reading's 20 %
+    strain cap refuses the move (with any force limit); the thesis reading lets it happen."""
+    tip = (0.5, 0.86)
+    for force in (10.0, math.inf):
+        env, before, terminated, info = _one_move("physical", 0.4, [(0, 0), tip], 2,
+                                                  robot_max_force=force)
+        assert terminated and info["reason"] == STRAIN_CAP
+        assert np.array_equal(env.robot, before)
+    _, _, terminated, info = _one_move("thesis", 0.4, [(0, 0), tip], 2)
+    assert not terminated and info["outcome"] == "inconclusive"
+
+
+def test_self_crossing_is_a_failure_unless_switched_off():
+    """A hook whose tip is dragged south across its own first leg: with the robot's collision
+    flag out of the way (the leg lies beyond the tip clearance only for the hose, not for the
+    robot's path), the only rule that can end the move is the self-crossing one."""
+    hook = [(0, 0), (0.5, 0), (0.5, 0.2), (0.25, 0.2), (0.25, 0.15)]
+    results = {}
+    for crossing_fails in (True, False):
+        env = HoseDeployEnv(TaskConfig.for_reading("thesis", cell_size=0.25,
+                                                   self_crossing_fails=crossing_fails))
+        env.set_configuration(np.array(hook), goal=(-0.9, -0.9))
+        env._flags = (0,)  # look past the V flag: this test is about the hose, not the robot
+        _, _, terminated, _, info = env.step(1)  # south by 0.25 m, to (0.25, -0.1)
+        results[crossing_fails] = (terminated, info["reason"], env.polyline())
+    from hosekit.geometry import self_intersects
+
+    crossed = self_intersects(results[False][2])
+    assert results[True][:2] == ((True, SELF_CROSSING) if crossed else (False, ""))
+    assert results[False][0] is False and results[False][1] == ""
+    assert crossed  # the hand-built move does make the hose cross itself

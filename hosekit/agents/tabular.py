@@ -238,7 +238,7 @@ class TabularAgent:
     # ---- training -----------------------------------------------------------------------
     def train(self, env, n_episodes: int, *, deterministic: bool | None = None,
               restore_state=None, checkpoint_path=None, checkpoint_every: int = 100,
-              progress: bool = True) -> pd.DataFrame:
+              progress: bool = True, keep_history: bool = True) -> pd.DataFrame:
         """Train for ``n_episodes`` more episodes on ``env``; return :meth:`history`.
 
         Parameters
@@ -256,6 +256,10 @@ class TabularAgent:
             target episode count is reached.
         progress
             Show a ``tqdm`` progress bar.
+        keep_history
+            Record one row per episode in :meth:`history` (False for runs of millions of
+            episodes: the counters still add up, the per-episode rows, about 200 bytes each in
+            memory and in every checkpoint, are not kept).
         """
         validate.integer("n_episodes", n_episodes, 0)
         validate.integer("checkpoint_every", checkpoint_every, 1)
@@ -273,7 +277,7 @@ class TabularAgent:
             tic = time.perf_counter()
             record = runner()
             record["wall_time_s"] = time.perf_counter() - tic
-            self._log_episode(record)
+            self._log_episode(record, keep_history)
             bar.update(1)
             if checkpoint_path is not None and (episode + 1) % checkpoint_every == 0:
                 self.save(checkpoint_path)
@@ -339,9 +343,10 @@ class TabularAgent:
         self._uniforms[:] = self.rng.random(self._uniforms.shape[0])
         self._cursor[0] = 0
 
-    def _log_episode(self, record: dict) -> None:
-        for name in _HISTORY_COLUMNS:
-            self._history[name].append(record[name])
+    def _log_episode(self, record: dict, keep: bool = True) -> None:
+        if keep:
+            for name in _HISTORY_COLUMNS:
+                self._history[name].append(record[name])
         self.counters.episodes += 1
         self.counters.wall_time_s += record["wall_time_s"]
         self.counters.planning_updates += record["planning_updates"]

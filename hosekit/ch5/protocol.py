@@ -82,6 +82,24 @@ class LearningRun:
         raise AttributeError(f"{type(self).__name__} has no field {name!r}")
 
     @classmethod
+    def for_reading(cls, reading: str, *, robot_max_force: float = 0.0,
+                    youngs_modulus: float = 0.0, hose_length: float = 0.0,
+                    max_strain: float = 0.0, max_turn_deg: float = 0.0, **fields):
+        """A run under ``reading`` (``"thesis"`` or ``"physical"``, see
+        :data:`hosekit.deploy.settings.READINGS`) with the physical values a researcher varies;
+        0 keeps the reading's (or the library's) value. These are the ch5 notebooks'
+        parameters: ``robot_max_force`` (N), ``youngs_modulus`` (Pa), ``hose_length`` (m),
+        ``max_strain`` (the solver's strain cap) and ``max_turn_deg`` (SmoothAngle, degrees).
+        """
+        task = {name: value for name, value in (("robot_max_force", robot_max_force),
+                                                ("max_strain", max_strain),
+                                                ("max_turn_deg", max_turn_deg)) if value}
+        hose = {name: value for name, value in (("youngs_modulus", youngs_modulus),
+                                                ("length", hose_length)) if value}
+        run = cls(task=cls.task_class.for_reading(reading, **task), hose=HoseParams(**hose))
+        return run.replace(**fields)
+
+    @classmethod
     def of(cls, **fields):
         """A run from flat fields: the run's own, the task's and the hose's (by name)."""
         return cls().replace(**fields)

@@ -366,6 +366,13 @@ class StudySize:
     """State models swept at 0.2 m (thesis Figs. 5.11–5.12: X0, Xc)."""
     rewards_fine: tuple[int, ...]
     """Reward systems run at 0.2 m (thesis: all nine)."""
+    trq_episodes: int = 0
+    """Training episodes of the TRQ runs of Table 5.3 when they differ from ``table_episodes``
+    (0: the same): long enough for the test curve to level off."""
+    diagnostic_models: tuple[str, ...] = ("X0", "X1")
+    """State models of the α = 0.1 diagnostic runs (our choice)."""
+    n_ceiling: int = 400
+    """Fresh configurations searched by the ceiling planner per reading and cell size."""
 
 
 STUDY_SIZES = {
@@ -387,23 +394,28 @@ STUDY_SIZES = {
 """Run sizes of the chapter 5 notebook per profile (``full`` is the thesis's scale)."""
 
 
-def table_5_3_configs(size: StudySize) -> list[DeployRun]:
+def table_5_3_configs(size: StudySize, base: DeployRun | None = None) -> list[DeployRun]:
     """The three runs of Table 5.3 (reward 10, 0.5 m): X0 with Q-learning, X1 and X2 with
-    TRQ-learning; plus X0 with TRQ-learning, the paired comparison of the two algorithms."""
+    TRQ-learning; plus X0 with TRQ-learning, the paired comparison of the two algorithms.
+    ``base`` carries the reading and the physical values (default: :class:`DeployRun`'s)."""
+    base = DeployRun() if base is None else base
     configs = []
     for model, algorithm in (("X0", "q_learning"), ("X1", "trq"), ("X2", "trq"),
                              ("X0", "trq")):
         episodes = size.table_episodes or 1000 * THESIS_TABLE_5_3[model]["episodes_k"]
-        configs.append(DeployRun.of(state_model=model, algorithm=algorithm, reward_code=10,
-                                 n_episodes=episodes, test_every=size.test_every,
-                                 n_curve_tests=size.n_curve_tests,
-                                 n_validation=size.n_validation))
+        if algorithm == "trq" and size.trq_episodes:
+            episodes = size.trq_episodes
+        configs.append(base.replace(state_model=model, algorithm=algorithm, reward_code=10,
+                                    n_episodes=episodes, test_every=size.test_every,
+                                    n_curve_tests=size.n_curve_tests,
+                                    n_validation=size.n_validation))
     return configs
 
 
-def sweep_configs(size: StudySize) -> list[DeployRun]:
+def sweep_configs(size: StudySize, base: DeployRun | None = None) -> list[DeployRun]:
     """The reward sweep of §5.4–5.5 and §5.7 with Q-learning: every reward system for each of
     ``models_coarse`` at 0.5 m, and ``rewards_fine`` for each of ``models_fine`` at 0.2 m."""
+    base = DeployRun() if base is None else base
     cases = [(model, 0.5, code) for model in size.models_coarse for code in REWARD_CODES]
     cases += [(model, 0.2, code) for model in size.models_fine for code in size.rewards_fine]
     configs = []
@@ -413,11 +425,11 @@ def sweep_configs(size: StudySize) -> list[DeployRun]:
             thesis = THESIS_TABLE_5_2.get((model, cell))
             k = thesis[REWARD_CODES.index(code)] if thesis else None
             episodes = 1000 * k if k else 10_000_000
-        configs.append(DeployRun.of(cell_size=cell, state_model=model, reward_code=code,
-                                 algorithm="q_learning", n_episodes=episodes,
-                                 test_every=max(size.test_every, episodes // 20),
-                                 n_curve_tests=size.sweep_curve_tests,
-                                 n_validation=size.sweep_validation, mismatch_samples=0))
+        configs.append(base.replace(cell_size=cell, state_model=model, reward_code=code,
+                                    algorithm="q_learning", n_episodes=episodes,
+                                    test_every=max(size.test_every, episodes // 20),
+                                    n_curve_tests=size.sweep_curve_tests,
+                                    n_validation=size.sweep_validation, mismatch_samples=0))
     return configs
 
 
@@ -426,13 +438,14 @@ DIAGNOSTIC_ALPHA = 0.1
 assuming a deterministic environment, §5.3)."""
 
 
-def diagnostic_configs(size: StudySize) -> list[DeployRun]:
+def diagnostic_configs(size: StudySize, base: DeployRun | None = None) -> list[DeployRun]:
     """Our diagnostic runs (not in the thesis): Q-learning with α = ``DIAGNOSTIC_ALPHA`` on X0
     and X1, reward 10, 0.5 m, as long as the Table 5.3 runs (10^7 episodes in ``full``). They
     test whether α = 1 on a state that does not determine the hose is what holds Q-learning
     back, and whether V helps once the values are averaged."""
+    base = DeployRun() if base is None else base
     episodes = size.table_episodes or 10_000_000
-    return [DeployRun.of(state_model=model, algorithm="q_learning", reward_code=10,
-                      alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
-                      n_curve_tests=size.n_curve_tests, n_validation=size.n_validation)
-            for model in ("X0", "X1")]
+    return [base.replace(state_model=model, algorithm="q_learning", reward_code=10,
+                         alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
+                         n_curve_tests=size.n_curve_tests, n_validation=size.n_validation)
+            for model in size.diagnostic_models]

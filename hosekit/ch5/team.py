@@ -31,18 +31,26 @@ from hosekit import validate
 from hosekit.agents import make_agent
 from hosekit.ch5 import protocol
 from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
+from hosekit.deploy.base import FORCE_LIMIT, HOSE_OUT, SELF_CROSSING, SIMULATOR_ERROR, STRAIN_CAP
 from hosekit.deploy.settings import TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 FAILURE_KINDS = {
-    "infeasible move (robot force above its limit)": "blocked",
-    "hose crosses itself": "self_crossing",
-    "hose leaves the workspace": "hose_out",
+    FORCE_LIMIT: "blocked",
+    STRAIN_CAP: "strain_cap",
+    SELF_CROSSING: "self_crossing",
+    HOSE_OUT: "hose_out",
 }
 """Short names of failure reasons; a robot running into the hose is ``collision``, a robot
-leaving the workspace ``robot_out``. ``blocked`` is our reading of §5.9's "blocking state":
-the hose pulled taut, so that the move would need more than the robot's force limit."""
+leaving the workspace ``robot_out``, a failed simulation step ``simulator_error``. ``blocked``
+is our reading of §5.9's "blocking state": the hose pulled taut, so that the move would need
+more than the robot's force limit; ``strain_cap``: it would stretch the hose beyond the
+solver's cap (both refuse the move)."""
+
+FAILURE_KIND_NAMES = ("blocked", "strain_cap", "collision", "self_crossing", "hose_out",
+                      "robot_out", "simulator_error", "other")
+"""Every failure kind, in table order."""
 
 
 def failure_kind(reason: str) -> str:
@@ -53,6 +61,8 @@ def failure_kind(reason: str) -> str:
         return "collision"
     if reason.endswith("leaves the workspace"):
         return "robot_out"
+    if reason.startswith(SIMULATOR_ERROR):
+        return "simulator_error"
     return "other"
 
 
@@ -152,7 +162,7 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
         "states_visited": states_visited,
         "states_after_test": len(train_env.index),
     }
-    for kind in ("blocked", "collision", "self_crossing", "hose_out", "robot_out", "other"):
+    for kind in FAILURE_KIND_NAMES:
         result["blocked" if kind == "blocked" else f"fail_{kind}"] = counts["failures"][kind] / n
     result["job_time_s"] = time.perf_counter() - tic
     return result
@@ -165,7 +175,8 @@ def move_feasibility(config: TeamConfig, n_configurations: int,
     For ``n_configurations`` fresh configurations, every robot tries each of the four moves
     from the same starting configuration (the others hold still). Returns one row per robot:
     the fraction of moves that are executed (inconclusive or goal) and the fractions that fail
-    as blocked (force limit), collision (robot runs into the hose) or other.
+    as blocked (force limit), strain_cap (the solver's strain cap), collision (robot runs into
+    the hose) or other.
     """
     if isinstance(n_configurations, bool) or not isinstance(n_configurations, int) or \
             n_configurations < 1:
@@ -182,12 +193,13 @@ def move_feasibility(config: TeamConfig, n_configurations: int,
                 _, _, _, _, info = env.step(action)
                 kind = "executed" if info["outcome"] != "failure" else \
                     failure_kind(info["reason"])
-                counts[robot][kind if kind in ("executed", "blocked", "collision")
+                counts[robot][kind if kind in ("executed", "blocked", "strain_cap", "collision")
                               else "other"] += 1
     total = 4 * n_configurations
     return pd.DataFrame([{"robot": r + 1, "robot_max_force": config.robot_max_force,
                           **{k: counts[r][k] / total
-                             for k in ("executed", "blocked", "collision", "other")}}
+                             for k in ("executed", "blocked", "strain_cap", "collision",
+                                       "other")}}
                          for r in range(config.n_robots)])
 
 

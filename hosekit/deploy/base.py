@@ -37,6 +37,16 @@ SETTLE_TIME = 0.4
 ROBOT_COLOURS = ("#d9480f", "#7048e8", "#0c8599", "#e8590c")
 """Colours of robots 1 (lead), 2, 3, 4 in drawings."""
 
+FORCE_LIMIT = "infeasible move (robot force above its limit)"
+"""Failure reason: the move needs more force than ``robot_max_force`` (the robots stall)."""
+STRAIN_CAP = "infeasible move (hose strain above the solver's cap)"
+"""Failure reason: the move would stretch the hose beyond ``max_strain`` (refused)."""
+SIMULATOR_ERROR = "simulator error"
+"""Failure reason prefix: the GEDS step failed for another reason (its kind follows)."""
+SELF_CROSSING = "hose crosses itself"
+HOSE_OUT = "hose leaves the workspace"
+GOAL = "tip in the goal cell"
+
 
 class HoseTaskEnv(gym.Env):
     """Base of the hose-deployment environments; see :class:`~hosekit.deploy.env.HoseDeployEnv`
@@ -70,7 +80,8 @@ class HoseTaskEnv(gym.Env):
         self.render_mode = render_mode
         self.observation_space = spaces.Discrete(config.n_states)
         self.action_space = spaces.Discrete(len(self.actions))
-        solver = SolverParams(n_control=config.n_control, dt=config.dt)
+        solver = SolverParams(n_control=config.n_control, dt=config.dt,
+                              max_strain=config.max_strain)
         length = self.hose_params.length
         self.robot_knots = np.array(config.robot_knots(length))
         self.hose = Hose.straight(self.hose_params, solver, robot_knots=self.robot_knots)
@@ -259,20 +270,25 @@ class HoseTaskEnv(gym.Env):
         before = self.hose.get_state()
         try:
             move = self.hose.move_robots(targets, cfg.move_duration, self._n_move_steps)
-            force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))
-        except SimulationError:
-            force = math.inf
-        if force > cfg.robot_max_force:  # the robots stall: the hose stays as it was
+        except SimulationError as error:
             self.hose.set_state(before)
-            return "failure", "infeasible move (robot force above its limit)", None
+            kind = getattr(error, "kind", "")
+            if kind == "strain_limit":
+                return "failure", STRAIN_CAP, None
+            return "failure", f"{SIMULATOR_ERROR} ({kind or type(error).__name__})", None
+        if cfg.robot_max_force < math.inf:
+            force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))
+            if force > cfg.robot_max_force:  # the robots stall: the hose stays as it was
+                self.hose.set_state(before)
+                return "failure", FORCE_LIMIT, None
         self.robots = targets
         poly = self.polyline()
         if np.any(np.abs(poly) > half):
-            return "failure", "hose leaves the workspace", poly
-        if _self_intersects(poly):
-            return "failure", "hose crosses itself", poly
+            return "failure", HOSE_OUT, poly
+        if cfg.self_crossing_fails and _self_intersects(poly):
+            return "failure", SELF_CROSSING, poly
         if self.cell(self.robots[0]) == self.cell(self.goal):
-            return "goal", "tip in the goal cell", poly
+            return "goal", GOAL, poly
         return "inconclusive", "", poly
 
     def _add_to_pool(self, snapshot: dict) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from hosekit import validate
 
@@ -59,6 +59,40 @@ THESIS_STEP_LIMITS = {0.5: 30, 0.2: 100}
 MAX_ENCODED_STATES = 2**62
 """Largest dense state space whose codes fit a 64-bit observation (team task)."""
 
+PHYSICAL_STRAIN_CAP = 0.2
+"""Strain cap of the ``physical`` reading: a move that would stretch the hose by more than 20 %
+is refused (our choice: beyond it a real hose is damaged and the Cosserat model leaves its
+small-strain range)."""
+
+THESIS_STRAIN_CAP = 0.9
+"""Strain cap of the ``thesis`` reading: high enough that it never ends an episode of a valid
+simulation (the thesis states no stretch limit); it only guards the solver against a
+degenerate, collapsed or torn-apart hose."""
+
+READINGS = {
+    "thesis": {"robot_max_force": math.inf, "max_strain": THESIS_STRAIN_CAP,
+               "self_crossing_fails": True},
+    "physical": {"robot_max_force": 10.0, "max_strain": PHYSICAL_STRAIN_CAP,
+                 "self_crossing_fails": True},
+}
+"""The two declared readings of the task's rules (issue: the thesis's rules first).
+
+- ``thesis``: S_F exactly as §5.3 states it: the hose or the robot leaves the workspace, or the
+  robot collides with the hose. No robot force limit (``inf``), the hose stretches as the
+  physics gives (:data:`THESIS_STRAIN_CAP`). A hose crossing itself stays a failure: a planar
+  hose cannot pass through itself (our reading of the thesis's "non-feasible position").
+- ``physical``: our stricter task: a 10 N force limit per robot and a 20 % strain cap, both
+  refusing the move (the hose stays as it was) and failing the episode.
+
+Every other unstated value (hose length, stiffness, SmoothAngle, corner radius, clearances,
+pool rate) is the same in both readings and declared once, in the fields below and in
+:class:`hosekit.geds.HoseParams`."""
+
+SEED_NEUTRAL = {"seed": False}
+"""Field metadata of rules added after results were committed: they enter the sweep cache key
+but not the seed (:func:`hosekit.sweeps.canonical`), so earlier configurations keep their
+random streams."""
+
 
 @dataclass(frozen=True)
 class TaskSettings:
@@ -78,9 +112,17 @@ class TaskSettings:
     robot_speed: float = 0.5
     """Speed of a robot's one-cell move, m/s (our choice; the thesis gives none)."""
     robot_max_force: float = 10.0
-    """Largest force a robot can exert on the hose, N; a move needing more is infeasible and
-    fails (our choice: a small mobile robot; dragging the whole 1 m hose takes about 1 N).
-    Every robot's force is checked, the holding ones' too."""
+    """Largest force a robot can exert on the hose, N; a move needing more is refused and fails
+    (physical reading, our choice: a small mobile robot; dragging the whole 1 m hose takes
+    about 1 N). ``math.inf``: no limit (thesis reading). Every robot's force is checked, the
+    holding ones' too."""
+    max_strain: float = field(default=PHYSICAL_STRAIN_CAP, metadata=SEED_NEUTRAL)
+    """Largest axial strain of the hose the GEDS solver accepts during a move; a move that
+    would exceed it is refused and fails (``SolverParams.max_strain``; physical reading 0.2,
+    thesis reading :data:`THESIS_STRAIN_CAP`)."""
+    self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
+    """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
+    position", in both readings); False makes it a sensitivity row."""
     dt: float = 0.2
     """GEDS time step during a move, s (our choice: benchmarks/bench_geds.py shows shape
     errors near 2 mm against a 0.002 s reference)."""
@@ -119,7 +161,11 @@ class TaskSettings:
         if self.max_steps is not None:
             validate.integer("max_steps", self.max_steps, 1)
         validate.positive("robot_speed", self.robot_speed, "m/s")
-        validate.positive("robot_max_force", self.robot_max_force, "N")
+        validate.positive("robot_max_force", self.robot_max_force, "N", allow_inf=True)
+        validate.number("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
+        if not isinstance(self.self_crossing_fails, bool):
+            raise ValueError(f"self_crossing_fails must be True or False, got "
+                             f"{self.self_crossing_fails!r}")
         validate.positive("dt", self.dt, "s")
         validate.integer("n_control", self.n_control, 4)
         validate.integer("hose_corners", self.hose_corners, 1)
@@ -147,6 +193,20 @@ class TaskSettings:
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def for_reading(cls, reading: str, **fields):
+        """The settings of ``reading`` (a key of :data:`READINGS`), other fields as given."""
+        validate.choice("reading", reading, tuple(READINGS))
+        return cls(**{**READINGS[reading], **fields})
+
+    @property
+    def reading(self) -> str:
+        """The reading whose rules these settings follow, or ``"custom"``."""
+        for name, rules in READINGS.items():
+            if all(getattr(self, k) == v for k, v in rules.items()):
+                return name
+        return "custom"
 
 
 @dataclass(frozen=True)
