@@ -126,3 +126,40 @@ def test_invalid_model_choices_are_refused():
         ControlParams(hose_model="rigid")
     with pytest.raises(ValueError, match="start"):
         ControlParams(start="moving")
+
+
+def test_closest_to_thesis_picks_the_smallest_gap():
+    import pandas as pd
+
+    from hosekit.ch3.experiments import closest_to_thesis
+
+    rows = []
+    for speed, growth_a, growth_b in ((0.2, 10.0, 20.0), (0.3, 90.0, 100.0), (0.4, 200.0, 50.0)):
+        for experiment, growth in (("A", growth_a), ("B", growth_b)):
+            rows.append({"experiment": experiment, "speed": speed, "model": "one_sided",
+                         "growth_percent": growth, "weak_without": 0.01,
+                         "healthy_without": 0.001})
+    closest = closest_to_thesis(pd.DataFrame(rows), ["speed"])
+    assert closest.loc[0, "speed"] == 0.3
+    assert closest.loc[0, "gap (percentage points)"] == pytest.approx(5.0 + 3.3)
+    assert closest.loc[0, "weak e_pos A without hose (1e-3 m^2)"] == pytest.approx(10.0)
+    with pytest.raises(ValueError, match="A and B"):
+        closest_to_thesis(pd.DataFrame(rows[::2]), ["speed"])
+
+
+def test_heat_map_is_symmetric_about_zero_and_keeps_the_backend():
+    import matplotlib
+    import pandas as pd
+
+    from hosekit.ch3 import plots
+
+    backend = matplotlib.get_backend()
+    frame = pd.DataFrame({"model": ["literal"] * 4, "Ks": [10.0, 10.0, 40.0, 40.0],
+                          "weak_fmax": [1.0, 2.5, 1.0, 2.5],
+                          "growth_percent": [-30.0, 5.0, 120.0, 12.0]})
+    fig, axes = plots.plot_growth_map(frame, "Ks", "weak_fmax", "Ks (N/m)", "Fmax (N)", "t",
+                                      marker=(40.0, 2.5), marker_label="thesis")
+    norm = axes[0, 0].collections[0].norm
+    assert (norm.vmin, norm.vmax) == (-120.0, 120.0)
+    assert matplotlib.get_backend() == backend
+    matplotlib.pyplot.close(fig)

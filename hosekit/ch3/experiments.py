@@ -725,3 +725,34 @@ def thesis_consistency(thesis: dict, name: str) -> pd.DataFrame:
                          "largest rms hose force (N)":
                              ks * math.sqrt(1e-3 * (printed + 0.05)) if ks else math.nan})
     return pd.DataFrame(rows)
+
+
+def closest_to_thesis(summary: pd.DataFrame, by) -> pd.DataFrame:
+    """Per model, the row of a :func:`summarise` table over experiments A and B and the ``by``
+    columns whose growths lie closest to the thesis's (smallest ``|growth_A - 95| +
+    |growth_B - 96.7|``, percentage points), with both growths, the gap and, without the hose,
+    the weak and the healthy robots' e_pos (1e-3 m^2) beside the thesis's."""
+    by = list(by)
+    wide = summary.pivot_table(index=["model", *by], columns="experiment",
+                               values=["growth_percent", "weak_without", "healthy_without"])
+    if not {"A", "B"} <= set(wide.columns.get_level_values(1)):
+        raise ValueError("summary must hold experiments A and B")
+    gap = sum((wide["growth_percent", name] - THESIS_GROWTH_PERCENT[name]).abs()
+              for name in ("A", "B"))
+    rows = []
+    for _, model_gap in gap.groupby(level="model", sort=False):
+        key = model_gap.idxmin()
+        row = dict(zip(["model", *by], key, strict=True))
+        for name, thesis in (("A", THESIS_TABLE_3_1), ("B", THESIS_TABLE_3_2)):
+            weak = EXPERIMENT_WEAK_ROBOT[name]
+            row[f"growth {name} (%)"] = wide.loc[key, ("growth_percent", name)]
+            row[f"growth {name} thesis (%)"] = THESIS_GROWTH_PERCENT[name]
+            row[f"weak e_pos {name} without hose (1e-3 m^2)"] = 1e3 * wide.loc[
+                key, ("weak_without", name)]
+            row[f"weak e_pos {name} thesis"] = thesis["e_pos"][0][weak]
+        row["healthy e_pos without hose (1e-3 m^2)"] = 1e3 * wide.loc[
+            key, ("healthy_without", "A")]
+        row["healthy e_pos thesis"] = float(np.mean(np.delete(THESIS_TABLE_3_1["e_pos"][0], 0)))
+        row["gap (percentage points)"] = model_gap.loc[key]
+        rows.append(row)
+    return pd.DataFrame(rows)

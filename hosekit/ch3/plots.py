@@ -228,43 +228,64 @@ def plot_distances(trace, spacing, title, ax=None):
     return fig, ax
 
 
-def plot_sweep(frame, title, labels=None):
-    """Heat maps of e_pos growth (%) over Ks (x) and the weak robot's Fmax (y), one panel per
-    model.
+def plot_growth_map(frame, x, y, xlabel, ylabel, title, labels=None, marker=None,
+                    marker_label=None):
+    """Heat maps of e_pos growth (%) over two unstated values, one column per model and one row
+    per experiment (when ``frame`` has several), each cell annotated with its value.
 
-    ``frame`` has columns ``model, Ks, weak_fmax, growth_percent`` (seed means). The diverging
+    ``frame`` has columns ``model``, ``x``, ``y``, ``growth_percent`` (seed means) and optionally
+    ``experiment``. Both axes are categorical (one cell per value, in order). The diverging
     colour scale is centred on 0 % and symmetric (``-m .. m`` with ``m`` the largest magnitude):
     red where the hose makes tracking worse than the unlinked design, blue where it helps.
-    ``labels`` maps a model to its panel title.
+    ``marker`` is an ``(x, y)`` cell to star (for example the thesis's setting); ``labels`` maps
+    a model to its column title.
     """
     plt = _plt()
     from matplotlib.colors import Normalize
 
     labels = labels or {}
-    groups = list(frame.groupby("model", sort=False))
-    columns = min(2, len(groups))
-    rows = -(-len(groups) // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(5.0 * columns + 1.2, 3.9 * rows),
-                             squeeze=False, sharex=True, sharey=True, layout="constrained")
+    models = list(dict.fromkeys(frame["model"]))
+    experiments = (list(dict.fromkeys(frame["experiment"])) if "experiment" in frame
+                   else [None])
+    xs = sorted(frame[x].unique())
+    ys = sorted(frame[y].unique())
+    fig, axes = plt.subplots(len(experiments), len(models),
+                             figsize=(max(3.6, 0.42 * len(xs)) * len(models) + 1.6,
+                                      max(2.4, 0.36 * len(ys)) * len(experiments) + 1.4),
+                             squeeze=False, layout="constrained")
     magnitude = max(1.0, float(np.nanmax(np.abs(frame["growth_percent"].to_numpy()))))
     norm = Normalize(vmin=-magnitude, vmax=magnitude)
     image = None
-    for ax, (name, group) in zip(axes.flat, groups, strict=False):
-        table = group.pivot(index="weak_fmax", columns="Ks", values="growth_percent")
-        ks, fmax = table.columns.to_numpy(), table.index.to_numpy()
-        image = ax.pcolormesh(_edges(ks), _edges(fmax), table.to_numpy(), cmap="RdBu_r",
-                              norm=norm, shading="flat")
-        ax.grid(False)
-        ax.plot([40], [2.5], "k*", ms=11, mfc="gold", label="thesis setting (40 N/m, 2.5 N)")
-        ax.set_title(labels.get(name, name), fontsize=10)
-        ax.set_xlabel("hose stiffness Ks (N/m)")
-        ax.set_ylabel("weak robot's Fmax (N)")
-    for ax in list(axes.flat)[len(groups):]:
-        ax.set_visible(False)
+    for row, experiment in enumerate(experiments):
+        part = frame if experiment is None else frame[frame["experiment"] == experiment]
+        for column, model in enumerate(models):
+            ax = axes[row, column]
+            table = (part[part["model"] == model]
+                     .pivot_table(index=y, columns=x, values="growth_percent")
+                     .reindex(index=ys, columns=xs))
+            values = table.to_numpy()
+            image = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5,
+                                  values, cmap="RdBu_r", norm=norm, shading="flat")
+            for (j, i), value in np.ndenumerate(values):
+                if np.isfinite(value):
+                    ax.text(i, j, f"{value:.0f}", ha="center", va="center", fontsize=6,
+                            color="white" if abs(value) > 0.6 * magnitude else "black")
+            if marker is not None and marker[0] in xs and marker[1] in ys:
+                ax.plot(xs.index(marker[0]), ys.index(marker[1]), "*", ms=13, mfc="none",
+                        mec="gold", mew=1.6, label=marker_label)
+            ax.grid(False)
+            ax.set_xticks(np.arange(len(xs)), [f"{v:g}" for v in xs], fontsize=7, rotation=90)
+            ax.set_yticks(np.arange(len(ys)), [f"{v:g}" for v in ys], fontsize=7)
+            ax.set_xlabel(xlabel, fontsize=8)
+            if column == 0:
+                prefix = "" if experiment is None else f"Exp. {experiment}: "
+                ax.set_ylabel(prefix + ylabel, fontsize=8)
+            ax.set_title(labels.get(model, model), fontsize=8)
     fig.colorbar(image, ax=axes, label="e_pos growth vs Ks = 0 (%)", shrink=0.9)
-    handles, names = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside lower center", fontsize=8)
-    fig.suptitle(title, fontsize=11)
+    handles, names = axes[0, 0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, names, loc="outside lower center", fontsize=8)
+    fig.suptitle(title, fontsize=10)
     return fig, axes
 
 
