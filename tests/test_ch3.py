@@ -163,3 +163,23 @@ def test_heat_map_is_symmetric_about_zero_and_keeps_the_backend():
     assert (norm.vmin, norm.vmax) == (-120.0, 120.0)
     assert matplotlib.get_backend() == backend
     matplotlib.pyplot.close(fig)
+
+
+def test_replication_rows_name_the_model_and_mark_the_opposite_sign():
+    from hosekit.ch3.experiments import closest_model, effect_summary, replication_rows, run_models
+
+    seeds = {name: np.random.SeedSequence(3).spawn(4) for name in ("A", "B")}
+    effects = run_models(["literal", "one_sided"], seeds)
+    summary = effect_summary(effects)
+    assert set(summary["growth_percent (thesis)"]) == {95.0, 96.7}
+    rows = replication_rows(summary, "smoke")
+    assert len(rows) == 2 * 2 * 4
+    growth = [r for r in rows if r["quantity"].startswith("e_pos growth")]
+    literal = [r for r in growth if "as printed" in r["quantity"]]
+    assert all("not replicated" in r["quantity"] and r["ours"] < 0 for r in literal)
+    assert not any("not replicated" in r["quantity"] for r in growth if r not in literal)
+    assert all(r["item"].startswith(("Table 3.1 (Exp. A", "Table 3.2 (Exp. B")) for r in rows)
+    best, distance = closest_model(summary)
+    assert best == "one_sided" and distance["literal"] > distance["one_sided"]
+    with pytest.raises(ValueError, match="models"):
+        run_models(["rigid"], seeds)

@@ -756,3 +756,109 @@ def closest_to_thesis(summary: pd.DataFrame, by) -> pd.DataFrame:
         row["gap (percentage points)"] = model_gap.loc[key]
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+THESIS_TABLES = {"A": THESIS_TABLE_3_1, "B": THESIS_TABLE_3_2}
+"""The thesis's table of each experiment (reference values only)."""
+REPLICATION_ITEMS = {"A": "Table 3.1 (Exp. A, rear robot weak)",
+                     "B": "Table 3.2 (Exp. B, third robot weak)"}
+"""Item names of the chapter's rows in data/replication.csv."""
+_QUANTITIES = {"growth_percent": "e_pos growth with hose (%)",
+               "weak_change_percent": "weak robot's own e_pos change with hose (%)",
+               "healthy_increase": "healthy robots' summed e_pos increase with hose (1e-3 m^2)",
+               "damped": "share of seeds with increase damped away from weak robot"}
+
+
+def run_models(models, seeds: dict, stiffness: float = 40.0, weak_fmax: float = 2.5,
+               healthy_fmax: float = 5.0, params: ControlParams | None = None,
+               record_every: int = 5) -> dict:
+    """Experiments A and B for every model, each model on the same seeds (common random
+    numbers): ``{(model, experiment): HoseEffect}``.
+
+    ``seeds`` maps an experiment (``"A"``, ``"B"``) to its list of ``numpy.random.SeedSequence``;
+    traces are kept every ``record_every`` steps (0 for none).
+    """
+    for model in models:
+        validate.choice("models", model, MODELS)
+    effects = {}
+    for model in models:
+        model_settings = model_params(model, params)
+        for name, sequences in seeds.items():
+            validate.choice("seeds", name, EXPERIMENT_WEAK_ROBOT)
+            config = weak_robot_config(EXPERIMENT_WEAK_ROBOT[name], stiffness, weak_fmax,
+                                       healthy_fmax, params=model_settings)
+            rngs = [np.random.default_rng(sequence) for sequence in sequences]
+            effects[model, name] = hose_effect(config, rngs, record_every)
+    return effects
+
+
+def model_tables(effects: dict, stiffness: float) -> dict:
+    """Tables 3.1 and 3.2 (:func:`performance_table`) of every model, one long table per
+    experiment with a ``model`` column: ``{experiment: DataFrame}``."""
+    tables = {}
+    for (model, name), effect in effects.items():
+        frame = performance_table(effect, THESIS_TABLES[name], stiffness)
+        frame.insert(0, "model", model)
+        frame["n_seeds"] = len(effect.without)
+        tables.setdefault(name, []).append(frame)
+    return {name: pd.concat(frames, ignore_index=True) for name, frames in tables.items()}
+
+
+def effect_summary(effects: dict) -> pd.DataFrame:
+    """Per experiment and model, the seed means and 95 % intervals of :func:`growth_measures`
+    (the e_pos measures in 1e-3 m^2) beside the thesis's values (columns ``<measure> (thesis)``;
+    the growth is the one §3.4.1 and §3.4.2 quote, from the printed totals, not the 96.4 % and
+    98.9 % the rounded per-robot values give)."""
+    frames = []
+    for (model, name), effect in effects.items():
+        frame = effect_measures(effect, EXPERIMENT_WEAK_ROBOT[name])
+        frame.insert(0, "model", model)
+        frame.insert(0, "experiment", name)
+        frames.append(frame)
+    summary = summarise(pd.concat(frames, ignore_index=True), ["experiment", "model"])
+    for measure in ("healthy_increase", "weak_without", "healthy_without"):
+        for column in (measure, f"{measure}_low", f"{measure}_high"):
+            summary[column] *= 1e3
+    theirs = {name: thesis_measures(THESIS_TABLES[name], weak)
+              for name, weak in EXPERIMENT_WEAK_ROBOT.items()}
+    for measure in ("weak_change_percent", "healthy_increase", "damped"):
+        scale = 1e3 if measure == "healthy_increase" else 1.0
+        summary[f"{measure} (thesis)"] = [scale * theirs[e][measure] for e in summary.experiment]
+    summary["growth_percent (thesis)"] = summary.experiment.map(THESIS_GROWTH_PERCENT)
+    return summary
+
+
+def replication_rows(summary: pd.DataFrame, profile: str) -> list[dict]:
+    """The chapter's rows of data/replication.csv from :func:`effect_summary`: per experiment and
+    model the growth, the weak robot's own change, the healthy robots' increase and the damped
+    share, the model named in the quantity. A literal-model growth whose whole interval has the
+    sign opposite to the thesis's is marked "not replicated"."""
+    from hosekit.report import replication_row
+
+    rows = []
+    for record in summary.to_dict("records"):
+        label = MODELS[record["model"]].label
+        for measure, quantity in _QUANTITIES.items():
+            low, high = ((math.nan, math.nan) if measure == "damped" else
+                         (record[f"{measure}_low"], record[f"{measure}_high"]))
+            thesis = record[f"{measure} (thesis)"]
+            verdict = ""
+            if measure == "growth_percent" and record["model"] == "literal" and (
+                    high < 0 < thesis or low > 0 > thesis):
+                verdict = " (not replicated: the printed model predicts the opposite sign)"
+            rows.append(replication_row(REPLICATION_ITEMS[record["experiment"]],
+                                        f"{quantity}, {label}{verdict}", thesis,
+                                        record[measure], low, high, record["n_seeds"], profile))
+    return rows
+
+
+def closest_model(summary: pd.DataFrame, exclude=("literal",)) -> tuple[str, pd.Series]:
+    """The model of :func:`effect_summary` (other than ``exclude``) whose growth is closest to
+    the thesis's, by the mean over experiments of ``|growth - thesis|`` (percentage points); and
+    that mean for every model."""
+    gap = (summary.growth_percent - summary["growth_percent (thesis)"]).abs()
+    distance = gap.groupby(summary.model, sort=False).mean()
+    candidates = distance.drop(list(exclude), errors="ignore")
+    if candidates.empty:
+        raise ValueError("exclude must leave at least one model")
+    return str(candidates.idxmin()), distance
