@@ -11,7 +11,7 @@ its module path, so moving code never changes a result.
 
 from __future__ import annotations
 
-import dataclasses
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -22,6 +22,7 @@ import pandas as pd
 from hosekit import validate
 from hosekit.agents import AgentSettings
 from hosekit.deploy import TaskSettings
+from hosekit.deploy.settings import ComposedRun
 from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci
 
@@ -36,7 +37,7 @@ ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
 
 
 @dataclass(frozen=True)
-class LearningRun:
+class LearningRun(ComposedRun):
     """One training run: the task, the hose, the algorithm and its training length."""
 
     seed_name: ClassVar[str] = "ch5.LearningRun"
@@ -72,15 +73,6 @@ class LearningRun:
         validate.integer("n_validation", self.n_validation, 1)
         self.settings()
 
-    def __getattr__(self, name):
-        # the task's and the hose's fields read through the run (run.cell_size)
-        if name.startswith("_") or name in ("task", "hose"):
-            raise AttributeError(name)
-        for part in (self.task, self.hose):
-            if hasattr(part, name):
-                return getattr(part, name)
-        raise AttributeError(f"{type(self).__name__} has no field {name!r}")
-
     @classmethod
     def for_reading(cls, reading: str, *, robot_max_force: float = 0.0,
                     youngs_modulus: float = 0.0, hose_length: float = 0.0,
@@ -103,25 +95,6 @@ class LearningRun:
     def of(cls, **fields):
         """A run from flat fields: the run's own, the task's and the hose's (by name)."""
         return cls().replace(**fields)
-
-    def replace(self, **changes):
-        """A copy with some fields changed, the task's and the hose's among them (validated
-        again); ``ValueError`` for a name that is none of them."""
-        own = {f.name for f in dataclasses.fields(self)}
-        task_fields = {f.name for f in dataclasses.fields(self.task)}
-        hose_fields = {f.name for f in dataclasses.fields(self.hose)}
-        unknown = sorted(set(changes) - own - task_fields - hose_fields)
-        if unknown:
-            raise ValueError(f"{type(self).__name__} has no field(s) {unknown} (its own, "
-                             f"{type(self.task).__name__}'s or HoseParams')")
-        mine = {k: v for k, v in changes.items() if k in own}
-        task = {k: v for k, v in changes.items() if k in task_fields and k not in own}
-        hose = {k: v for k, v in changes.items() if k in hose_fields and k not in own}
-        if task:
-            mine["task"] = mine.get("task", self.task).replace(**task)
-        if hose:
-            mine["hose"] = mine.get("hose", self.hose).replace(**hose)
-        return dataclasses.replace(self, **mine)
 
     def settings(self) -> AgentSettings:
         """The agent's settings; its step limit is the task's."""
@@ -225,3 +198,42 @@ def summarise(frame: pd.DataFrame, by, columns=RATES, rates=RATES,
             row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def check_common_parameters(profile, seed, n_seeds) -> None:
+    """Check the parameters every chapter 5 notebook declares; ``ValueError`` naming the one
+    that is wrong (papermill passes them unchecked)."""
+    from hosekit import PROFILES
+
+    validate.choice("profile", profile, PROFILES)
+    validate.integer("seed", seed, 0)
+    validate.integer("n_seeds", n_seeds, 0)
+
+
+def notebook_base(cls, reading: str, *, robot_max_force: float, youngs_modulus: float,
+                  hose_length: float, max_strain: float, max_turn_deg: float):
+    """The base run of a chapter 5 notebook and the label its outputs carry.
+
+    Checks the physical parameters (each a number >= 0; 0 keeps the reading's or the library's
+    value) and returns ``(run, label)``: ``label`` is the reading's name when only the reading
+    was chosen, else ``"<reading>_custom"``, so that a run with other physical values never
+    overwrites the committed outputs of a reading.
+    """
+    validate.choice("reading", reading, ("thesis", "physical"))
+    values = {"robot_max_force": robot_max_force, "youngs_modulus": youngs_modulus,
+              "hose_length": hose_length, "max_strain": max_strain,
+              "max_turn_deg": max_turn_deg}
+    for name, value in values.items():
+        if value == math.inf and name == "robot_max_force":
+            continue
+        validate.non_negative(name, value)
+    run = cls.for_reading(reading, **values)
+    plain = cls.for_reading(reading)
+    label = reading if (run.task, run.hose) == (plain.task, plain.hose) else f"{reading}_custom"
+    return run, label
+
+
+def tag_rows(rows: list[dict], label: str) -> list[dict]:
+    """Replication rows with the reading named in their quantity (``"... [thesis reading]"``)."""
+    suffix = f" [{label.replace('_', ' ')} reading]"
+    return [{**row, "quantity": row["quantity"] + suffix} for row in rows]

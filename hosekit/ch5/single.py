@@ -42,8 +42,11 @@ from hosekit.ch5.protocol import (  # noqa: F401 (re-exported for the notebooks)
     ALGORITHM_LABELS,
     OUTCOMES,
     LearningRun,
+    check_common_parameters,
     greedy_outcomes,
+    notebook_base,
     summarise,
+    tag_rows,
 )
 from hosekit.deploy.env import HoseDeployEnv
 from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
@@ -379,17 +382,19 @@ STUDY_SIZES = {
     "smoke": StudySize(table_episodes=40, sweep_episodes=20, test_every=20, n_curve_tests=5,
                        sweep_curve_tests=2, n_validation=10, sweep_validation=5, n_seeds=2,
                        table_seeds=2,
-                       models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,)),
+                       models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,),
+                       n_ceiling=3),
     "quick": StudySize(table_episodes=8000, sweep_episodes=600, test_every=1000,
-                       n_curve_tests=100, sweep_curve_tests=20, n_validation=300,
+                       n_curve_tests=100, sweep_curve_tests=20, n_validation=1000,
                        sweep_validation=100, n_seeds=3, table_seeds=5,
                        models_coarse=("X0", "Xc", "X1"),
-                       models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90)),
+                       models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90),
+                       trq_episodes=40_000, n_ceiling=400),
     "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
                       sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
                       table_seeds=5, models_coarse=("X0", "Xc", "XP", "X1", "X2"),
                       models_fine=("X0", "Xc"),
-                      rewards_fine=REWARD_CODES),
+                      rewards_fine=REWARD_CODES, n_ceiling=1000),
 }
 """Run sizes of the chapter 5 notebook per profile (``full`` is the thesis's scale)."""
 

@@ -207,3 +207,75 @@ def team_rows(two: pd.DataFrame, team: pd.DataFrame, rewards_05, team_sizes,
                         "not studied (future work)",
                         rate(team, "states_visited", n_robots=n)))
     return rows
+
+
+def ceiling_table(sweep) -> pd.DataFrame:
+    """One row per ceiling job (:func:`hosekit.deploy.planner.ceiling_job`): the task, the
+    ceiling with its Wilson interval, the unknown share and the planner's cost."""
+    rows = []
+    for job, result in sweep.done():
+        task = job.config.task
+        rows.append({"reading": task.reading, "n_robots": task.n_robots,
+                     "cell_size": task.cell_size, "step_limit": result["step_limit"],
+                     "hose_length": job.config.hose.length,
+                     "n_configurations": result["n_configurations"],
+                     "ceiling": result["ceiling"], "ceiling_low": result["ceiling_low"],
+                     "ceiling_high": result["ceiling_high"],
+                     "ceiling_at_most": result["ceiling_at_most"],
+                     "unknown": result["unknown"] / result["n_configurations"],
+                     "nodes_per_configuration": result["nodes_total"]
+                     / result["n_configurations"],
+                     "seconds_per_configuration": result["seconds_total"]
+                     / result["n_configurations"]})
+    return pd.DataFrame(rows)
+
+
+def table_5_3_summary(table_5_3: pd.DataFrame, diagnostic: pd.DataFrame,
+                      ceiling: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
+    """Table 5.3 with what explains it: each row's success beside the task's ceiling at 0.5 m
+    (success as a fraction of it), the reference controller's success, and our α = 0.1
+    Q-learning rows (from ``diagnostic``, :func:`~hosekit.ch5.protocol.summarise` by state
+    model, algorithm and α)."""
+    coarse = ceiling[(ceiling.cell_size == 0.5) & (ceiling.n_robots == 1)].iloc[0]
+    reference_success = float(reference.loc[
+        reference.quantity == "reference controller: success", "rate"].iloc[0])
+    rows = []
+    for _, row in table_5_3.iterrows():
+        rows.append({"state_model": row.state_model, "algorithm": row.algorithm, "alpha": 1.0,
+                     "thesis_success": row.thesis_success, "success": row.success,
+                     "success_low": row.success_low, "success_high": row.success_high,
+                     "failure": row.failure, "inconclusive": row.inconclusive,
+                     "episodes_k": row.episodes_k, "time_ks": row.time_ks})
+    ours = diagnostic[diagnostic.alpha != 1.0]
+    for _, row in ours.iterrows():
+        rows.append({"state_model": row.state_model, "algorithm": row.algorithm,
+                     "alpha": row.alpha, "thesis_success": np.nan, "success": row.success,
+                     "success_low": row.success_low, "success_high": row.success_high,
+                     "failure": row.failure, "inconclusive": row.inconclusive,
+                     "episodes_k": np.nan, "time_ks": np.nan})
+    frame = pd.DataFrame(rows)
+    frame["ceiling"] = coarse.ceiling
+    frame["ceiling_low"], frame["ceiling_high"] = coarse.ceiling_low, coarse.ceiling_high
+    frame["success_over_ceiling"] = frame.success / coarse.ceiling if coarse.ceiling else np.nan
+    frame["reference_success"] = reference_success
+    return frame
+
+
+def ceiling_rows(summary: pd.DataFrame, ceiling: pd.DataFrame, size, profile: str) -> list:
+    """Replication rows of the ceiling (per cell size) and of each Table 5.3 row's success as a
+    fraction of it (ours: the thesis measures no ceiling)."""
+    rows = []
+    for _, row in ceiling.iterrows():
+        rows.append(replication_row("§5.3 task ceiling", f"configurations some action sequence "
+                                    f"solves, {row.cell_size:g} m, {row.step_limit} steps (%)",
+                                    "not measured", 100 * row.ceiling, 100 * row.ceiling_low,
+                                    100 * row.ceiling_high, 1, profile))
+    for _, row in summary.iterrows():
+        if row.alpha != 1.0:
+            continue
+        algorithm = ex.ALGORITHM_LABELS[row.algorithm]
+        rows.append(replication_row(f"Table 5.3 ({row.state_model}, {algorithm})",
+                                    "success as a share of the task's ceiling (%)",
+                                    "not measured", 100 * row.success_over_ceiling,
+                                    n_seeds=size.table_seeds, profile=profile))
+    return rows

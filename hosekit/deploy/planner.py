@@ -23,7 +23,6 @@ training.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -34,7 +33,7 @@ import numpy as np
 from hosekit import validate
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.env import HoseDeployEnv
-from hosekit.deploy.settings import TaskConfig, TeamConfig
+from hosekit.deploy.settings import ComposedRun, TaskConfig, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv
 from hosekit.geds import HoseParams
 from hosekit.stats import wilson_interval
@@ -323,7 +322,7 @@ def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
 # --- the sweep job ------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class CeilingRun:
+class CeilingRun(ComposedRun):
     """The ceiling of one task (§5.3, §5.6, §5.8) as a sweep job: the task's settings, the hose,
     and the planner's budget. Every value here is our choice; the thesis measures no ceiling."""
 
@@ -355,34 +354,6 @@ class CeilingRun:
         validate.integer("max_nodes", self.max_nodes, 1)
         if self.dedupe_resolution is not None:
             validate.positive("dedupe_resolution", self.dedupe_resolution, "m")
-
-    def __getattr__(self, name):
-        # the task's and the hose's fields read through the run (run.cell_size)
-        if name.startswith("_") or name in ("task", "hose"):
-            raise AttributeError(name)
-        for part in (self.task, self.hose):
-            if hasattr(part, name):
-                return getattr(part, name)
-        raise AttributeError(f"{type(self).__name__} has no field {name!r}")
-
-    def replace(self, **changes):
-        """A copy with some fields changed, the task's and the hose's among them (validated
-        again); ``ValueError`` for a name that is none of them."""
-        own = {f.name for f in dataclasses.fields(self)}
-        task_fields = {f.name for f in dataclasses.fields(self.task)}
-        hose_fields = {f.name for f in dataclasses.fields(self.hose)}
-        unknown = sorted(set(changes) - own - task_fields - hose_fields)
-        if unknown:
-            raise ValueError(f"CeilingRun has no field(s) {unknown} (its own, "
-                             f"{type(self.task).__name__}'s or HoseParams')")
-        mine = {k: v for k, v in changes.items() if k in own}
-        task = {k: v for k, v in changes.items() if k in task_fields and k not in own}
-        hose = {k: v for k, v in changes.items() if k in hose_fields and k not in own}
-        if task:
-            mine["task"] = mine.get("task", self.task).replace(**task)
-        if hose:
-            mine["hose"] = mine.get("hose", self.hose).replace(**hose)
-        return dataclasses.replace(self, **mine)
 
     def make_env(self) -> HoseTaskEnv:
         """A fresh environment of the task (no state pool)."""

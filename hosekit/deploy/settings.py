@@ -336,3 +336,38 @@ class TeamConfig(TaskSettings):
         two_robot = THESIS_STEP_LIMITS.get(round(self.cell_size, 9),
                                            max(1, round(15.0 / self.cell_size)))
         return max(1, round(two_robot * self.n_robots / 2))
+
+
+class ComposedRun:
+    """Routing for run settings that hold a task's settings (``task``) and the hose
+    (``hose``) as fields: their fields read through the run (``run.cell_size``) and change with
+    :meth:`replace` (``run.replace(cell_size=0.2, youngs_modulus=1e6)``), so every default lives
+    once. Mixed into frozen dataclasses with ``task`` and ``hose`` fields."""
+
+    def __getattr__(self, name):
+        # only called for names the run itself does not have
+        if name.startswith("_") or name in ("task", "hose"):
+            raise AttributeError(name)
+        for part in (self.task, self.hose):
+            if hasattr(part, name):
+                return getattr(part, name)
+        raise AttributeError(f"{type(self).__name__} has no field {name!r}")
+
+    def replace(self, **changes):
+        """A copy with some fields changed, the task's and the hose's among them (validated
+        again); ``ValueError`` for a name that is none of them."""
+        own = {f.name for f in dataclasses.fields(self)}
+        task_fields = {f.name for f in dataclasses.fields(self.task)}
+        hose_fields = {f.name for f in dataclasses.fields(self.hose)}
+        unknown = sorted(set(changes) - own - task_fields - hose_fields)
+        if unknown:
+            raise ValueError(f"{type(self).__name__} has no field(s) {unknown} (its own, "
+                             f"{type(self.task).__name__}'s or HoseParams')")
+        mine = {k: v for k, v in changes.items() if k in own}
+        task = {k: v for k, v in changes.items() if k in task_fields and k not in own}
+        hose = {k: v for k, v in changes.items() if k in hose_fields and k not in own}
+        if task:
+            mine["task"] = mine.get("task", self.task).replace(**task)
+        if hose:
+            mine["hose"] = mine.get("hose", self.hose).replace(**hose)
+        return dataclasses.replace(self, **mine)
