@@ -14,6 +14,15 @@ The measures of §3.2.3 are accumulated on the way: ``e_dis_i`` is the time mean
 ``(|P_i - P_{i+1}| - L)^2`` and ``e_pos_i`` the time mean of ``|P_i - H(s_i)|^2`` (m^2).
 
 Every value the thesis leaves unstated sits in :class:`ControlParams` with its unit and origin.
+
+Four models of the hose are compared (:data:`MODELS`): eq. 3.3 as printed (``literal``, the
+primary one), the other reading of the force bound (``net``), and two variants that are not the
+printed model (``one_sided``: the hose never tows; ``load_only``: it only loads drives).
+:func:`run_models` runs Experiments A and B for each on common seeds, :func:`effect_summary` and
+:func:`replication_rows` turn them into the chapter's tables and rows, and :func:`growth_job`
+(with :func:`growth_configs`, :func:`run_growth_sweep`, :func:`summarise`) is the sweep job of
+the sensitivity studies and heat maps. :func:`thesis_consistency` checks the thesis's tables
+against themselves.
 """
 
 from __future__ import annotations
