@@ -34,6 +34,7 @@ from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa
 from hosekit.deploy.base import FORCE_LIMIT, HOSE_OUT, SELF_CROSSING, SIMULATOR_ERROR, STRAIN_CAP
 from hosekit.deploy.settings import TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
+from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 FAILURE_KINDS = {
@@ -168,8 +169,8 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
     return result
 
 
-def move_feasibility(config: TeamConfig, n_configurations: int,
-                     rng: np.random.Generator) -> pd.DataFrame:
+def move_feasibility(config: TeamConfig, n_configurations: int, rng: np.random.Generator,
+                     hose_params: HoseParams | None = None) -> pd.DataFrame:
     """How often each robot's moves can be executed from fresh Algorithm 5.1 configurations.
 
     For ``n_configurations`` fresh configurations, every robot tries each of the four moves
@@ -181,7 +182,7 @@ def move_feasibility(config: TeamConfig, n_configurations: int,
     if isinstance(n_configurations, bool) or not isinstance(n_configurations, int) or \
             n_configurations < 1:
         raise ValueError(f"n_configurations must be an integer >= 1, got {n_configurations!r}")
-    env = HoseTeamEnv(config)
+    env = HoseTeamEnv(config, hose_params=hose_params)
     counts = [Counter() for _ in range(config.n_robots)]
     for seed in rng.integers(0, 2**63 - 1, size=n_configurations):
         env.reset(seed=int(seed))
@@ -197,6 +198,7 @@ def move_feasibility(config: TeamConfig, n_configurations: int,
                               else "other"] += 1
     total = 4 * n_configurations
     return pd.DataFrame([{"robot": r + 1, "robot_max_force": config.robot_max_force,
+                          "hose_length": env.hose_params.length,
                           **{k: counts[r][k] / total
                              for k in ("executed", "blocked", "strain_cap", "collision",
                                        "other")}}
@@ -223,6 +225,28 @@ def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 5
         if best is None or episode["moves"] > best["moves"]:
             best = episode
     return best
+
+
+def length_study(task: TeamConfig, lengths, cells, n_configurations: int,
+                 rng: np.random.Generator) -> pd.DataFrame:
+    """:func:`move_feasibility` of every robot for each hose length (m) and cell size (m), the
+    task's other settings (its reading) as in ``task``. A length Algorithm 5.1 cannot lay in
+    the workspace gets one row per robot with ``laid`` False and no rates."""
+    tables = []
+    for length in lengths:
+        for cell in cells:
+            config = task.replace(cell_size=cell)
+            try:
+                table = move_feasibility(config, n_configurations, rng,
+                                         HoseParams(length=float(length)))
+                table["laid"] = True
+            except RuntimeError:  # Algorithm 5.1 found no valid configuration
+                table = pd.DataFrame({"robot": range(1, config.n_robots + 1),
+                                      "robot_max_force": config.robot_max_force,
+                                      "hose_length": float(length), "laid": False})
+            table.insert(0, "cell_size", cell)
+            tables.append(table)
+    return pd.concat(tables, ignore_index=True)
 
 
 # --- tables from sweeps -----------------------------------------------------------------------
