@@ -143,3 +143,22 @@ def test_execute_checks_before_running(notebooks, tmp_path):
         execute("ch1_writes", "smoke", tmp_path / "f", tmp_path / "d",
                 build_dir=tmp_path / "build", notebook_dir=tmp_path)
     assert not (tmp_path / "build").exists()
+
+
+def test_declared_variants_run_once_each_unless_the_command_line_chooses(notebooks, tmp_path):
+    """A notebook whose metadata declares ``hosekit.variants`` (chapter 5: both readings) runs
+    once per variant, each executed copy named by it; ``-p`` on a variant's key runs one."""
+    path = notebooks / "ch1_writes.ipynb"
+    notebook = nbformat.read(path, as_version=4)
+    notebook.metadata["hosekit"] = {"variants": [{"label": "thesis"}, {"label": "physical"}]}
+    nbformat.write(notebook, path)
+    assert _run(tmp_path, "ch1_writes", "--profile", "smoke") == 0
+    built = sorted(p.name for p in (tmp_path / "build").iterdir())
+    assert built == ["ch1_writes.physical.smoke.ipynb", "ch1_writes.thesis.smoke.ipynb"]
+    assert _seen(tmp_path)["label"] == "physical"  # the last variant wrote last
+    assert _run(tmp_path, "ch1_writes", "--profile", "smoke", "-p", "label=thesis") == 0
+    assert _seen(tmp_path)["label"] == "thesis"
+    notebook.metadata["hosekit"] = {"variants": {"label": "x"}}
+    nbformat.write(notebook, path)
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ch1_writes", "--profile", "smoke")
