@@ -104,7 +104,7 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
     counts = greedy_outcomes(test_env, agent.greedy_policy(), n, validation_seed)
     rates = {outcome: counts[key] / n for outcome, key in
              (("success", "goal"), ("failure", "failure"), ("inconclusive", "inconclusive"))}
-    return {"episodes": agent.counters.episodes, **rates,
+    return {"episodes": agent.counters.episodes, **rates, "status": "complete",
             "ci": {k: wilson_interval(round(v * n), n) for k, v in rates.items()},
             "n_validation": n, "train_time_s": agent.counters.wall_time_s,
             "env_steps": agent.counters.env_steps,
@@ -112,6 +112,32 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
             "states_visited": len(train_env.representatives),
             "failure_reasons": {k: v / n for k, v in sorted(counts["reasons"].items())},
             "curve": pd.DataFrame(curve)}
+
+
+def partial_result(config: DeployRun, seed: int, *, checkpoint_dir=CHECKPOINT_DIR,
+                   name: str = "", n_curve_tests: int = 200) -> dict:
+    """What the checkpoint of an unfinished :func:`run_at_scale` holds, in its result's form:
+    the learning curve so far, and the last curve point's rates (over its ``n_curve_tests``
+    test episodes, reported as ``n_validation``) as the result, with ``status`` ``"partial"``.
+    """
+    name = name or f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}"
+    agent_path, env_path = _paths(Path(checkpoint_dir), name)
+    if not (agent_path.exists() and env_path.exists()):
+        raise ValueError(f"no checkpoint {name!r} in {checkpoint_dir}")
+    agent = TabularAgent.load(agent_path)
+    with open(env_path, "rb") as handle:
+        saved = pickle.load(handle)
+    curve = pd.DataFrame(saved["curve"])
+    last = curve.iloc[-1]
+    n = validate.integer("n_curve_tests", n_curve_tests, 1)
+    rates = {k: float(last[k]) for k in ("success", "failure", "inconclusive")}
+    return {"episodes": agent.counters.episodes, **rates, "status": "partial",
+            "ci": {k: wilson_interval(round(v * n), n) for k, v in rates.items()},
+            "n_validation": n, "train_time_s": agent.counters.wall_time_s,
+            "env_steps": agent.counters.env_steps,
+            "cache_fraction": agent.counters.cache_fraction,
+            "states_visited": len(saved["representatives"]), "failure_reasons": {},
+            "curve": curve}
 
 
 def _append(path: Path, rows: pd.DataFrame, keys: list[str]) -> None:
@@ -135,6 +161,9 @@ def main(argv=None) -> int:
     parser.add_argument("--validation", type=int, default=1000)
     parser.add_argument("--data", type=Path, default=REPO_ROOT / "data")
     parser.add_argument("--checkpoints", type=Path, default=CHECKPOINT_DIR)
+    parser.add_argument("--partial", action="store_true",
+                        help="do not train: write what the checkpoint holds (an unfinished run: "
+                             "its learning curve, and its last curve point as the result)")
     args = parser.parse_args(argv)
     algorithm = args.algorithm or THESIS_TABLE_5_3[args.state_model]["algorithm"]
     episodes = args.episodes or thesis_episodes(args.state_model)
@@ -142,7 +171,11 @@ def main(argv=None) -> int:
                                    algorithm=algorithm, n_episodes=episodes,
                                    n_validation=args.validation)
     tic = time.perf_counter()
-    result = run_at_scale(config, args.seed, chunk=args.chunk, checkpoint_dir=args.checkpoints)
+    if args.partial:
+        result = partial_result(config, args.seed, checkpoint_dir=args.checkpoints)
+    else:
+        result = run_at_scale(config, args.seed, chunk=args.chunk,
+                              checkpoint_dir=args.checkpoints)
     keys = {"reading": args.reading, "state_model": args.state_model, "algorithm": algorithm,
             "seed": args.seed}
     thesis = THESIS_TABLE_5_3[args.state_model]
@@ -151,7 +184,7 @@ def main(argv=None) -> int:
            "train_time_s": result["train_time_s"], "thesis_time_s": 1000 * thesis["time_ks"],
            "env_steps": result["env_steps"], "cache_fraction": result["cache_fraction"],
            "states_visited": result["states_visited"], "n_validation": result["n_validation"],
-           "profile": "full"}
+           "status": result["status"], "profile": "full"}
     for rate in ("success", "failure", "inconclusive"):
         row[rate] = result[rate]
         row[f"{rate}_low"], row[f"{rate}_high"] = result["ci"][rate]
