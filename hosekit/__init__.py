@@ -48,6 +48,33 @@ def code_digest() -> str:
 _CODE_DIGEST = None
 
 
+def _numba_cache_per_code_version() -> None:
+    """Point Numba's on-disk cache at a folder named by :func:`code_digest`.
+
+    Numba invalidates a cached kernel when *its own* source file changes, not when a kernel it
+    calls (in another file) does, so an edit to ``geometry.py`` could leave a stale compiled
+    ``deploy/states.py`` kernel in use. One cache folder per version of the library's sources
+    rules that out; the price is one recompilation after each change. ``NUMBA_CACHE_DIR`` set
+    by the user wins. The folder is ``build/numba/<digest>`` in a checkout, else under the user
+    cache directory (``$XDG_CACHE_HOME`` or ``~/.cache``) /hosekit."""
+    import os
+    import sys
+
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
+    if (REPO_ROOT / "pyproject.toml").exists():
+        base = REPO_ROOT / "build"
+    else:
+        base = _Path(os.environ.get("XDG_CACHE_HOME") or _Path.home() / ".cache") / "hosekit"
+    folder = str(base / "numba" / code_digest())
+    os.environ["NUMBA_CACHE_DIR"] = folder
+    if "numba" in sys.modules:  # imported before hosekit: tell its live configuration too
+        sys.modules["numba"].config.CACHE_DIR = folder
+
+
+_numba_cache_per_code_version()
+
+
 def check_profile(profile):
     """Return ``profile`` if it is one of :data:`PROFILES`, else raise ``ValueError``."""
     if profile not in PROFILES:
