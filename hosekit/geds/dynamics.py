@@ -15,8 +15,15 @@ Time stepping is an implicit one-step theta scheme, solved by Newton's method on
 - theta = 1: backward Euler, L-stable (high-frequency axial waves are damped);
 - theta = 1/2: implicit midpoint, symplectic (energy is conserved without friction).
 
-Friction is lumped on the control points (eq. 2.25 with lumped weights) and its coefficient is
-lagged by one step (taken at the start velocity), which keeps it linear, implicit and dissipative.
+Friction is lumped on the control points (eq. 2.25 with lumped weights). By default its
+coefficient is lagged by one step (taken at the start velocity), which keeps it linear, implicit
+and dissipative; ``SolverParams(friction="implicit")`` takes the regularised Coulomb law at the
+step's own velocity instead (the gradient of a convex dissipation potential).
+
+Each step is the stationary point of an incremental potential (inertia, U, dissipation, external
+work) on the constraints, and Newton's method is globalised on it (:func:`_step`): a line search
+on a merit function, and a positive definite Newton matrix where the exact one is not. A step that
+still fails, or that exceeds the strain cap, is split in halves (:func:`_move`).
 """
 
 from __future__ import annotations
@@ -210,12 +217,14 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
 
 
 @njit(cache=True)
-def _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, static, grad, hess,
-              kkt, rhs, dense):
+def _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext, theta, h,
+              static, grad, hess, shift, kkt, rhs, dense):
     """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system.
 
-    Only the band of K is written unless ``dense``, which also fills the rest of the dense KKT
-    matrix (zeros outside the band and the constraint blocks) for the LU fallback.
+    ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20 linearised), plus ``shift`` on the
+    diagonal when Newton's matrix has to be made positive definite. Only the band of K is written
+    unless ``dense``, which also fills the rest of the dense KKT matrix (zeros outside the band
+    and the constraint blocks) for the LU solve.
     """
     n = 2 * p.shape[0]
     nc = cons.shape[0]
@@ -232,11 +241,14 @@ def _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, stati
             for s in range(low, high):
                 kkt[r, s] = hess[r, s]
         else:
-            res = grad[r] - f_ext[r] + damping[i] * (p_new[i, c] - p[i, c]) / h
+            res = grad[r] - f_ext[r] + friction_force[i, c]
             for s in range(low, high):
                 res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
                 kkt[r, s] = mass[r, s] / (theta * h * h) + theta * hess[r, s]
-            kkt[r, r] += damping[i] / h
+            kkt[r, 2 * i] += friction_jac[i, c, 0]
+            kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
+        if shift > 0.0:
+            kkt[r, r] += shift
         rhs[r] = -res
         if dense:
             for k in range(nc):
@@ -254,23 +266,150 @@ def _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, stati
 
 
 @njit(cache=True)
-def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, static,
-          first, d1, d2, weights, stretch_k, bend_k, kappa0, tol, max_iter, max_strain, banded,
-          kkt, rhs, grad, hess, p_theta, parts):
+def _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping):
+    """Lagged lumped friction coefficients ``d_i`` (N s/m): Coulomb ``mu_c m_i g / |v|_reg``
+    plus viscous drag, projected on control point i by its lumped mass (eq. 2.25)."""
+    for i in range(v.shape[0]):
+        speed2 = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
+        damping[i] = lumped[i] * (coulomb_g / np.sqrt(speed2 + v_reg * v_reg) + viscous_per_mass)
+
+
+@njit(cache=True)
+def _friction_terms(p, p_new, h, lumped, damping, coulomb_g, viscous_per_mass, v_reg, implicit,
+                    force, jac):
+    """Ground friction on the control points at the step's mean velocity ``w = (p_new - p)/h``
+    (eq. 2.25, lumped), its Jacobian in ``p_new``, and the dissipation potential it is the
+    gradient of (returned, J; the line search's share of friction).
+
+    Lagged (``implicit=False``): ``F_i = d_i w_i`` with ``d_i`` from the start velocity
+    (:func:`_friction`). Implicit: the regularised Coulomb law at ``w`` itself,
+    ``F_i = m_i (mu_c g w / sqrt(|w|^2 + v_reg^2) + c_v w)``, the gradient of the convex
+    ``h m_i (mu_c g sqrt(|w|^2 + v_reg^2) + c_v |w|^2 / 2)``.
+    """
+    total = 0.0
+    for i in range(p.shape[0]):
+        wx = (p_new[i, 0] - p[i, 0]) / h
+        wy = (p_new[i, 1] - p[i, 1]) / h
+        if implicit:
+            speed = np.sqrt(wx * wx + wy * wy + v_reg * v_reg)
+            coulomb = lumped[i] * coulomb_g
+            viscous = lumped[i] * viscous_per_mass
+            coef = coulomb / speed + viscous
+            curv = coulomb / (speed * speed * speed)
+            force[i, 0] = coef * wx
+            force[i, 1] = coef * wy
+            jac[i, 0, 0] = (coef - curv * wx * wx) / h
+            jac[i, 0, 1] = -curv * wx * wy / h
+            jac[i, 1, 0] = -curv * wx * wy / h
+            jac[i, 1, 1] = (coef - curv * wy * wy) / h
+            total += h * (coulomb * speed + 0.5 * viscous * (wx * wx + wy * wy))
+        else:
+            d = damping[i]
+            force[i, 0] = d * (p_new[i, 0] - p[i, 0]) / h
+            force[i, 1] = d * (p_new[i, 1] - p[i, 1]) / h
+            jac[i, 0, 0] = d / h
+            jac[i, 0, 1] = 0.0
+            jac[i, 1, 0] = 0.0
+            jac[i, 1, 1] = d / h
+            total += 0.5 * h * d * (wx * wx + wy * wy)
+    return total
+
+
+@njit(cache=True)
+def _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static, first, d1,
+              d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
+              implicit_friction, exact, grad, hess, p_theta, parts, friction_force,
+              friction_jac):
+    """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and ``parts``
+    of U at ``p_theta``, the friction terms, and the merit of the line search.
+
+    Returns ``(phi, violation)``: the incremental potential
+
+        phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new) - f . p_new
+
+    whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
+    :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``.
+    """
+    n_ctrl = p.shape[0]
+    n = 2 * n_ctrl
+    for i in range(n_ctrl):
+        for c in range(2):
+            p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
+    grad[:] = 0.0
+    for r in range(n):
+        for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+            hess[r, s] = 0.0
+    energy = _potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, 2, grad,
+                        hess, parts, exact)
+    phi = energy / theta
+    if not static:
+        dissipation = _friction_terms(p, p_new, h, lumped, damping, coulomb_g,
+                                      viscous_per_mass, v_reg, implicit_friction,
+                                      friction_force, friction_jac)
+        # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
+        # neighbouring control points (eq. 2.18), and is symmetric
+        inertia = 0.0
+        for i in range(n_ctrl):
+            for c in range(2):
+                di = p_new[i, c] - p[i, c] - h * v[i, c]
+                acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
+                for j in range(i + 1, min(n_ctrl, i + 4)):
+                    acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
+                inertia += di * acc
+        phi += inertia / (theta * h * h) + dissipation
+    for r in range(n):
+        phi -= f_ext[r] * p_new[r // 2, r % 2]
+    violation = 0.0
+    for k in range(cons.shape[0]):
+        acc = -b[k]
+        for s in range(n):
+            acc += cons[k, s] * p_new[s // 2, s % 2]
+        violation += abs(acc)
+    return phi, violation
+
+
+ARMIJO = 1e-4
+"""Sufficient decrease asked of a Newton step, as a share of the merit's predicted decrease."""
+MIN_STEP = 1.0 / 4096.0
+"""Smallest fraction of a Newton step the line search tries before the step counts as failed."""
+N_MODIFY = 8
+"""Attempts at a descent direction per Newton iteration: the exact Hessian, the projected one,
+then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
+
+
+@njit(cache=True)
+def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta, h, static,
+          first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
+          implicit_friction, tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
+          parts):
     """One implicit step from ``(p, v)`` to ``(p_new, v_new)`` with ``cons @ p_new = b``.
 
-    ``damping`` holds the lumped friction coefficient of each control point (N s/m), ``lam`` the
-    constraint forces on the hose. ``static=True`` solves the equilibrium ``P = F_e`` instead.
-    Returns the number of Newton iterations, or a negative status code.
+    ``lam`` receives the constraint forces on the hose, ``damping`` the lagged friction
+    coefficients of the control points (N s/m). ``static=True`` solves the equilibrium
+    ``P = F_e`` instead. Returns the number of Newton iterations, or a negative status code.
 
     Notes
     -----
+    The step is the stationary point of the incremental potential ``phi`` of :func:`_evaluate`
+    on ``C p = b``, and Newton's method is globalised on it: a Newton step is taken in full only
+    if it decreases the merit ``phi + rho |C p - b|_1`` (``rho`` twice the largest constraint
+    force, so that the KKT direction descends), and is halved until it does. A direction that
+    does not descend (Newton's matrix not positive definite: the hose under compression or
+    sharply bent) is recomputed with the projected geometric stiffness, then with a growing
+    diagonal shift. Plain Newton from the explicit predictor could wander to a far, spuriously
+    stretched root: the chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s
+    reached 76 % strain in its second step and was refused. Where the exact Newton matrix is
+    positive definite and every full step decreases the merit, the iterates are those of plain
+    Newton bit for bit (the merit comes from the evaluation the next iteration needs anyway):
+    the dynamic validation cases of chapter 2 are unchanged to the last digit, the static ones
+    moved by less than 1e-12.
+
     With ``banded`` the KKT system is solved by banded Cholesky of K, substitution of the
-    single-coordinate constraints and a Schur complement on the others, with dense LU with
-    pivoting as the fallback when K is not positive definite; without it, by dense LU alone.
-    ``benchmarks/bench_geds.py`` measures both side by side: at 10 control points the banded
-    solve makes a chapter-5 action 1.4x faster, at 50 about 2.6x (192 us against 274 us per
-    action at 10 control points and dt = 0.2 s).
+    single-coordinate constraints and a Schur complement on the others; without it, by dense LU
+    of the whole KKT matrix (the reference). ``benchmarks/bench_geds.py`` measures both side by
+    side: at 10 control points the banded solve makes a chapter-5 action 1.4x faster, at 50
+    about 2.6x (201 us against 280 us per action at 10 control points and dt = 0.2 s; plain
+    Newton without the line search took 186 us).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
@@ -284,6 +423,10 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
     mu = np.empty(nc)
     schur = np.empty((nc, nc))
     is_fixed = np.empty(n, dtype=np.bool_)
+    friction_force = np.zeros((n_ctrl, 2))
+    friction_jac = np.zeros((n_ctrl, 2, 2))
+    p_base = np.empty((n_ctrl, 2))
+    residual = np.empty(n)
     for i in range(n_ctrl):
         for c in range(2):
             if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
@@ -294,40 +437,72 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
         for i in range(n_ctrl):
             for c in range(2):
                 p_new[i, c] = p[i, c] + h * v[i, c]
+        if not implicit_friction:
+            _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
+    phi, violation = _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h,
+                               static, first, d1, d2, weights, stretch_k, bend_k, kappa0,
+                               coulomb_g, viscous_per_mass, v_reg, implicit_friction, True, grad,
+                               hess, p_theta, parts, friction_force, friction_jac)
+    if not np.isfinite(phi):
+        return NEWTON_FAILED
+    rho = 0.0
     for it in range(max_iter):
-        for i in range(n_ctrl):
-            for c in range(2):
-                p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
-        grad[:] = 0.0
-        for r in range(n):
-            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-                hess[r, s] = 0.0
-        _potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, 2, grad, hess,
-                   parts, True)
-        if not np.isfinite(parts[0] + parts[1]):
-            return NEWTON_FAILED
         if not static:
             for i in range(n_ctrl):
                 for c in range(2):
                     v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
-        _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, static, grad,
-                  hess, kkt, rhs, False)
-        if not banded or not _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r,
-                                          general, is_fixed, target, schur, mu):
-            _assemble(p, v, p_new, v_new, mass, damping, cons, b, f_ext, theta, h, static,
-                      grad, hess, kkt, rhs, True)
-            if not _solve_dense(kkt, rhs, size):
-                return NEWTON_FAILED
+        # a descent direction: exact Newton, else projected geometric stiffness, else shifted
+        shift = 0.0
+        scale = 0.0
+        slope = 0.0
         largest = 0.0
-        for r in range(n):
-            p_new[r // 2, r % 2] += rhs[r]
-            if abs(rhs[r]) > largest:
-                largest = abs(rhs[r])
+        found = False
+        for attempt in range(N_MODIFY):
+            if attempt == 1:
+                _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static,
+                          first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g,
+                          viscous_per_mass, v_reg, implicit_friction, False, grad, hess, p_theta,
+                          parts, friction_force, friction_jac)
+            elif attempt > 1:
+                shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
+            _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext,
+                      theta, h, static, grad, hess, shift, kkt, rhs, False)
+            if attempt == 0:
+                for r in range(n):
+                    scale = max(scale, abs(kkt[r, r]))
+            residual[:] = rhs[:n]
+            if banded:
+                solved = _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general,
+                                      is_fixed, target, schur, mu)
+            else:
+                _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b,
+                          f_ext, theta, h, static, grad, hess, shift, kkt, rhs, True)
+                solved = _solve_dense(kkt, rhs, size)
+            if not solved:
+                continue
+            largest = 0.0
+            slope = 0.0
+            for r in range(n):
+                slope -= residual[r] * rhs[r]  # R . dp, with rhs holding -R before the solve
+                largest = max(largest, abs(rhs[r]))
+            force = 0.0
+            for k in range(nc):
+                force = max(force, abs(rhs[n + k]))
+            if not (np.isfinite(largest) and np.isfinite(force)):
+                return NEWTON_FAILED
+            weight = max(rho, 2.0 * force)
+            slope -= weight * violation
+            if largest < tol or slope < 0.0:
+                rho = weight
+                found = True
+                break
+        if not found:
+            return NEWTON_FAILED
         for k in range(nc):
             lam[k] = -rhs[n + k]
-        if not np.isfinite(largest):
-            return NEWTON_FAILED
         if largest < tol:
+            for r in range(n):
+                p_new[r // 2, r % 2] += rhs[r]
             if not static:
                 for i in range(n_ctrl):
                     for c in range(2):
@@ -342,30 +517,43 @@ def _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta, h, stat
             if parts[2] > max_strain:
                 return OVERSTRETCHED
             return it + 1
+        # backtracking line search along dp (rhs[:n]) on the merit phi + rho |C p - b|_1
+        p_base[:, :] = p_new
+        base = phi + rho * violation
+        alpha = 1.0
+        while True:
+            for r in range(n):
+                p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
+            phi, violation = _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta,
+                                       h, static, first, d1, d2, weights, stretch_k, bend_k,
+                                       kappa0, coulomb_g, viscous_per_mass, v_reg,
+                                       implicit_friction, True, grad, hess, p_theta, parts,
+                                       friction_force, friction_jac)
+            merit = phi + rho * violation
+            if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
+                    + 1e-12 * (1.0 + abs(base)):
+                break
+            alpha *= 0.5
+            if alpha < MIN_STEP:
+                return NEWTON_FAILED
     return NEWTON_FAILED
-
-
-@njit(cache=True)
-def _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping):
-    """Lagged lumped friction coefficients ``d_i`` (N s/m): Coulomb ``mu_c m_i g / |v|_reg``
-    plus viscous drag, projected on control point i by its lumped mass (eq. 2.25)."""
-    for i in range(v.shape[0]):
-        speed2 = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
-        damping[i] = lumped[i] * (coulomb_g / np.sqrt(speed2 + v_reg * v_reg) + viscous_per_mass)
 
 
 @njit(cache=True)
 def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration, n_steps, smooth,
           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
-          tol, max_iter, max_strain, banded, max_split, forces_out, snapshots,
-          kkt, rhs, grad, hess, p_theta, parts, p_new, v_new, damping, b, p_save, v_save):
+          implicit_friction, tol, max_iter, max_strain, banded, max_split, forces_out,
+          strains_out, snapshots, kkt, rhs, grad, hess, p_theta, parts, p_new, v_new, damping, b,
+          p_save, v_save):
     """Move the constraint targets from ``b_start`` to ``b_end`` over ``duration`` seconds in
     ``n_steps`` steps (smoothstep profile if ``smooth``, else linear), updating ``p, v`` in place.
 
-    ``forces_out[k]`` receives the constraint forces after step k; ``snapshots[k + 1]`` the
-    control points if ``snapshots`` has ``n_steps + 1`` rows. A step whose Newton iteration
-    fails is retried split into 2, 4, ... ``2**max_split`` sub-steps.
-    Returns (status, total Newton iterations).
+    ``forces_out[k]`` receives the constraint forces after step k, ``strains_out[k]`` the largest
+    axial strain |eps_s| at the ends of its sub-steps; ``snapshots[k + 1]`` the control points if
+    ``snapshots`` has ``n_steps + 1`` rows. A step that fails (Newton does not converge, or the
+    strain cap is exceeded, perhaps only by the large step's transient) is retried split into
+    2, 4, ... ``2**max_split`` sub-steps; the finest attempt's status is the verdict.
+    Returns (status, total Newton iterations, index of the failed step or ``n_steps``).
     """
     nc = cons.shape[0]
     h = duration / n_steps
@@ -377,34 +565,38 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
         p_save[:, :] = p
         v_save[:, :] = v
         status = NEWTON_FAILED
+        strain = 0.0
         for split in range(max_split + 1):
             n_sub = 2**split
             hs = h / n_sub
             p[:, :] = p_save
             v[:, :] = v_save
+            strain = 0.0
             for sub in range(n_sub):
                 x = (k + (sub + 1.0) / n_sub) / n_steps
                 s = x * x * (3.0 - 2.0 * x) if smooth else x
                 for m in range(nc):
                     b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
-                _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
-                status = _step(p, v, p_new, v_new, lam, mass, damping, cons, b, f_ext, theta,
-                               hs, False, first, d1, d2, weights, stretch_k, bend_k, kappa0,
+                status = _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext,
+                               theta, hs, False, first, d1, d2, weights, stretch_k, bend_k,
+                               kappa0, coulomb_g, viscous_per_mass, v_reg, implicit_friction,
                                tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
                                parts)
                 if status < 0:
                     break
                 total_iter += status
+                strain = max(strain, parts[2])
                 p[:, :] = p_new
                 v[:, :] = v_new
-            if status >= 0 or status == OVERSTRETCHED or status == NOT_FINITE:
+            if status >= 0 or status == NOT_FINITE:
                 break
         if status < 0:
             p[:, :] = p_save
             v[:, :] = v_save
-            return status, total_iter
+            return status, total_iter, k
         for m in range(nc):
             forces_out[k, m] = lam[m]
+        strains_out[k] = strain
         if record:
             snapshots[k + 1] = p
-    return OK, total_iter
+    return OK, total_iter, n_steps

@@ -18,7 +18,58 @@ SOURCES = ("pinned", "clamped", "free")
 
 
 class SimulationError(RuntimeError):
-    """The simulator found its own state invalid (no convergence, NaN, exploding length)."""
+    """The simulator refused a move or an equilibrium; ``kind`` says why.
+
+    Raised as one of its subclasses, each with its own ``kind`` (one of :data:`KINDS`):
+    :class:`StrainLimitError` (``"strain_limit"``: the axial strain exceeded
+    ``SolverParams.max_strain``, at every step split the integrator tried),
+    :class:`NotConvergedError` (``"not_converged"``: Newton's method did not converge even at
+    the finest split) and :class:`NotFiniteError` (``"not_finite"``: the state was NaN or
+    infinite). A failed move leaves the hose as it was before it.
+
+    Attributes
+    ----------
+    kind : str
+        Machine-readable reason, one of :data:`KINDS`.
+    time : float or None
+        Hose time at the start of the step that failed, s (None for an equilibrium).
+    strain : float or None
+        For ``"strain_limit"``: the largest axial strain |eps_s| of the refused state.
+    """
+
+    kind = "simulation"
+
+    def __init__(self, message: str, *, time: float | None = None,
+                 strain: float | None = None):
+        super().__init__(message)
+        self.time = time
+        self.strain = strain
+
+
+class StrainLimitError(SimulationError):
+    """The hose would stretch beyond ``SolverParams.max_strain`` (kind ``"strain_limit"``)."""
+
+    kind = "strain_limit"
+
+
+class NotConvergedError(SimulationError):
+    """Newton's method did not converge even with the finest sub-steps (kind
+    ``"not_converged"``)."""
+
+    kind = "not_converged"
+
+
+class NotFiniteError(SimulationError):
+    """The hose's state was NaN or infinite (kind ``"not_finite"``)."""
+
+    kind = "not_finite"
+
+
+KINDS = ("strain_limit", "not_converged", "not_finite")
+"""The ``kind`` of each :class:`SimulationError` subclass."""
+
+_ERRORS = {dynamics.OVERSTRETCHED: StrainLimitError, dynamics.NEWTON_FAILED: NotConvergedError,
+           dynamics.NOT_FINITE: NotFiniteError}
 
 
 @dataclass
@@ -36,6 +87,9 @@ class MoveResult:
     """Control points at the start and after each step, ``(n_steps + 1, n, 2)``, if recorded."""
     newton_iterations: int
     """Newton iterations used by the whole move."""
+    strain: np.ndarray
+    """Largest axial strain |eps_s| along the hose at the end of each step (of its sub-steps,
+    if it was split), dimensionless, ``(n_steps,)``."""
 
 
 class Hose:
@@ -381,9 +435,11 @@ class Hose:
         friction. ``n_steps`` defaults to ``ceil(duration / solver.dt)``.
         ``external_forces`` (n, 2) are extra generalised forces on the control points.
 
-        Raises :class:`SimulationError` if a step does not converge, the state becomes
-        non-finite or the hose stretches beyond ``solver.max_strain``; the hose is then left as
-        it was before the move.
+        A step that fails is retried split into up to ``2**solver.max_split`` sub-steps.
+        Raises :class:`SimulationError` if it still fails; its ``kind`` says why: the hose
+        stretches beyond ``solver.max_strain`` (``"strain_limit"``), Newton's method does not
+        converge (``"not_converged"``) or the state is not finite (``"not_finite"``). The hose
+        is then left as it was before the move.
         """
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
@@ -395,15 +451,17 @@ class Hose:
         targets = self._robot_targets(robot_positions)
         f_ext = self._external_forces(external_forces)
         forces = np.zeros((n_steps, self.constraints.shape[0]))
+        strains = np.zeros(n_steps)
         snapshots = (np.zeros((n_steps + 1, self.n_control, 2)) if record
                      else self._no_snapshots)
         start_points, start_velocities = self.control_points.copy(), self.velocities.copy()
-        status, iterations = self._run_move(self.targets.copy(), targets, f_ext, duration,
-                                            n_steps, smooth, forces, snapshots)
+        status, iterations, failed = self._run_move(self.targets.copy(), targets, f_ext,
+                                                    duration, n_steps, smooth, forces, strains,
+                                                    snapshots)
         if status != dynamics.OK:  # a failed move leaves the hose as it was before it
             self.control_points[:] = start_points
             self.velocities[:] = start_velocities
-            self._raise(status, duration)
+            self._raise(status, duration, self.time + failed * duration / n_steps)
         self.targets = targets
         self.time += duration
         k = self._n_source_rows
@@ -412,7 +470,7 @@ class Hose:
                           source_force=(forces[:, :2].copy() if self.source != "free"
                                         else np.zeros((n_steps, 2))),
                           snapshots=snapshots if record else None,
-                          newton_iterations=iterations)
+                          newton_iterations=iterations, strain=strains)
 
     def _external_forces(self, external_forces) -> np.ndarray:
         if external_forces is None:
@@ -428,7 +486,8 @@ class Hose:
         return self.move_robots(self.targets[self._n_source_rows:].reshape(-1, 2), duration,
                                 **kwargs)
 
-    def _run_move(self, b_start, b_end, f_ext, duration, n_steps, smooth, forces, snapshots):
+    def _run_move(self, b_start, b_end, f_ext, duration, n_steps, smooth, forces, strains,
+                  snapshots):
         s, p, q = self.solver, self.params, self.quadrature
         theta = 1.0 if s.scheme == "backward_euler" else 0.5
         return _move(self.control_points, self.velocities, self._lam, self.mass,
@@ -436,23 +495,24 @@ class Hose:
                      float(duration), n_steps, smooth, q.first, q.d1, q.d2, q.weights,
                      p.stretching_stiffness, p.bending_stiffness, 0.0,
                      p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
-                     p.friction_regularisation, s.newton_tol, s.max_newton, s.max_strain,
-                     s.linear_solver == "banded", 4,
-                     forces, snapshots, self._kkt, self._rhs, self._grad, self._hess,
+                     p.friction_regularisation, s.friction == "implicit", s.newton_tol,
+                     s.max_newton, s.max_strain, s.linear_solver == "banded", s.max_split,
+                     forces, strains, snapshots, self._kkt, self._rhs, self._grad, self._hess,
                      self._p_theta, self._parts, self._p_new, self._v_new, self._damping,
                      self._b, self._p_save, self._v_save)
 
-    def _raise(self, status, duration):
-        reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge even with 16 "
-                                          "sub-steps",
+    def _raise(self, status, duration, time):
+        strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
+        reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge even with "
+                                          f"{2**self.solver.max_split} sub-steps",
                   dynamics.NOT_FINITE: "the state became non-finite (NaN or inf)",
-                  dynamics.OVERSTRETCHED: f"the axial strain |eps_s| exceeded max_strain="
-                                          f"{self.solver.max_strain:g} (robots pulled the hose "
-                                          "beyond its length, pulled a loop of it tight, or "
-                                          "pushed a perfectly straight hose along its "
-                                          "axis?)"}[status]
-        raise SimulationError(f"GEDS step failed at t={self.time:.4g} s during a "
-                              f"{duration:g} s move: {reason}")
+                  dynamics.OVERSTRETCHED: f"the axial strain |eps_s| reached {strain:.3g}, "
+                                          f"above max_strain={self.solver.max_strain:g}, even "
+                                          f"with {2**self.solver.max_split} sub-steps (robots "
+                                          "pulled the hose beyond its length, or pulled a loop "
+                                          "of it tight?)" if strain is not None else ""}[status]
+        raise _ERRORS[status](f"GEDS step failed at t={time:.4g} s during a {duration:g} s "
+                              f"move: {reason}", time=time, strain=strain)
 
     def equilibrium(self, external_forces=None, robot_positions=None) -> np.ndarray:
         """Static equilibrium ``P = F_e`` (eq. 2.20 with ``A = 0``) under ``external_forces``
@@ -461,6 +521,8 @@ class Hose:
         forces (source rows first, then 2 per robot), N.
 
         Needs a well-posed problem: a clamped source, or enough robots to fix rigid motions.
+        Raises :class:`SimulationError` (with its ``kind``, as :meth:`move_robots`) if Newton's
+        method does not converge or the solution is overstretched.
         """
         targets = self.targets if robot_positions is None else self._robot_targets(
             robot_positions)
@@ -468,13 +530,20 @@ class Hose:
         s, p, q = self.solver, self.params, self.quadrature
         p_start = self.control_points.copy()
         status = _step(p_start, self.velocities, self._p_new, self._v_new, self._lam, self.mass,
-                       self._damping, self.constraints, targets, f_ext, 1.0, 1.0, True, q.first,
-                       q.d1, q.d2, q.weights, p.stretching_stiffness, p.bending_stiffness, 0.0,
+                       self.lumped_mass, self._damping, self.constraints, targets, f_ext, 1.0,
+                       1.0, True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
+                       p.bending_stiffness, 0.0, 0.0, 0.0, p.friction_regularisation, False,
                        s.newton_tol, 200, s.max_strain, s.linear_solver == "banded",
                        self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts)
         if status < 0:
-            raise SimulationError("static equilibrium: Newton's method did not converge "
-                                  f"(status {status}); is the problem well posed?")
+            strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
+            reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge; is the "
+                                              "problem well posed?",
+                      dynamics.NOT_FINITE: "the state is non-finite (NaN or inf)",
+                      dynamics.OVERSTRETCHED: f"the axial strain |eps_s| reached {strain:.3g}, "
+                                              f"above max_strain={s.max_strain:g}"
+                                              if strain is not None else ""}[status]
+            raise _ERRORS[status](f"static equilibrium: {reason}", strain=strain)
         self.control_points[:] = self._p_new
         self.velocities[:] = 0.0
         self.targets = np.array(targets, dtype=float)

@@ -78,6 +78,7 @@ class HoseParams:
 
 
 SCHEMES = ("backward_euler", "midpoint")
+FRICTION_LAWS = ("lagged", "implicit")
 
 
 @dataclass(frozen=True)
@@ -97,12 +98,21 @@ class SolverParams:
     """Newton convergence tolerance on the control-point update, m."""
     max_newton: int = 25
     """Newton iterations allowed per step before the step is split in halves."""
+    max_split: int = 4
+    """A step that fails (Newton does not converge or the strain cap is exceeded) is retried
+    split into 2, 4, ... ``2**max_split`` sub-steps before the move fails (our choice)."""
     linear_solver: str = "banded"
     """'banded' (banded Cholesky and Schur complement, the fast default) or 'dense' (plain dense
     LU of the whole KKT matrix, kept as the reference the benchmark compares against)."""
     max_strain: float = 0.2
     """Largest axial strain |eps_s| accepted before the state is declared invalid (a real hose
-    breaks or buckles long before 20 %; our choice)."""
+    breaks or buckles long before 20 %; our choice). Any positive number; ``math.inf`` turns the
+    cap off (the hose stretches as the physics gives; compression is bounded by -1 anyway)."""
+    friction: str = "lagged"
+    """Ground friction in the implicit step (eq. 2.25): 'lagged' takes the regularised Coulomb
+    coefficient at the step's start velocity (linear in the unknowns); 'implicit' takes the
+    friction law at the step's own velocity (more accurate at large steps: the lagged law
+    overstates the first step of a move from rest; our choice)."""
 
     def __post_init__(self):
         if int(self.n_control) != self.n_control or self.n_control < 4:
@@ -118,7 +128,14 @@ class SolverParams:
         if self.linear_solver not in ("banded", "dense"):
             raise ValueError(f"linear_solver must be 'banded' or 'dense', got "
                              f"{self.linear_solver!r}")
-        validate.number("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
+        validate.integer("max_split", self.max_split, 0, 20)
+        if self.max_strain != math.inf:
+            try:
+                validate.number("max_strain", self.max_strain, 0.0, low_open=True)
+            except ValueError:
+                raise ValueError(f"max_strain must be a positive number, or math.inf for no "
+                                 f"cap, got {self.max_strain!r}") from None
+        validate.choice("friction", self.friction, FRICTION_LAWS)
 
     def replace(self, **changes) -> SolverParams:
         """A copy with some fields changed (validated again)."""
