@@ -37,7 +37,7 @@ def test_physical_values_from_the_notebook_reach_the_task_and_the_hose():
 
 
 @pytest.mark.parametrize("name, value", [("robot_max_force", -1.0), ("youngs_modulus", -5.0),
-                                         ("hose_length", float("nan")), ("max_strain", 1.5),
+                                         ("hose_length", float("nan")), ("max_strain", -0.5),
                                          ("reading", "literal")])
 def test_bad_notebook_parameters_name_themselves(name, value):
     values = {**NO_CHANGE, "reading": "thesis", name: value}

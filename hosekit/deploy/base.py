@@ -272,10 +272,9 @@ class HoseTaskEnv(gym.Env):
             move = self.hose.move_robots(targets, cfg.move_duration, self._n_move_steps)
         except SimulationError as error:
             self.hose.set_state(before)
-            kind = getattr(error, "kind", "")
-            if kind == "strain_limit":
+            if error.kind == "strain_limit":
                 return "failure", STRAIN_CAP, None
-            return "failure", f"{SIMULATOR_ERROR} ({kind or type(error).__name__})", None
+            return "failure", f"{SIMULATOR_ERROR} ({error.kind})", None
         if cfg.robot_max_force < math.inf:
             force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))
             if force > cfg.robot_max_force:  # the robots stall: the hose stays as it was

@@ -119,7 +119,7 @@ class TaskSettings:
     max_strain: float = field(default=PHYSICAL_STRAIN_CAP, metadata=SEED_NEUTRAL)
     """Largest axial strain of the hose the GEDS solver accepts during a move; a move that
     would exceed it is refused and fails (``SolverParams.max_strain``; physical reading 0.2,
-    thesis reading :data:`THESIS_STRAIN_CAP`)."""
+    thesis reading :data:`THESIS_STRAIN_CAP`; ``math.inf``: no cap)."""
     self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
     """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
     position", in both readings); False makes it a sensitivity row."""
@@ -162,7 +162,7 @@ class TaskSettings:
             validate.integer("max_steps", self.max_steps, 1)
         validate.positive("robot_speed", self.robot_speed, "m/s")
         validate.positive("robot_max_force", self.robot_max_force, "N", allow_inf=True)
-        validate.number("max_strain", self.max_strain, 0.0, 1.0, low_open=True, high_open=True)
+        validate.positive("max_strain", self.max_strain, allow_inf=True)
         if not isinstance(self.self_crossing_fails, bool):
             raise ValueError(f"self_crossing_fails must be True or False, got "
                              f"{self.self_crossing_fails!r}")
