@@ -279,3 +279,25 @@ def ceiling_rows(summary: pd.DataFrame, ceiling: pd.DataFrame, size, profile: st
                                     "not measured", 100 * row.success_over_ceiling,
                                     n_seeds=size.table_seeds, profile=profile))
     return rows
+
+
+def readings_side_by_side(data_dir) -> pd.DataFrame | None:
+    """Table 5.3 under both readings, from the two runs' ``table_5_3_summary_<reading>.csv`` in
+    ``data_dir`` (None until both exist): per row the thesis's success, ours under each reading,
+    the task's ceiling under each, and the reference controller under each."""
+    from pathlib import Path
+
+    frames = {}
+    for reading in ("thesis", "physical"):
+        path = Path(data_dir) / f"table_5_3_summary_{reading}.csv"
+        if not path.exists():
+            return None
+        frames[reading] = pd.read_csv(path)
+    keys = ["state_model", "algorithm", "alpha"]
+    both = frames["thesis"][keys + ["thesis_success"]].copy()
+    for reading, frame in frames.items():
+        part = frame[keys + ["success", "success_low", "success_high", "ceiling",
+                             "success_over_ceiling", "reference_success"]]
+        part = part.rename(columns={c: f"{c}_{reading}" for c in part.columns if c not in keys})
+        both = both.merge(part, on=keys, how="outer")
+    return both
