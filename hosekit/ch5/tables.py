@@ -117,12 +117,14 @@ def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
                                 f"{ex.DIAGNOSTIC_ALPHA:g} minus alpha = 1, X0, reward 10, 0.5 m "
                                 "(percentage points)", "not studied (alpha = 1 assumed, §5.3)",
                                 *(100 * np.array(mean_ci(alpha_gain))), n, profile))
-    v_gain = per_seed(diagnostic_runs, "X1", "q_learning", "success") - \
-        per_seed(diagnostic_runs, "X0", "q_learning", "success")
-    rows.append(replication_row("§5.5/§5.7 V improves success", "success X1 minus X0, Q-learning "
-                                f"with alpha = {ex.DIAGNOSTIC_ALPHA:g}, reward 10, 0.5 m "
-                                "(percentage points)", "> 0 (V gives the best results)",
-                                *(100 * np.array(mean_ci(v_gain))), n, profile))
+    if "X1" in set(diagnostic_runs.state_model):  # the diagnostic on X1 runs in full only
+        v_gain = per_seed(diagnostic_runs, "X1", "q_learning", "success") - \
+            per_seed(diagnostic_runs, "X0", "q_learning", "success")
+        rows.append(replication_row("§5.5/§5.7 V improves success", "success X1 minus X0, "
+                                    f"Q-learning with alpha = {ex.DIAGNOSTIC_ALPHA:g}, reward "
+                                    "10, 0.5 m (percentage points)",
+                                    "> 0 (V gives the best results)",
+                                    *(100 * np.array(mean_ci(v_gain))), n, profile))
     q_steps = per_seed(table_runs, "X0", "q_learning", "env_steps")
     trq_steps = per_seed(table_runs, "X0", "trq", "env_steps")
     q_time = per_seed(table_runs, "X0", "q_learning", "train_time_s")
