@@ -9,15 +9,25 @@ in accuracy: the largest distance between hose points after four actions and tho
 0.002 s reference. A last table puts the two friction laws (``SolverParams.friction``) side by
 side at 10 control points: time per action, shape error, and the peak robot force of the first
 action (a move from rest, where the lagged law overstates friction) against the 0.002 s one.
+
+The last table (issue 15, item 1: one action in at most 60 us) puts the speed levers side by side:
+each opt-in ``SolverParams`` field alone and in combination, timed interleaved (every round runs
+each lever on the same start and action, in a rotating order) over chapter-5 actions on
+Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
+both accept, and the arc above after four actions) and how many 10 N force verdicts
+(``ok``, ``force``, or the refusal's kind) agree with today's solver and with the fine
+reference. ``--levers`` prints that table alone. The machine is shared: read the ratios, not
+the microseconds, and run it twice before trusting a difference of 10 %.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
 
-from hosekit.geds import Hose, HoseParams, SolverParams
+from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 
 ACTIONS = [(-0.5, 0.0), (0.0, -0.5), (0.5, 0.0), (0.0, 0.5)]
 """A cycle of four cell moves of the tip robot: W, S, E, N (m), all within reach."""
@@ -79,7 +89,167 @@ def time_drag(n_control, dt, linear_solver, seconds=2.0):
     return (time.perf_counter() - start) / seconds
 
 
-def main():
+
+# ---------------------------------------------------------------- speed levers (issue 15, item 1)
+LEVER_TARGET_US = 60.0
+"""Issue 15, item 1: one chapter-5 action in at most 60 us on one core."""
+FORCE_LIMIT = 10.0
+"""The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
+is whether its peak robot force exceeds it (or the simulator refuses the move)."""
+TODAY = {"dt": 0.2}
+"""Today's chapter-5 solver: SolverParams defaults at the task's dt (TaskSettings.dt)."""
+LEVERS = {
+    "today (dt 0.2)": {},
+    "newton_tol 1e-6": {"newton_tol": 1e-6},
+    "newton_tol 1e-5": {"newton_tol": 1e-5},
+    "newton_tol 1e-4": {"newton_tol": 1e-4},
+    "chord": {"newton_matrix": "chord"},
+    "chord_move": {"newton_matrix": "chord_move"},
+    "predictor scaled": {"predictor": "scaled"},
+    "newton_stop predicted": {"newton_stop": "predicted"},
+    "n_quad 3": {"n_quad": 3},
+    "n_quad 2": {"n_quad": 2},
+    "dt 0.25": {"dt": 0.25},
+    "dt 1/3": {"dt": 1 / 3},
+    "implicit friction": {"friction": "implicit"},
+    "implicit, dt 1/3": {"friction": "implicit", "dt": 1 / 3},
+    "implicit, dt 0.5": {"friction": "implicit", "dt": 0.5},
+    "implicit, dt 0.5, tol 1e-4": {"friction": "implicit", "dt": 0.5, "newton_tol": 1e-4},
+    "implicit, dt 0.5, tol 1e-4, n_quad 3": {"friction": "implicit", "dt": 0.5,
+                                             "newton_tol": 1e-4, "n_quad": 3},
+    "implicit, dt 0.5, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 0.5,
+                                             "newton_tol": 1e-4, "n_quad": 2},
+    "implicit, dt 0.5, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 0.5,
+                                                        "newton_tol": 1e-4, "n_quad": 2,
+                                                        "newton_stop": "predicted"},
+    "implicit, dt 1, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 1.0,
+                                           "newton_tol": 1e-4, "n_quad": 2},
+    "implicit, dt 1/3, tol 1e-4, n_quad 3": {"friction": "implicit", "dt": 1 / 3,
+                                             "newton_tol": 1e-4, "n_quad": 3},
+    "chord, scaled, tol 1e-4": {"newton_matrix": "chord", "predictor": "scaled",
+                                "newton_tol": 1e-4},
+}
+"""Each lever alone (SolverParams fields on top of :data:`TODAY`), then combinations."""
+
+
+def _lever_solver(fields, n_control=10):
+    return SolverParams(**{"n_control": n_control, **TODAY, **fields})
+
+
+def _hose_from(start, solver):
+    """A copy of a chapter-5 hose (pinned source, the robot at the tip) with another solver."""
+    return Hose(start.control_points, start.params, solver, robot_knots=[start.params.length],
+                velocities=start.velocities)
+
+
+def task_configurations(n_configurations, seed=0):
+    """Chapter-5 starting hoses of Algorithm 5.1 (``HoseDeployEnv`` resets), seeded."""
+    from hosekit.deploy import HoseDeployEnv
+
+    env = HoseDeployEnv(cell_size=0.5)
+    rng = np.random.default_rng(seed)
+    hoses = []
+    for _ in range(n_configurations):
+        env.reset(seed=int(rng.integers(2**31)))
+        hoses.append(env.hose.copy())
+    return hoses
+
+
+def _verdict(hose, step):
+    """'ok', 'force' (peak robot force above 10 N) or the SimulationError kind; and the hose
+    points after the move (None if refused)."""
+    try:
+        move = hose.move_robots(hose.robot_positions() + np.array(step), 1.0)
+    except SimulationError as error:
+        return error.kind, None
+    peak = float(np.linalg.norm(move.robot_forces, axis=-1).max())
+    return ("force" if peak > FORCE_LIMIT else "ok"), hose.points(201)
+
+
+def time_levers(starts, repeats):
+    """Median wall time (s) of one chapter-5 action per lever, interleaved: each round runs
+    every lever once on the same start and action, in a rotating order."""
+    names = list(LEVERS)
+    times = {name: [] for name in names}
+    for k in range(repeats):
+        start = starts[k % len(starts)]
+        step = np.array(ACTIONS[(k // len(starts)) % 4])
+        order = names[k % len(names):] + names[:k % len(names)]
+        for name in order:
+            hose = _hose_from(start, _lever_solver(LEVERS[name]))
+            target = hose.robot_positions() + step
+            begin = time.perf_counter()
+            try:
+                hose.move_robots(target, 1.0)
+            except SimulationError:
+                pass
+            times[name].append(time.perf_counter() - begin)
+    return {name: np.array(t) for name, t in times.items()}
+
+
+def lever_accuracy(starts):
+    """Per lever: the largest shape error (m) over the moves both it and the dt = 0.002 s
+    reference accept, the bench arc's 4-action error, and the verdicts of every move."""
+    moves = [(start, step) for start in starts for step in ACTIONS]
+    reference = [_verdict(_hose_from(start, _lever_solver({"dt": 0.002})), step)
+                 for start, step in moves]
+    arc_reference = shape_after_actions(10, 0.002)[0]
+    results = {}
+    for name, fields in LEVERS.items():
+        verdicts, errors = [], []
+        for (start, step), (_, ref_points) in zip(moves, reference, strict=True):
+            verdict, points = _verdict(_hose_from(start, _lever_solver(fields)), step)
+            verdicts.append(verdict)
+            if points is not None and ref_points is not None:
+                errors.append(np.abs(points - ref_points).max())
+        arc = _start_hose(10, 0.2)
+        arc = _hose_from(arc, _lever_solver(fields))
+        for step in ACTIONS:
+            arc.move_robots(arc.robot_positions() + np.array(step), 1.0)
+        results[name] = {"verdicts": verdicts, "max_error": float(np.max(errors)),
+                         "median_error": float(np.median(errors)),
+                         "arc_error": float(np.abs(arc.points(201) - arc_reference).max())}
+    results["reference"] = {"verdicts": [v for v, _ in reference]}
+    return results
+
+
+def report_levers(n_configurations=25, repeats=2000):
+    """Print the speed levers side by side (one run, interleaved timings)."""
+    starts = task_configurations(n_configurations)
+    time_levers(starts, 2 * len(LEVERS))  # compile every variant before timing
+    accuracy = lever_accuracy(starts)
+    times = time_levers(starts, repeats)
+    base = "today (dt 0.2)"
+    today_verdicts = accuracy[base]["verdicts"]
+    reference_verdicts = accuracy["reference"]["verdicts"]
+    n_moves = len(today_verdicts)
+    counts = {v: reference_verdicts.count(v) for v in sorted(set(reference_verdicts))}
+    print(f"\nspeed levers (issue 15): one chapter-5 action, {repeats} interleaved timings over "
+          f"{n_configurations} Algorithm 5.1 hoses x 4 moves; shape error (mm) against "
+          f"dt = 0.002 s: largest and median over the {n_moves} moves, and the bench arc after "
+          f"4 actions; 10 N verdicts (reference: {counts}) agreeing with today's and with the "
+          f"reference")
+    print(f"{'lever':>48} {'median (us)':>11} {'IQR (us)':>12} {'today/this':>10} "
+          f"{'this/60us':>9} {'max err':>8} {'med err':>8} {'arc err':>8} "
+          f"{'=today':>7} {'=ref':>7}")
+    t0 = np.median(times[base])
+    for name in LEVERS:
+        t = times[name]
+        a = accuracy[name]
+        same_today = sum(x == y for x, y in zip(a["verdicts"], today_verdicts, strict=True))
+        same_ref = sum(x == y for x, y in zip(a["verdicts"], reference_verdicts, strict=True))
+        q1, q3 = np.percentile(t, [25, 75]) * 1e6
+        print(f"{name:>48} {np.median(t) * 1e6:>11.1f} {q1:>5.0f}-{q3:<6.0f} "
+              f"{t0 / np.median(t):>10.2f} {np.median(t) * 1e6 / LEVER_TARGET_US:>9.2f} "
+              f"{a['max_error'] * 1e3:>8.2f} {a['median_error'] * 1e3:>8.2f} "
+              f"{a['arc_error'] * 1e3:>8.2f} {same_today:>3}/{n_moves:<3} "
+              f"{same_ref:>3}/{n_moves:<3}")
+
+
+def main(levers_only=False):
+    if levers_only:
+        report_levers()
+        return
     for n in (10, 20, 50):  # compile and warm up
         time_actions(n, 0.2, repeats=2)
     print("one chapter-5 action: the tip robot moves 0.5 m in 1 s (median of 40)")
@@ -112,7 +282,8 @@ def main():
             error = np.abs(shape - reference).max() * 1e3
             print(f"{law:>9} {dt:>7.2f} {t * 1e6:>10.0f} {error:>15.2f} {peak:>15.2f} "
                   f"{reference_peak:>14.2f}")
+    report_levers()
 
 
 if __name__ == "__main__":
-    main()
+    main(levers_only="--levers" in sys.argv[1:])

@@ -217,6 +217,88 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
 
 
 @njit(cache=True)
+def _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed, target,
+                   schur, mu):
+    """Solve the KKT system again with the factorisation :func:`_schur_solve` left in
+    ``factor`` (a copy of its ``kkt`` after the solve), for a new ``rhs = [-R; b - C p]``.
+
+    The Newton matrix is the one factorised then (a chord, or modified, Newton step): the
+    substituted coordinates take K's rows kept in ``factor[n + k]`` (K is symmetric up to
+    rounding, so the result differs from a fresh solve of the same matrix in the last digits),
+    the Schur complement is rebuilt from the stored ``K^-1 C^T`` rows. Returns False if the
+    small Schur system is singular.
+    """
+    fixed[:] = -1
+    for k in range(nc):
+        count = 0
+        dof = -1
+        for s in range(n):
+            if cons[k, s] != 0.0:
+                count += 1
+                dof = s
+        if count == 1:
+            fixed[k] = dof
+            value[k] = rhs[n + k] / cons[k, dof]
+            saved_r[k] = rhs[dof]
+    is_fixed[:] = False
+    for k in range(nc):
+        d = fixed[k]
+        if d < 0:
+            continue
+        is_fixed[d] = True
+        for r in range(max(0, d - BAND), min(n, d + BAND + 1)):
+            rhs[r] -= factor[n + k, r] * value[k]
+    for k in range(nc):
+        if fixed[k] >= 0:
+            rhs[fixed[k]] = value[k]
+    n_general = 0
+    for k in range(nc):
+        if fixed[k] < 0:
+            general[n_general] = k
+            n_general += 1
+    for gi in range(n_general):
+        g = general[gi]
+        acc = rhs[n + g]
+        for s in range(n):
+            if is_fixed[s]:
+                acc -= cons[g, s] * rhs[s]
+        target[gi] = acc
+    _band_solve(factor, n, BAND, rhs[:n])
+    if n_general > 0:
+        for gi in range(n_general):
+            g = general[gi]
+            acc = -target[gi]
+            for s in range(n):
+                if not is_fixed[s]:
+                    acc += cons[g, s] * rhs[s]
+            mu[gi] = acc
+            for hi in range(n_general):
+                dot = 0.0
+                for s in range(n):
+                    if not is_fixed[s]:
+                        dot += cons[g, s] * factor[n + general[hi], s]
+                schur[gi, hi] = dot
+        if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
+            return False
+        for gi in range(n_general):
+            g = general[gi]
+            for s in range(n):
+                rhs[s] -= factor[n + g, s] * mu[gi]
+            rhs[n + g] = mu[gi]
+    for k in range(nc):
+        d = fixed[k]
+        if d < 0:
+            continue
+        acc = saved_r[k]
+        for s in range(n):
+            acc -= factor[n + k, s] * rhs[s]
+        for gi in range(n_general):
+            acc -= cons[general[gi], d] * rhs[n + general[gi]]
+        rhs[n + k] = acc / cons[k, d]
+    return True
+
+
+@njit(cache=True)
 def _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext, theta, h,
               static, grad, hess, shift, kkt, rhs, dense):
     """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system.
@@ -319,9 +401,12 @@ def _friction_terms(p, p_new, h, lumped, damping, coulomb_g, viscous_per_mass, v
 def _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static, first, d1,
               d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
               implicit_friction, exact, grad, hess, p_theta, parts, friction_force,
-              friction_jac):
+              friction_jac, mode):
     """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and ``parts``
     of U at ``p_theta``, the friction terms, and the merit of the line search.
+
+    ``mode`` 2 evaluates the Hessian too, 1 leaves ``hess`` zero (a reused Newton matrix needs
+    only the residual: :func:`_step` with ``chord``).
 
     Returns ``(phi, violation)``: the incremental potential
 
@@ -339,7 +424,7 @@ def _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, stat
     for r in range(n):
         for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
             hess[r, s] = 0.0
-    energy = _potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, 2, grad,
+    energy = _potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
                         hess, parts, exact)
     phi = energy / theta
     if not static:
@@ -381,12 +466,23 @@ then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
 def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta, h, static,
           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
           implicit_friction, tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
-          parts):
+          parts, chord, chord_ratio, factor, factor_state, guess, use_guess, predicted_stop):
     """One implicit step from ``(p, v)`` to ``(p_new, v_new)`` with ``cons @ p_new = b``.
 
     ``lam`` receives the constraint forces on the hose, ``damping`` the lagged friction
     coefficients of the control points (N s/m). ``static=True`` solves the equilibrium
     ``P = F_e`` instead. Returns the number of Newton iterations, or a negative status code.
+
+    Opt-in speed levers (all off: today's Newton bit for bit): ``use_guess`` starts Newton from
+    ``guess`` instead of the predictor ``p + h v``; ``chord`` 1 reuses the factorised Newton
+    matrix of the step's first iteration in the later ones (chord, or modified, Newton: a
+    residual and a resolve instead of a Hessian and a factorisation), refreshing it whenever an
+    update shrinks by less than ``chord_ratio`` or does not descend; ``chord`` 2 also keeps it
+    from the previous step (``factor_state[0]`` 1: ``factor`` holds a usable factorisation).
+    ``predicted_stop`` ends Newton one iteration earlier: when the update ``dp_k``, contracting
+    at the rate ``r = |dp_k| / |dp_(k-1)|``, predicts a next update ``r |dp_k|`` below ``tol``,
+    the full step is taken and checked with a gradient-only evaluation, without the Hessian,
+    factorisation and solve that would only confirm it.
 
     Notes
     -----
@@ -410,6 +506,23 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     side: at 10 control points the banded solve makes a chapter-5 action 1.4x faster, at 50
     about 2.6x (201 us against 280 us per action at 10 control points and dt = 0.2 s; plain
     Newton without the line search took 186 us).
+
+    Speed levers (issue 15; ``benchmarks/bench_geds.py``, one run, 2000 interleaved timings of
+    chapter-5 actions on 25 Algorithm 5.1 hoses, 2 cores shared with other work at load 4.6, so
+    every time is about 1.5x a quiet machine's; medians, today 294 us): a Newton step costs
+    about 5.5 us, 3.8 of them the Hessian (``_potential`` mode 2; 2.8 at ``n_quad`` 3, 2.1 at
+    2), and today's action takes 27-54 iterations, most of them before Newton turns quadratic
+    (backtracking is rare: full Newton steps from the predictor contract slowly on the stiff
+    hose). Alone: ``newton_tol`` 1e-4 m 1.21x (shapes unchanged to 0.01 mm), ``n_quad`` 2
+    1.24x (median shape error 11.1 mm, today 11.3), ``newton_stop='predicted'`` 1.08x, dt 1/3
+    1.10x (median error 27 mm); chord Newton is slower (``chord`` 0.77x, ``chord_move``
+    0.59x: the geometric stiffness changes within a step, a reused matrix contracts slowly and
+    steps run out of iterations and are split), the scaled predictor 1.00x. Best combination:
+    implicit friction at dt = 0.5 s, tolerance 1e-4 m, ``n_quad`` 2 and the predicted stop,
+    2.00x (147 us against 294 us), median shape error 10.4 mm against dt = 0.002 s (today
+    11.3 mm), 10 N verdicts equal to the fine reference's on 100 of 100 moves (today's: 93,
+    the lagged law's overstated first step) and to today's on 93. A one-iteration move still
+    costs 19.6 us (about 8 us of Python in ``Hose.move_robots``, 5 us of dispatch).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
@@ -433,19 +546,28 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
                 return NOT_FINITE
     if static:
         p_new[:, :] = p
+    elif use_guess:
+        p_new[:, :] = guess
     else:
         for i in range(n_ctrl):
             for c in range(2):
                 p_new[i, c] = p[i, c] + h * v[i, c]
-        if not implicit_friction:
-            _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
+    if not static and not implicit_friction:
+        _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
+    if chord < 2:
+        factor_state[0] = 0
+    # with a reused matrix the evaluations need no Hessian, until the matrix is refreshed
+    mode = 1 if chord > 0 else 2
+    hessian_here = factor_state[0] != 1
+    first_mode = 2 if hessian_here else 1
     phi, violation = _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h,
                                static, first, d1, d2, weights, stretch_k, bend_k, kappa0,
                                coulomb_g, viscous_per_mass, v_reg, implicit_friction, True, grad,
-                               hess, p_theta, parts, friction_force, friction_jac)
+                               hess, p_theta, parts, friction_force, friction_jac, first_mode)
     if not np.isfinite(phi):
         return NEWTON_FAILED
     rho = 0.0
+    previous = np.inf
     for it in range(max_iter):
         if not static:
             for i in range(n_ctrl):
@@ -457,12 +579,40 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         slope = 0.0
         largest = 0.0
         found = False
+        if chord > 0 and factor_state[0] == 1:  # the reused matrix, if it still contracts
+            _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext,
+                      theta, h, static, grad, hess, 0.0, kkt, rhs, False)
+            residual[:] = rhs[:n]
+            if _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general,
+                              is_fixed, target, schur, mu):
+                largest = 0.0
+                slope = 0.0
+                for r in range(n):
+                    slope -= residual[r] * rhs[r]
+                    largest = max(largest, abs(rhs[r]))
+                force = 0.0
+                for k in range(nc):
+                    force = max(force, abs(rhs[n + k]))
+                weight = max(rho, 2.0 * force)
+                slope -= weight * violation
+                if np.isfinite(largest) and np.isfinite(force) and (
+                        largest < tol or (slope < 0.0 and largest <= chord_ratio * previous)):
+                    rho = weight
+                    found = True
+        if not found and not hessian_here:
+            _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static,
+                      first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g,
+                      viscous_per_mass, v_reg, implicit_friction, True, grad, hess, p_theta,
+                      parts, friction_force, friction_jac, 2)
+            hessian_here = True
         for attempt in range(N_MODIFY):
+            if found:
+                break
             if attempt == 1:
                 _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static,
                           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g,
                           viscous_per_mass, v_reg, implicit_friction, False, grad, hess, p_theta,
-                          parts, friction_force, friction_jac)
+                          parts, friction_force, friction_jac, 2)
             elif attempt > 1:
                 shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
             _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext,
@@ -495,9 +645,15 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
             if largest < tol or slope < 0.0:
                 rho = weight
                 found = True
+                if chord > 0:
+                    factor[:, :] = kkt
+                    factor_state[0] = 1
                 break
         if not found:
             return NEWTON_FAILED
+        finishing = predicted_stop and previous < np.inf and largest < previous \
+            and largest * largest < tol * previous
+        previous = largest
         for k in range(nc):
             lam[k] = -rhs[n + k]
         if largest < tol:
@@ -521,6 +677,7 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         p_base[:, :] = p_new
         base = phi + rho * violation
         alpha = 1.0
+        trial_mode = 1 if finishing else mode
         while True:
             for r in range(n):
                 p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
@@ -528,7 +685,8 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
                                        h, static, first, d1, d2, weights, stretch_k, bend_k,
                                        kappa0, coulomb_g, viscous_per_mass, v_reg,
                                        implicit_friction, True, grad, hess, p_theta, parts,
-                                       friction_force, friction_jac)
+                                       friction_force, friction_jac, trial_mode)
+            hessian_here = trial_mode == 2
             merit = phi + rho * violation
             if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
                     + 1e-12 * (1.0 + abs(base)):
@@ -536,6 +694,18 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
             alpha *= 0.5
             if alpha < MIN_STEP:
                 return NEWTON_FAILED
+        if finishing and alpha == 1.0:  # the predicted last update, taken in full
+            if not static:
+                for i in range(n_ctrl):
+                    for c in range(2):
+                        v_new[i, c] = ((p_new[i, c] - p[i, c]) / h
+                                       - (1.0 - theta) * v[i, c]) / theta
+            if theta != 1.0:
+                _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad,
+                           hess, parts, True)
+            if parts[2] > max_strain:
+                return OVERSTRETCHED
+            return it + 1
     return NEWTON_FAILED
 
 
@@ -544,7 +714,8 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
           implicit_friction, tol, max_iter, max_strain, banded, max_split, forces_out,
           strains_out, snapshots, kkt, rhs, grad, hess, p_theta, parts, p_new, v_new, damping, b,
-          p_save, v_save):
+          p_save, v_save, chord, chord_ratio, factor, factor_state, scaled_predictor, guess,
+          displacement, predicted_stop):
     """Move the constraint targets from ``b_start`` to ``b_end`` over ``duration`` seconds in
     ``n_steps`` steps (smoothstep profile if ``smooth``, else linear), updating ``p, v`` in place.
 
@@ -554,6 +725,16 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
     strain cap is exceeded, perhaps only by the large step's transient) is retried split into
     2, 4, ... ``2**max_split`` sub-steps; the finest attempt's status is the verdict.
     Returns (status, total Newton iterations, index of the failed step or ``n_steps``).
+
+    ``chord``, ``chord_ratio`` and ``predicted_stop`` are :func:`_step`'s (a matrix kept across
+    steps is dropped at the move's start and whenever a step is split). With
+    ``scaled_predictor`` each sub-step after the first starts Newton from the previous
+    sub-step's displacement scaled by the ratio of the targets' increments,
+    ``p + (ds_k / ds_(k-1)) (p - p_prev)``, instead of ``p + h v`` (the smoothstep profile
+    decelerates the robots, and the velocity predictor overshoots a move's last step by the
+    whole previous displacement; measured, it saves no Newton iteration: the error Newton
+    spends its iterations on is the hose's nonlinear response, not the robots' schedule).
+    ``guess`` and ``displacement`` are work arrays of the control points' shape.
     """
     nc = cons.shape[0]
     h = duration / n_steps
@@ -561,6 +742,8 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
     if record:
         snapshots[0] = p
     total_iter = 0
+    factor_state[0] = 0
+    last_ds = 0.0  # increment of the profile over the last sub-step (0: none yet)
     for k in range(n_steps):
         p_save[:, :] = p
         v_save[:, :] = v
@@ -572,20 +755,36 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
             p[:, :] = p_save
             v[:, :] = v_save
             strain = 0.0
+            if split > 0:
+                factor_state[0] = 0
+                last_ds = 0.0
             for sub in range(n_sub):
                 x = (k + (sub + 1.0) / n_sub) / n_steps
                 s = x * x * (3.0 - 2.0 * x) if smooth else x
+                x0 = (k + sub / n_sub) / n_steps
+                ds = s - (x0 * x0 * (3.0 - 2.0 * x0) if smooth else x0)
                 for m in range(nc):
                     b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
+                use_guess = scaled_predictor and last_ds > 0.0
+                if use_guess:
+                    for i in range(p.shape[0]):
+                        for c in range(2):
+                            guess[i, c] = p[i, c] + ds / last_ds * displacement[i, c]
                 status = _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext,
                                theta, hs, False, first, d1, d2, weights, stretch_k, bend_k,
                                kappa0, coulomb_g, viscous_per_mass, v_reg, implicit_friction,
                                tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
-                               parts)
+                               parts, chord, chord_ratio, factor, factor_state, guess,
+                               use_guess, predicted_stop)
                 if status < 0:
                     break
                 total_iter += status
                 strain = max(strain, parts[2])
+                if scaled_predictor:
+                    for i in range(p.shape[0]):
+                        for c in range(2):
+                            displacement[i, c] = p_new[i, c] - p[i, c]
+                    last_ds = ds
                 p[:, :] = p_new
                 v[:, :] = v_new
             if status >= 0 or status == NOT_FINITE:

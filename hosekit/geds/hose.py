@@ -68,6 +68,9 @@ class NotFiniteError(SimulationError):
 KINDS = ("strain_limit", "not_converged", "not_finite")
 """The ``kind`` of each :class:`SimulationError` subclass."""
 
+_CHORD = {"exact": 0, "chord": 1, "chord_move": 2}
+"""``SolverParams.newton_matrix`` as the ``chord`` code of :func:`dynamics._step`."""
+
 _ERRORS = {dynamics.OVERSTRETCHED: StrainLimitError, dynamics.NEWTON_FAILED: NotConvergedError,
            dynamics.NOT_FINITE: NotFiniteError}
 
@@ -314,6 +317,10 @@ class Hose:
         self._b = np.zeros(self.constraints.shape[0])
         self._p_save = np.zeros((n, 2))
         self._v_save = np.zeros((n, 2))
+        self._factor = np.zeros((size, size))
+        self._factor_state = np.zeros(1, dtype=np.int64)
+        self._guess = np.zeros((n, 2))
+        self._displacement = np.zeros((n, 2))
         self._lam = np.zeros(self.constraints.shape[0])
         self._no_force = np.zeros(2 * n)
         self._no_snapshots = np.zeros((0, n, 2))
@@ -499,7 +506,9 @@ class Hose:
                      s.max_newton, s.max_strain, s.linear_solver == "banded", s.max_split,
                      forces, strains, snapshots, self._kkt, self._rhs, self._grad, self._hess,
                      self._p_theta, self._parts, self._p_new, self._v_new, self._damping,
-                     self._b, self._p_save, self._v_save)
+                     self._b, self._p_save, self._v_save, _CHORD[s.newton_matrix],
+                     s.chord_ratio, self._factor, self._factor_state, s.predictor == "scaled",
+                     self._guess, self._displacement, s.newton_stop == "predicted")
 
     def _raise(self, status, duration, time):
         strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
@@ -534,7 +543,9 @@ class Hose:
                        1.0, True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
                        p.bending_stiffness, 0.0, 0.0, 0.0, p.friction_regularisation, False,
                        s.newton_tol, 200, s.max_strain, s.linear_solver == "banded",
-                       self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts)
+                       self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts,
+                       0, s.chord_ratio, self._factor, self._factor_state, self._guess, False,
+                       False)
         if status < 0:
             strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
             reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge; is the "

@@ -79,6 +79,9 @@ class HoseParams:
 
 SCHEMES = ("backward_euler", "midpoint")
 FRICTION_LAWS = ("lagged", "implicit")
+NEWTON_MATRICES = ("exact", "chord", "chord_move")
+PREDICTORS = ("velocity", "scaled")
+NEWTON_STOPS = ("update", "predicted")
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,23 @@ class SolverParams:
     coefficient at the step's start velocity (linear in the unknowns); 'implicit' takes the
     friction law at the step's own velocity (more accurate at large steps: the lagged law
     overstates the first step of a move from rest; our choice)."""
+    newton_matrix: str = "exact"
+    """Newton matrix of a move's steps: 'exact' (Hessian and factorisation at every iteration);
+    'chord' reuses a step's factorisation over its iterations, 'chord_move' also across the
+    steps of a move, refreshed whenever an update shrinks by less than ``chord_ratio`` (speed
+    lever, needs the banded solver; our choice, opt-in: default 'exact')."""
+    chord_ratio: float = 0.5
+    """Largest ratio |dp_k| / |dp_(k-1)| of successive Newton updates a reused matrix may give
+    before it is refreshed, dimensionless, in (0, 1) (our choice; only with a chord matrix)."""
+    predictor: str = "velocity"
+    """Newton's start in a move step: 'velocity' ``p + h v``; 'scaled' the previous step's
+    displacement scaled by the robots' path increments (speed lever; our choice, opt-in:
+    default 'velocity')."""
+    newton_stop: str = "update"
+    """When a move step's Newton ends: 'update' once an update is below ``newton_tol``;
+    'predicted' one iteration earlier, once the contraction rate predicts the next one below it
+    (saves the confirming Hessian and factorisation; speed lever, our choice, opt-in: default
+    'update')."""
 
     def __post_init__(self):
         if int(self.n_control) != self.n_control or self.n_control < 4:
@@ -136,6 +156,15 @@ class SolverParams:
                 raise ValueError(f"max_strain must be a positive number, or math.inf for no "
                                  f"cap, got {self.max_strain!r}") from None
         validate.choice("friction", self.friction, FRICTION_LAWS)
+        validate.choice("newton_matrix", self.newton_matrix, NEWTON_MATRICES)
+        validate.number("chord_ratio", self.chord_ratio, 0.0, 1.0, low_open=True,
+                        high_open=True)
+        validate.choice("predictor", self.predictor, PREDICTORS)
+        validate.choice("newton_stop", self.newton_stop, NEWTON_STOPS)
+        if self.newton_matrix != "exact" and self.linear_solver != "banded":
+            raise ValueError(f"newton_matrix={self.newton_matrix!r} reuses the banded "
+                             f"factorisation: it needs linear_solver='banded', got "
+                             f"{self.linear_solver!r}")
 
     def replace(self, **changes) -> SolverParams:
         """A copy with some fields changed (validated again)."""
