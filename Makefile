@@ -1,11 +1,12 @@
-# The two commands of README.md: `make figures` and `make test`.
+# The two commands of README.md, `make figures` and `make test`, and `make report` (HTML of the
+# executed notebooks in build/notebooks: build/report/index.html).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 PROFILE ?= quick
 
-.PHONY: env figures test lint clean
+.PHONY: env figures report test lint clean
 
 env: $(STAMP)
 
@@ -19,6 +20,9 @@ $(STAMP): environment.txt pyproject.toml
 
 figures: env
 	$(PY) -m hosekit.run --profile $(PROFILE)
+
+report: env
+	$(PY) -m hosekit.report build/notebooks build/report
 
 # Lints first: a ruff error fails `make test` (and so .ci/run) before any test runs.
 test: env

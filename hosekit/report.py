@@ -2,11 +2,27 @@
 
 Every notebook writes through these helpers so that file names follow the thesis's numbering
 (``figures/fig_2_12.png``, ``data/table_3_1.csv``) and the output folders stay a parameter.
+
+Three rules keep the committed outputs meaningful (see README, "Outputs"):
+
+- **Profiles do not overwrite each other.** ``data/replication.csv`` is keyed by
+  ``(item, quantity, profile)``; the repository's own ``figures/`` and ``data/`` hold the
+  ``quick`` and ``full`` results only, and :func:`check_output_folders` refuses a ``smoke`` run
+  into them.
+- **Wall times live apart.** Columns and replication quantities that measure wall-clock time
+  (:func:`is_wall_time`) are moved by :func:`write_table` and :func:`update_replication` into
+  ``<data_dir>/timings.csv`` (table, row key, column, value), so a re-run that reproduces the
+  results changes no other file. Figures of wall times go through
+  ``savefig(..., wall_time=True)`` into ``build/figures/`` beside the data folder.
+- **Progress bars are for people.** :func:`show_progress` turns them off in batch runs.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import re
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -18,6 +34,77 @@ REPLICATION_COLUMNS = [
 ]
 README_BEGIN = "<!-- replication:begin -->"
 README_END = "<!-- replication:end -->"
+REPLICATION_KEY = ["item", "quantity", "profile"]
+README_PROFILES = ("quick", "full")
+"""The profiles README's replication block shows (a smoke row never reaches the repository)."""
+TIMING_COLUMNS = ["table", "row", "column", "value"]
+TIMINGS_FILE = "timings.csv"
+_WALL_TIME = re.compile(r"wall.?time|train.?time|job.?time|run.?time|compute.?time|time_ks"
+                        r"|seconds|time per episode|time_s(_|$)")
+PROGRESS_ENV = "HOSEKIT_PROGRESS"
+"""``0`` turns every notebook progress bar off, ``1`` on; unset: on in an interactive session
+only (see :func:`show_progress`)."""
+COMMITTED_PROFILES = ("quick", "full")
+"""The profiles whose outputs the repository's ``figures/`` and ``data/`` hold."""
+
+
+def is_wall_time(name: str) -> bool:
+    """Whether a column or replication quantity named ``name`` measures wall-clock time
+    (``train_time_s``, ``time_ks``, ``job_time_s``, ``total_wall_time_s``, "training time per
+    episode (ms)"...); the thesis's own times (``thesis_...``) are not ours and stay."""
+    name = str(name).lower()
+    return not name.startswith("thesis") and bool(_WALL_TIME.search(name))
+
+
+def _inside(path, folder: Path) -> bool:
+    try:
+        return Path(path).resolve() == folder.resolve()
+    except OSError:
+        return False
+
+
+def check_output_folders(profile: str, figures_dir, data_dir) -> tuple[str, str]:
+    """Refuse a run whose outputs would overwrite the committed results of another profile.
+
+    The repository's ``figures/`` and ``data/`` hold the :data:`COMMITTED_PROFILES` results; a
+    ``smoke`` run there raises ``ValueError`` naming the folder (write to another one, e.g.
+    ``--out /tmp/smoke`` or ``-p data_dir /tmp/smoke/data``). Also checks that both folders are
+    non-empty strings or paths. Returns them as strings.
+    """
+    folders = {}
+    for name, value in (("figures_dir", figures_dir), ("data_dir", data_dir)):
+        if not isinstance(value, str | Path) or not str(value).strip():
+            raise ValueError(f"{name} must be a non-empty path, got {value!r}")
+        folders[name] = str(value)
+    if profile not in COMMITTED_PROFILES:
+        for name, committed in (("figures_dir", REPO_ROOT / "figures"),
+                                ("data_dir", REPO_ROOT / "data")):
+            if _inside(folders[name], committed):
+                raise ValueError(
+                    f"{name} {folders[name]!r} is the repository's own {committed.name}/, which "
+                    f"holds the {' and '.join(COMMITTED_PROFILES)} results: a {profile!r} run "
+                    f"must write elsewhere (python -m hosekit.run --profile {profile} --out "
+                    f"/tmp/{profile}, or papermill -p {name} /tmp/{profile}/{committed.name})")
+    return folders["figures_dir"], folders["data_dir"]
+
+
+def show_progress(requested: bool = True) -> bool:
+    """Whether a notebook should draw progress bars: ``requested``, unless this is a batch run.
+
+    ``$HOSEKIT_PROGRESS`` decides when set (``0`` off, ``1`` on; the runner sets ``0``).
+    Otherwise bars are drawn only where someone watches: a kernel started by a Jupyter server
+    (JupyterLab, Notebook: ``$JPY_SESSION_NAME``) or VS Code, or a terminal. A kernel started by
+    plain papermill or nbconvert has none of these, so its executed copy and any export made
+    from it carry no progress-bar text.
+    """
+    setting = os.environ.get(PROGRESS_ENV, "").strip().lower()
+    if setting in ("0", "false", "no", "off"):
+        return False
+    if setting in ("1", "true", "yes", "on"):
+        return bool(requested)
+    interactive = ("JPY_SESSION_NAME" in os.environ or "VSCODE_PID" in os.environ
+                   or (hasattr(sys.stderr, "isatty") and sys.stderr.isatty()))
+    return bool(requested) and interactive
 
 
 def output_dir(path) -> Path:
@@ -29,22 +116,67 @@ def output_dir(path) -> Path:
     return folder
 
 
-def savefig(fig, name: str, figures_dir) -> Path:
-    """Save ``fig`` as ``<figures_dir>/<name>.png`` (150 dpi, tight) and return the path."""
+def wall_time_figures_dir(figures_dir) -> Path:
+    """Where figures of wall times go: ``build/figures/`` beside ``figures_dir`` (outside
+    version control in the repository), so that they never dirty ``figures/``."""
+    return Path(figures_dir).resolve().parent / "build" / "figures"
+
+
+def savefig(fig, name: str, figures_dir, wall_time: bool = False) -> Path:
+    """Save ``fig`` as ``<figures_dir>/<name>.png`` (150 dpi, tight) and return the path.
+
+    ``wall_time=True`` marks a figure that plots wall-clock times (different on every run): it
+    goes to :func:`wall_time_figures_dir` instead.
+    """
     if not name or "/" in name:
         raise ValueError(f"figure name must be a plain file stem like 'fig_2_12', got {name!r}")
-    path = output_dir(figures_dir) / f"{name}.png"
+    folder = wall_time_figures_dir(figures_dir) if wall_time else figures_dir
+    path = output_dir(folder) / f"{name}.png"
     fig.savefig(path, dpi=150, bbox_inches="tight")
     return path
 
 
-def write_table(table, name: str, data_dir) -> Path:
-    """Write a DataFrame (or a list of dict rows) as ``<data_dir>/<name>.csv``; return the path."""
+def write_table(table, name: str, data_dir, key=None) -> Path:
+    """Write a DataFrame (or a list of dict rows) as ``<data_dir>/<name>.csv``; return the path.
+
+    Wall-time columns (:func:`is_wall_time`) are not written there but to
+    ``<data_dir>/timings.csv``, each value under ``(name, row key, column)``; the row key joins
+    the values of the ``key`` columns (default: every column that is not a float, e.g.
+    ``state_model|algorithm``; the row number if there is none). The table in memory keeps
+    them all.
+    """
     if not name or "/" in name:
         raise ValueError(f"table name must be a plain file stem like 'table_3_1', got {name!r}")
     frame = table if isinstance(table, pd.DataFrame) else pd.DataFrame(list(table))
-    path = output_dir(data_dir) / f"{name}.csv"
-    frame.to_csv(path, index=False)
+    timed = [c for c in frame.columns if is_wall_time(c)]
+    folder = output_dir(data_dir)
+    path = folder / f"{name}.csv"
+    frame.drop(columns=timed).to_csv(path, index=False)
+    if timed:
+        keys = _row_keys(frame.drop(columns=timed), key)
+        records = [{"table": name, "row": row, "column": column, "value": value}
+                   for column in timed for row, value in zip(keys, frame[column], strict=True)]
+        _update_timings(folder, name, records)
+    return path
+
+
+def _row_keys(frame: pd.DataFrame, key) -> list[str]:
+    columns = list(key) if key is not None else [
+        c for c in frame.columns if not pd.api.types.is_float_dtype(frame[c])]
+    if not columns:
+        return [str(k) for k in range(len(frame))]
+    return ["|".join(str(v) for v in values)
+            for values in frame[columns].itertuples(index=False, name=None)]
+
+
+def _update_timings(folder: Path, table: str, records: list[dict]) -> Path:
+    """Replace ``table``'s rows of ``<folder>/timings.csv`` with ``records``."""
+    path = folder / TIMINGS_FILE
+    new = pd.DataFrame(records, columns=TIMING_COLUMNS).astype(object)
+    if path.exists():
+        old = pd.read_csv(path, dtype=object)
+        new = pd.concat([old[old["table"] != table], new], ignore_index=True)
+    new.sort_values(["table"], kind="stable").to_csv(path, index=False)
     return path
 
 
@@ -60,26 +192,80 @@ def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.
             "ci_low": ci_low, "ci_high": ci_high, "n_seeds": int(n_seeds), "profile": profile}
 
 
-def update_replication(rows, data_dir) -> Path:
-    """Insert or replace ``rows`` (keyed by item and quantity) in ``data_dir/replication.csv``."""
-    path = output_dir(data_dir) / "replication.csv"
-    new = pd.DataFrame(list(rows), columns=REPLICATION_COLUMNS)
+def update_replication(rows, data_dir, drop_stale: bool = False) -> Path:
+    """Insert or replace ``rows`` in ``data_dir/replication.csv``; return its path.
+
+    Rows are keyed by ``(item, quantity, profile)``: a run of one profile never replaces
+    another profile's rows. ``drop_stale=True`` also removes, for every ``(item, profile)`` in
+    ``rows``, the stored quantities that ``rows`` no longer has (a renamed quantity, say).
+    Rows whose quantity is a wall time (:func:`is_wall_time`) go to ``timings.csv`` (table
+    ``replication``, row ``item|quantity|profile``, columns ``ours``, ``ci_low``, ``ci_high``)
+    instead.
+    """
+    folder = output_dir(data_dir)
+    path = folder / "replication.csv"
+    new = pd.DataFrame(list(rows), columns=REPLICATION_COLUMNS).astype(object)
+    timed = new["quantity"].map(is_wall_time).astype(bool)
+    if timed.any():
+        _update_replication_timings(folder, new[timed], drop_stale)
+    new = new[~timed]
     if path.exists():
         old = pd.read_csv(path, dtype=object)
-        keys = set(zip(new["item"], new["quantity"], strict=True))
-        keep = [(i, q) not in keys for i, q in zip(old["item"], old["quantity"], strict=True)]
-        new = pd.concat([old[keep], new.astype(object)], ignore_index=True)
-    new = new.sort_values(["item", "quantity"], kind="stable")
+        stored_timings = old["quantity"].map(is_wall_time).astype(bool)
+        if stored_timings.any():  # written before timings had their own file: move them
+            _update_replication_timings(folder, old[stored_timings], drop_stale=False,
+                                        keep_newer=True)
+        old = old[~stored_timings]
+        old_keys = list(zip(*(old[c] for c in REPLICATION_KEY), strict=True))
+        replaced = set(zip(*(new[c] for c in REPLICATION_KEY), strict=True))
+        keep = [k not in replaced for k in old_keys]
+        if drop_stale:
+            runs = set(zip(new["item"], new["profile"].astype(str), strict=True))
+            keep = [k and (i, str(p)) not in runs
+                    for k, (i, _, p) in zip(keep, old_keys, strict=True)]
+        new = pd.concat([old[keep], new], ignore_index=True)
+    new = new.sort_values(["item", "quantity", "profile"], kind="stable")
     new.to_csv(path, index=False)
     return path
 
 
-def replication_markdown(data_dir=REPO_ROOT / "data") -> str:
-    """The replication table rendered as Markdown (thesis beside ours)."""
+def _update_replication_timings(folder: Path, rows: pd.DataFrame, drop_stale: bool,
+                                keep_newer: bool = False) -> None:
+    """Store the wall-time replication ``rows`` in ``timings.csv``; ``keep_newer``: rows
+    already there win (moving old rows must not overwrite the values just written)."""
+    path = folder / TIMINGS_FILE
+    records = [{"table": "replication", "row": f"{r.item}|{r.quantity}|{r.profile}",
+                "column": column, "value": getattr(r, column)}
+               for r in rows.itertuples(index=False) for column in ("ours", "ci_low", "ci_high")]
+    new = pd.DataFrame(records, columns=TIMING_COLUMNS).astype(object)
+    if path.exists():
+        old = pd.read_csv(path, dtype=object)
+        if keep_newer:
+            new = new[~new["row"].isin(set(old.loc[old["table"] == "replication", "row"]))]
+        replaced = set(new["row"])
+        keep = ~old["row"].isin(replaced) | (old["table"] != "replication")
+        if drop_stale:
+            runs = {(str(r.item), str(r.profile)) for r in rows.itertuples(index=False)}
+            stale = [t == "replication"
+                     and (str(w).split("|", 1)[0], str(w).rsplit("|", 1)[-1]) in runs
+                     for t, w in zip(old["table"], old["row"], strict=True)]
+            keep &= ~pd.Series(stale, index=old.index, dtype=bool)
+        new = pd.concat([old[keep], new], ignore_index=True)
+    new.sort_values(["table"], kind="stable").to_csv(path, index=False)
+
+
+def replication_markdown(data_dir=REPO_ROOT / "data", profiles=README_PROFILES) -> str:
+    """The replication table rendered as Markdown (thesis beside ours): the rows of
+    ``profiles`` (default: quick, and full where a full run has stored them), each quantity's
+    quick row followed by its full row."""
     path = Path(data_dir) / "replication.csv"
     if not path.exists():
         return "_No results yet: run `make figures`._"
     frame = pd.read_csv(path, dtype=object).fillna("")
+    frame = frame[frame["profile"].isin(list(profiles))]
+    order = {p: k for k, p in enumerate(profiles)}
+    frame = frame.assign(_order=frame["profile"].map(order)).sort_values(
+        ["item", "quantity", "_order"], kind="stable")
     lines = ["| " + " | ".join(REPLICATION_COLUMNS) + " |",
              "|" + "---|" * len(REPLICATION_COLUMNS)]
     for _, row in frame.iterrows():
@@ -106,3 +292,116 @@ def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data") -
     head, rest = text.split(README_BEGIN, 1)
     _, tail = rest.split(README_END, 1)
     readme.write_text(f"{head}{README_BEGIN}\n{replication_markdown(data_dir)}\n{README_END}{tail}")
+
+
+# --- the HTML report of the executed notebooks ---------------------------------------------------
+
+PROGRESS_OUTPUT = re.compile(r"\d+%\|[^\n]*\||\bit/s\]|\bs/it\]|TqdmWarning|IProgress not found")
+"""Text of a tqdm bar (``40%|████      | 4/10 [00:01<00:02, 3.1it/s]``) or tqdm's warning."""
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def _is_progress_output(output) -> bool:
+    data = output.get("data", {})
+    text = output.get("text", "") + str(data.get("text/plain", ""))
+    return WIDGET_VIEW in data or bool(PROGRESS_OUTPUT.search(text))
+
+
+def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
+                      report_dir=REPO_ROOT / "build" / "report") -> Path:
+    """Render every executed notebook of ``notebooks_dir`` as a self-contained HTML page in
+    ``report_dir`` (figures embedded, no Python or network needed to read it) and write
+    ``report_dir/index.html`` listing them by chapter with their profile and variant; return
+    the index's path. Progress bars and tqdm's warnings are left out of the pages (a notebook
+    executed by hosekit's runner has none; one run interactively may). Raises ``ValueError``
+    when there is no executed notebook.
+    """
+    import html
+
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    notebooks = sorted(Path(notebooks_dir).glob("ch*.ipynb"))
+    if not notebooks:
+        raise ValueError(f"no executed notebooks in {notebooks_dir}: run `make figures` "
+                         "(or python -m hosekit.run) first")
+    folder = output_dir(report_dir)
+    exporter = HTMLExporter(template_name="lab")
+    entries = []
+    for path in notebooks:
+        notebook = nbformat.read(str(path), as_version=4)
+        for cell in notebook.cells:
+            if cell.cell_type == "code":
+                cell.outputs = [o for o in cell.outputs if not _is_progress_output(o)]
+        notebook.metadata.pop("widgets", None)
+        body, _ = exporter.from_notebook_node(notebook)
+        page = folder / f"{path.stem}.html"
+        page.write_text(body, encoding="utf-8")
+        name, *labels = path.stem.split(".")
+        profile = labels[-1] if labels else ""
+        variant = ".".join(labels[:-1])
+        title = next((c.source.splitlines()[0].lstrip("# ") for c in notebook.cells
+                      if c.cell_type == "markdown" and c.source.strip()), name)
+        parameters = notebook.metadata.get("papermill", {}).get("parameters", {})
+        entries.append((name, variant, profile, title, page.name, parameters))
+    rows = "\n".join(
+        f"<tr><td><a href=\"{html.escape(page)}\">{html.escape(title)}</a></td>"
+        f"<td><code>{html.escape(name)}</code></td><td>{html.escape(variant)}</td>"
+        f"<td>{html.escape(profile)}</td><td><code>{html.escape(_parameter_text(params))}"
+        f"</code></td></tr>"
+        for name, variant, profile, title, page, params in entries)
+    index = folder / "index.html"
+    index.write_text(INDEX_TEMPLATE.format(rows=rows, count=len(entries)), encoding="utf-8")
+    return index
+
+
+def _parameter_text(parameters: dict) -> str:
+    shown = {k: v for k, v in parameters.items() if k not in ("figures_dir", "data_dir")}
+    return ", ".join(f"{k}={v!r}" for k, v in shown.items())
+
+
+INDEX_TEMPLATE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>hosekit: the executed notebooks</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; }}
+table {{ border-collapse: collapse; width: 100%; }}
+td, th {{ border-bottom: 1px solid #ddd; padding: 0.4em 0.6em; text-align: left; }}
+code {{ font-size: 0.85em; }}
+</style></head>
+<body>
+<h1>hosekit: the executed notebooks</h1>
+<p>A replication of J. M. L&oacute;pez Guede, <em>Reinforcement learning for linked
+multicomponent robotic systems</em> (PhD thesis, UPV/EHU, 2012). Each page is a notebook as
+executed by <code>make figures</code> (or <code>python -m hosekit.run</code>), with its figures
+embedded: no Python is needed to read it. {count} page(s); profile <code>quick</code> is the
+default run, <code>full</code> the thesis's scale, <code>smoke</code> the tests' tiny one.</p>
+<table>
+<tr><th>notebook</th><th>file</th><th>variant</th><th>profile</th><th>parameters</th></tr>
+{rows}
+</table>
+</body></html>
+"""
+
+
+def main(argv=None) -> int:
+    """``python -m hosekit.report [NOTEBOOKS_DIR [REPORT_DIR]]``: the HTML report
+    (:func:`build_html_report`); ``make report`` runs it."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) > 2 or any(a.startswith("-") for a in args):
+        print(main.__doc__, file=sys.stderr)
+        return 2
+    folders = [Path(a) for a in args]
+    try:
+        index = build_html_report(*folders)
+    except ValueError as error:
+        print(f"[hosekit.report] {error}", file=sys.stderr)
+        return 1
+    pages = len(list(index.parent.glob("*.html"))) - 1
+    size = sum(p.stat().st_size for p in index.parent.glob("*.html"))
+    print(f"[hosekit.report] {pages} page(s), {size / 1e6:.1f} MB -> {index}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

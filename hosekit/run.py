@@ -19,6 +19,15 @@ notebook, and a key naming a notebook holds a mapping of parameters for that not
 A parameter a notebook does not declare, or a value whose type does not match the declared
 default (a string for a float, say), is an error.
 
+The notebooks are those of the checkout in use (``notebooks/`` beside ``pyproject.toml``: the
+checkout of an editable install, or the current directory), else ``--notebook-dir`` or
+``$HOSEKIT_NOTEBOOK_DIR``; an installed package carries no notebooks, and the runner says so.
+Outputs go to the checkout's ``figures/`` and ``data/`` (whose README replication block is then
+rewritten), or under ``--out``; a ``smoke`` run is refused there (it would overwrite the
+committed quick and full results): give it ``--out``. Progress bars inside the notebooks are
+off (``HOSEKIT_PROGRESS=0``, and ``show_progress=False`` for a notebook that declares it) unless
+``--show-output`` or ``-p show_progress=True``.
+
 Sweeps inside the notebooks run on local processes unless ``--scheduler`` (or the environment
 variable ``HOSEKIT_SCHEDULER``) names a Dask scheduler; see :mod:`hosekit.sweeps`.
 
@@ -40,20 +49,34 @@ import time
 from pathlib import Path
 
 from hosekit import PROFILES, check_profile
-from hosekit.report import REPO_ROOT, update_readme
-from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV
+from hosekit.report import PROGRESS_ENV, check_output_folders, update_readme
+from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV, checkout_root
 
-NOTEBOOK_DIR = REPO_ROOT / "notebooks"
-BUILD_DIR = REPO_ROOT / "build" / "notebooks"
+CHECKOUT = checkout_root()
+"""The checkout in use (see :func:`hosekit.sweeps.checkout_root`), ``None`` for an installed
+package run outside one."""
+BUILD_DIR = Path(CHECKOUT or Path.cwd()) / "build" / "notebooks"
 NOTEBOOK_DIR_ENV = "HOSEKIT_NOTEBOOK_DIR"
 RUNNER_PARAMETERS = ("profile", "figures_dir", "data_dir")
 """Set by the runner itself (``--profile``, ``--out``), never by ``-p`` or a YAML file."""
 
 
+NO_NOTEBOOKS = ("no hosekit notebooks here: this hosekit is an installed package ({where}), "
+                "which carries the library but not the notebooks. Run from a checkout "
+                "(git clone, then `make figures` or `pip install -e .`), or point the runner "
+                "at the notebooks with --notebook-dir DIR or $" + NOTEBOOK_DIR_ENV)
+
+
 def notebook_folder(notebook_dir=None) -> Path:
     """The notebooks' folder: ``notebook_dir``, else ``$HOSEKIT_NOTEBOOK_DIR``, else
-    ``notebooks/`` in the repository."""
-    return Path(notebook_dir or os.environ.get(NOTEBOOK_DIR_ENV) or NOTEBOOK_DIR)
+    ``notebooks/`` of the checkout. Raises ``ValueError`` saying so when there is none (an
+    installed package run outside a checkout)."""
+    chosen = notebook_dir or os.environ.get(NOTEBOOK_DIR_ENV)
+    if chosen:
+        return Path(chosen)
+    if CHECKOUT is None:
+        raise ValueError(NO_NOTEBOOKS.format(where=Path(__file__).resolve().parent))
+    return CHECKOUT / "notebooks"
 
 
 def list_notebooks(notebook_dir=None) -> list[str]:
@@ -143,13 +166,18 @@ def _type_mismatch(value, default_source: str) -> str | None:
 
 
 def prepare(name: str, profile: str, figures_dir, data_dir, extra: dict | None = None,
-            notebook_dir=None) -> tuple[Path, dict]:
+            notebook_dir=None, progress_bars: bool = False) -> tuple[Path, dict]:
     """Check one notebook run without running anything; return ``(notebook path, parameters)``.
 
+    A notebook that declares ``show_progress`` gets ``show_progress=progress_bars`` unless
+    ``extra`` sets it: a batch run draws no progress bars.
+
     Raises ``ValueError`` for an unknown notebook or profile, a parameter the notebook does not
-    declare, a runner parameter set through ``extra``, or a value of the wrong type.
+    declare, a runner parameter set through ``extra``, a value of the wrong type, or a
+    ``smoke`` run into the repository's own folders (:func:`~hosekit.report.check_output_folders`).
     """
     check_profile(profile)
+    check_output_folders(profile, Path(figures_dir), Path(data_dir))
     folder = notebook_folder(notebook_dir)
     notebook = folder / f"{name}.ipynb"
     if not notebook.exists():
@@ -171,6 +199,8 @@ def prepare(name: str, profile: str, figures_dir, data_dir, extra: dict | None =
         problem = _type_mismatch(value, declared[key].get("default", ""))
         if problem:
             raise ValueError(f"notebook {name!r}: parameter {key!r} {problem}")
+    if "show_progress" in declared and "show_progress" not in extra:
+        params["show_progress"] = bool(progress_bars)
     return notebook, params
 
 
@@ -200,14 +230,18 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     which case the executed copy, with the traceback, is still written. ``env`` holds
     environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``); ``show_output`` copies
     the cells' output (a sweep's progress bar, say) to this process's stdout and stderr as they
-    run. ``label`` names a variant in the executed copy's file name.
+    run. ``label`` names a variant in the executed copy's file name. Progress bars inside the
+    notebook are off (``HOSEKIT_PROGRESS=0``, see :func:`hosekit.report.show_progress`) unless
+    ``show_output`` or ``env`` says otherwise.
     """
     import papermill
 
-    notebook, params = prepare(name, profile, figures_dir, data_dir, extra, notebook_dir)
+    notebook, params = prepare(name, profile, figures_dir, data_dir, extra, notebook_dir,
+                               progress_bars=show_output)
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
     out = build_dir / _executed_name(name, label, profile)
+    env = {PROGRESS_ENV: "1" if show_output else "0", **(env or {})}
     with _environment(env):
         papermill.execute_notebook(str(notebook), str(out), parameters=params,
                                    cwd=str(notebook.parent), kernel_name="python3",
@@ -246,8 +280,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("notebooks", nargs="*", help="notebook names (default: all)")
     parser.add_argument("--profile", default="quick", help=f"one of {PROFILES}")
     parser.add_argument("--out", type=Path, default=None,
-                        help="folder holding figures/ and data/ (default: the repository, "
-                             "whose README replication block is then rewritten)")
+                        help="folder holding figures/ and data/ (default: the checkout, "
+                             "whose README replication block is then rewritten; the current "
+                             "directory outside a checkout)")
     parser.add_argument("-p", "--param", action="append", default=[],
                         help="extra notebook parameter name=value (repeatable)")
     parser.add_argument("--params", type=Path, default=None, metavar="FILE.yaml",
@@ -256,14 +291,14 @@ def _parser() -> argparse.ArgumentParser:
                         help="folder for the executed notebooks (default: build/notebooks)")
     parser.add_argument("--notebook-dir", type=Path, default=None,
                         help=f"where the notebooks are (default: ${NOTEBOOK_DIR_ENV} or "
-                             f"notebooks/)")
+                             f"notebooks/ of the checkout)")
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                         help="Dask scheduler for the notebooks' sweeps (sets HOSEKIT_SCHEDULER)")
     parser.add_argument("--workers", type=int, default=None,
                         help="local worker processes per sweep (sets HOSEKIT_WORKERS)")
     parser.add_argument("--cache", type=Path, default=None,
-                        help="sweep result cache folder (sets HOSEKIT_CACHE; "
-                             "default build/cache)")
+                        help="sweep result cache folder (sets HOSEKIT_CACHE; default "
+                             "build/cache of the checkout, else the user cache directory)")
     parser.add_argument("--show-output", action="store_true",
                         help="copy the cells' output (sweep progress, prints) to the terminal")
     parser.add_argument("--list", action="store_true",
@@ -303,7 +338,7 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
                          f"got {args.scheduler!r}")
     common, sections = ({}, {}) if args.params is None else load_parameters(args.params, known)
     command_line = dict(parse_parameter(p) for p in args.param)
-    root = args.out if args.out is not None else REPO_ROOT
+    root = _output_root(args)
     plan = []
     for name in names:
         given = {**common, **sections.get(name, {}), **command_line}
@@ -318,6 +353,11 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
                                 Path(root) / "data", extra, args.notebook_dir)
             plan.append((name, label, extra, params))
     return plan
+
+
+def _output_root(args) -> Path:
+    """``--out``, else the checkout, else the current directory."""
+    return Path(args.out if args.out is not None else CHECKOUT or Path.cwd())
 
 
 def main(argv=None) -> int:
@@ -337,7 +377,7 @@ def main(argv=None) -> int:
                                               (WORKERS_ENV, args.workers),
                                               (CACHE_ENV, args.cache))
            if value is not None}
-    root = args.out if args.out is not None else REPO_ROOT
+    root = _output_root(args)
     figures_dir, data_dir = Path(root) / "figures", Path(root) / "data"
     failures, started = [], time.perf_counter()
     for number, (name, label, extra, params) in enumerate(plan, start=1):
@@ -356,8 +396,8 @@ def main(argv=None) -> int:
             continue
         print(f"[hosekit.run] {title} done in {time.perf_counter() - start:.0f} s -> {out}",
               flush=True)
-    if args.out is None and not failures:  # a failed run must not mix stale rows in
-        update_readme(data_dir=data_dir)
+    if args.out is None and CHECKOUT is not None and not failures:
+        update_readme(CHECKOUT / "README.md", data_dir=data_dir)  # never with stale rows
     elapsed = time.perf_counter() - started
     if failures:
         print(f"[hosekit.run] {len(failures)} of {len(plan)} notebook(s) failed in "

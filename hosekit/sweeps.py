@@ -39,7 +39,9 @@ A result is stored as ``<cache_dir>/<key>.pkl``, ``key`` being a SHA-256 of the 
 qualified name, the canonical configuration, the replicate, the root seed,
 ``hosekit.__version__`` and a digest of the library's sources (:func:`hosekit.code_digest`), so
 a change to any ``hosekit`` module invalidates the cache (seeds do not change). The folder is,
-in order, the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` in the repository.
+in order, the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` of the checkout
+(:func:`checkout_root`); an installed package without a checkout uses the user cache directory
+(``$XDG_CACHE_HOME`` or ``~/.cache``) ``/hosekit/cache``, never its own site-packages.
 Files are written by the submitting process (workers on other machines need no shared disk),
 atomically (temporary file, then rename). Failed jobs are not cached, so the next run retries them.
 
@@ -85,7 +87,26 @@ import numpy as np
 import hosekit
 from hosekit import REPO_ROOT
 
-DEFAULT_CACHE_DIR = REPO_ROOT / "build" / "cache"
+
+def checkout_root() -> Path | None:
+    """The hosekit checkout in use, or ``None``: the folder holding the imported package if it
+    is a checkout (an editable install), else the current directory if it is one (a checkout
+    beside a regular install). A checkout has ``pyproject.toml`` and ``notebooks/``."""
+    for folder in (REPO_ROOT, Path.cwd()):
+        if (folder / "pyproject.toml").is_file() and (folder / "notebooks").is_dir() \
+                and (folder / "hosekit").is_dir():
+            return folder
+    return None
+
+
+def default_cache_dir() -> Path:
+    """``build/cache/`` of the checkout, else ``<user cache dir>/hosekit/cache``."""
+    root = checkout_root()
+    if root is not None:
+        return root / "build" / "cache"
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hosekit" / "cache"
+
+
 SCHEDULER_ENV = "HOSEKIT_SCHEDULER"
 WORKERS_ENV = "HOSEKIT_WORKERS"
 CACHE_ENV = "HOSEKIT_CACHE"
@@ -349,8 +370,9 @@ class SweepResult:
 # --- the cache -------------------------------------------------------------------------------
 
 def cache_folder(cache_dir=None) -> Path:
-    """The cache folder: ``cache_dir``, else ``$HOSEKIT_CACHE``, else ``build/cache/``."""
-    folder = cache_dir or os.environ.get(CACHE_ENV) or DEFAULT_CACHE_DIR
+    """The cache folder: ``cache_dir``, else ``$HOSEKIT_CACHE``, else
+    :func:`default_cache_dir`."""
+    folder = cache_dir or os.environ.get(CACHE_ENV) or default_cache_dir()
     return Path(folder)
 
 

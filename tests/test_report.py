@@ -3,8 +3,19 @@ import math
 import pandas as pd
 import pytest
 
-from hosekit import check_profile
-from hosekit.report import replication_row, update_readme, update_replication, write_table
+from hosekit import REPO_ROOT, check_profile
+from hosekit.report import (
+    build_html_report,
+    check_output_folders,
+    is_wall_time,
+    replication_markdown,
+    replication_row,
+    savefig,
+    show_progress,
+    update_readme,
+    update_replication,
+    write_table,
+)
 
 
 def test_replication_rows_are_replaced_by_key(tmp_path):
@@ -34,3 +45,137 @@ def test_bad_names_and_profiles_are_rejected(tmp_path):
         check_profile("medium")
     with pytest.raises(ValueError, match="table name"):
         write_table([{"a": 1}], "../escape", tmp_path)
+
+
+def test_one_profile_never_replaces_another(tmp_path):
+    update_replication([replication_row("Table 5.3", "success", 73, 0.21, profile="quick")],
+                       tmp_path)
+    update_replication([replication_row("Table 5.3", "success", 73, 0.50, profile="full")],
+                       tmp_path)
+    update_replication([replication_row("Table 5.3", "success", 73, 0.22, profile="quick")],
+                       tmp_path)
+    frame = pd.read_csv(tmp_path / "replication.csv")
+    assert dict(zip(frame["profile"], frame["ours"], strict=True)) == {"quick": 0.22, "full": 0.5}
+    update_replication([replication_row("Table 5.3", "success", 73, 0.1, profile="smoke")],
+                       tmp_path)
+    table = replication_markdown(tmp_path)  # README: quick, then full where it exists
+    assert "smoke" not in table
+    assert table.index("| 0.22 |") < table.index("| 0.5 |")
+
+
+def test_stale_quantities_are_dropped_only_when_asked(tmp_path):
+    update_replication([replication_row("sec_4_7", "old_name", 1, 1.0),
+                        replication_row("sec_4_7", "kept", 1, 2.0),
+                        replication_row("sec_4_7", "old_name", 1, 1.0, profile="full"),
+                        replication_row("other", "old_name", 1, 1.0)], tmp_path)
+    update_replication([replication_row("sec_4_7", "new_name", 1, 3.0)], tmp_path)
+    assert len(pd.read_csv(tmp_path / "replication.csv")) == 5
+    update_replication([replication_row("sec_4_7", "new_name", 1, 3.0),
+                        replication_row("sec_4_7", "kept", 1, 2.5)], tmp_path, drop_stale=True)
+    frame = pd.read_csv(tmp_path / "replication.csv")
+    left = set(zip(frame["item"], frame["quantity"], frame["profile"], strict=True))
+    assert left == {("sec_4_7", "new_name", "quick"), ("sec_4_7", "kept", "quick"),
+                    ("sec_4_7", "old_name", "full"), ("other", "old_name", "quick")}
+
+
+def test_wall_times_go_to_their_own_file(tmp_path):
+    assert is_wall_time("train_time_s_low") and is_wall_time("time_ks")
+    assert is_wall_time("total_wall_time_s") and is_wall_time("training time per episode (ms)")
+    assert is_wall_time("job_time_s") and is_wall_time("seconds_per_configuration")
+    assert not is_wall_time("thesis_time_ks") and not is_wall_time("duration_s")
+    assert not is_wall_time("env_steps") and not is_wall_time("success")
+    table = pd.DataFrame({"algorithm": ["q", "trq"], "success": [0.5, 0.7],
+                          "train_time_s": [1.25, 0.5]})
+    write_table(table, "runs", tmp_path)
+    assert list(pd.read_csv(tmp_path / "runs.csv").columns) == ["algorithm", "success"]
+    assert "train_time_s" in table  # the caller's frame is untouched
+    update_replication([replication_row("Table 5.3", "training time per episode (ms)", 8, 1.7),
+                        replication_row("Table 5.3", "success", 73, 0.2)], tmp_path)
+    assert list(pd.read_csv(tmp_path / "replication.csv")["quantity"]) == ["success"]
+    write_table(table.assign(train_time_s=[2.0, 1.0]), "runs", tmp_path)  # rewritten, not added
+    timings = pd.read_csv(tmp_path / "timings.csv")
+    assert list(timings.columns) == ["table", "row", "column", "value"]
+    runs = timings[timings["table"] == "runs"]
+    assert dict(zip(runs["row"], runs["value"], strict=True)) == {"q": 2.0, "trq": 1.0}
+    assert set(timings.loc[timings["table"] == "replication", "column"]) == {
+        "ours", "ci_low", "ci_high"}
+
+
+def test_wall_time_figures_stay_out_of_figures(tmp_path):
+    import matplotlib.figure
+
+    fig = matplotlib.figure.Figure()
+    fig.add_subplot().plot([0, 1])
+    path = savefig(fig, "curves_wall_time", tmp_path / "figures", wall_time=True)
+    assert path == (tmp_path / "build" / "figures" / "curves_wall_time.png").resolve()
+    assert not (tmp_path / "figures").exists()
+
+
+def test_a_smoke_run_cannot_write_into_the_repository(tmp_path):
+    for figures, data in ((REPO_ROOT / "figures", tmp_path), (tmp_path, REPO_ROOT / "data"),
+                          ("../figures", tmp_path)):
+        if str(figures).startswith(".."):  # the notebooks' default, seen from notebooks/
+            import os
+
+            cwd = os.getcwd()
+            os.chdir(REPO_ROOT / "notebooks")
+        try:
+            with pytest.raises(ValueError, match="smoke.*must write elsewhere"):
+                check_output_folders("smoke", str(figures), str(data))
+        finally:
+            if str(figures).startswith(".."):
+                os.chdir(cwd)
+    assert check_output_folders("quick", REPO_ROOT / "figures", REPO_ROOT / "data")
+    assert check_output_folders("smoke", str(tmp_path / "f"), str(tmp_path / "d"))
+    with pytest.raises(ValueError, match="data_dir must be a non-empty path"):
+        check_output_folders("quick", "figures", "")
+
+
+def test_progress_bars_only_where_someone_watches(monkeypatch):
+    for name in ("HOSEKIT_PROGRESS", "JPY_SESSION_NAME", "VSCODE_PID"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("HOSEKIT_PROGRESS", "0")
+    assert not show_progress(True)
+    monkeypatch.setenv("HOSEKIT_PROGRESS", "1")
+    assert show_progress(True) and not show_progress(False)
+    monkeypatch.delenv("HOSEKIT_PROGRESS")
+    monkeypatch.setenv("JPY_SESSION_NAME", "notebooks/ch4_rl_algorithms.ipynb")  # JupyterLab
+    assert show_progress(True)
+
+
+def test_html_report_has_a_page_per_notebook_and_no_progress_bars(tmp_path):
+    import nbformat
+
+    executed = tmp_path / "notebooks"
+    executed.mkdir()
+    for stem in ("ch2_hose_model.quick", "ch5_single_robot.thesis.smoke"):
+        notebook = nbformat.v4.new_notebook()
+        cell = nbformat.v4.new_code_cell("run()")
+        cell.outputs = [
+            nbformat.v4.new_output("stream", name="stderr",
+                                   text="sweep:  40%|████      | 4/10 [00:01<00:02, 3.1it/s]"),
+            nbformat.v4.new_output("stream", name="stderr", text="TqdmWarning: IProgress not "
+                                   "found. Please update jupyter and ipywidgets."),
+            nbformat.v4.new_output("stream", name="stdout", text="success 0.42\n")]
+        notebook.cells = [nbformat.v4.new_markdown_cell(f"# {stem} title"), cell]
+        nbformat.write(notebook, executed / f"{stem}.ipynb")
+    index = build_html_report(executed, tmp_path / "report")
+    assert index == tmp_path / "report" / "index.html"
+    text = index.read_text()
+    assert 'href="ch2_hose_model.quick.html"' in text and "<td>thesis</td>" in text
+    page = (tmp_path / "report" / "ch5_single_robot.thesis.smoke.html").read_text()
+    assert "success 0.42" in page and "it/s" not in page and "TqdmWarning" not in page
+    with pytest.raises(ValueError, match="no executed notebooks"):
+        build_html_report(tmp_path / "empty", tmp_path / "report")
+
+
+def test_wall_time_rows_of_an_older_file_move_to_timings(tmp_path):
+    pd.DataFrame([replication_row("Table 5.3", "training time per episode (ms)", 8, 1.7),
+                  replication_row("Table 5.3", "success", 73, 0.2)]).to_csv(
+        tmp_path / "replication.csv", index=False)
+    update_replication([replication_row("sec_4_7", "ratio", 1, 0.5)], tmp_path)
+    assert "training time per episode (ms)" not in set(
+        pd.read_csv(tmp_path / "replication.csv")["quantity"])
+    timings = pd.read_csv(tmp_path / "timings.csv")
+    moved = timings[timings["row"] == "Table 5.3|training time per episode (ms)|quick"]
+    assert dict(zip(moved["column"], moved["value"], strict=True))["ours"] == 1.7

@@ -162,3 +162,34 @@ def test_declared_variants_run_once_each_unless_the_command_line_chooses(noteboo
     nbformat.write(notebook, path)
     with pytest.raises(SystemExit):
         _run(tmp_path, "ch1_writes", "--profile", "smoke")
+
+
+def test_a_smoke_run_into_the_repository_is_refused(notebooks, tmp_path, capsys):
+    with pytest.raises(SystemExit) as stopped:
+        main(["ch1_writes", "--profile", "smoke", "--build", str(tmp_path / "build")])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert "repository's own figures/" in err and "--out" in err
+    assert not (tmp_path / "build").exists()
+
+
+def test_without_a_checkout_the_runner_says_where_the_notebooks_went(monkeypatch, capsys):
+    import hosekit.run
+
+    monkeypatch.setattr(hosekit.run, "CHECKOUT", None)
+    monkeypatch.delenv("HOSEKIT_NOTEBOOK_DIR", raising=False)
+    with pytest.raises(SystemExit) as stopped:
+        main(["--list"])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert "installed package" in err and "--notebook-dir" in err
+
+
+def test_batch_runs_turn_the_notebooks_progress_bars_off(notebooks, tmp_path, monkeypatch):
+    monkeypatch.delenv("HOSEKIT_PROGRESS", raising=False)
+    _notebook(notebooks, "ch3_progress", "import os, pathlib\n"
+              "pathlib.Path(data_dir).mkdir(parents=True, exist_ok=True)\n"
+              "pathlib.Path(data_dir, 'progress.txt').write_text("
+              "os.environ.get('HOSEKIT_PROGRESS', 'unset'))")
+    assert _run(tmp_path, "ch3_progress", "--profile", "smoke") == 0
+    assert (tmp_path / "out" / "data" / "progress.txt").read_text() == "0"

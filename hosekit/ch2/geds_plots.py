@@ -11,7 +11,8 @@ from hosekit.plotting import HOSE_COLOR, ROBOT_COLOR, draw_hose
 
 
 def bspline_figure(n_control: int = 7, seed: int = 3):
-    """Fig. 2.9: a cubic B-spline with its control polygon, and its basis functions."""
+    """Fig. 2.9: a cubic B-spline with its control polygon (random ordinates drawn from
+    ``seed``, named in the title), and its basis functions."""
     rng = np.random.default_rng(seed)
     knots = bspline.clamped_knots(n_control, 1.0)
     control = np.column_stack([np.linspace(0, 1, n_control),
@@ -25,8 +26,8 @@ def bspline_figure(n_control: int = 7, seed: int = 3):
         left.annotate(f"p{i}", point, textcoords="offset points", xytext=(4, 6), fontsize=9)
     left.set_xlabel("x")
     left.set_ylabel("y")
-    left.set_title("cubic B-spline")
-    left.legend(loc="best")
+    left.set_title(f"cubic B-spline, {n_control} random control points (seed {seed})")
+    left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, fontsize=8)
     basis = bspline.basis_matrix(knots, u)
     for i in range(n_control):
         right.plot(u, basis[:, i], lw=1.8, label=f"N{i},3")
@@ -34,27 +35,29 @@ def bspline_figure(n_control: int = 7, seed: int = 3):
     right.set_xlabel("u (normalised rest arc length)")
     right.set_ylabel("N_i,3(u)")
     right.set_title("Cox–de Boor basis functions (clamped, uniform)")
-    right.legend(ncol=4, fontsize=8, loc="upper center")
-    right.set_ylim(-0.05, 1.25)
+    right.legend(ncol=4, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15))
+    right.set_ylim(-0.05, 1.05)
     fig.tight_layout()
     return fig, (left, right)
 
 
 def uniform_selection_figure(centerline: np.ndarray, n_control: int = 10):
     """Fig. 2.12: uniform selection of the interpolating points on a sampled hose, and the
-    cubic spline through them."""
+    cubic spline through them (legend below the axes, off the curves)."""
     samples = bspline.uniform_samples(centerline, n_control, snap=True)
     knots, control = bspline.interpolate(samples, bspline.polyline_length(centerline))
     spline = bspline.evaluate(knots, control, np.linspace(0, knots[-1], 400))
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(*centerline.T, color="k", lw=3, label="sampled hose centerline")
     ax.plot(*spline.T, "--", color="#4dabf7", lw=1.5, label="interpolating cubic B-spline")
     ax.plot(*samples.T, "o", color="red", ms=7, label=f"selected points (n = {n_control})")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(loc="best")
-    ax.set_title("uniform selection of the interpolating points")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=3, fontsize=8)
+    length = bspline.polyline_length(centerline)
+    ax.set_title(f"uniform selection of {n_control} interpolating points\n"
+                 f"(equal arc lengths on a {length:.2f} m centerline)", fontsize=10)
     return fig, ax
 
 

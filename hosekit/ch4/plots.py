@@ -136,11 +136,13 @@ def _band(ax, x, frame, color, label, linestyle="-"):
         ax.fill_between(x, mean - half, mean + half, color=color, alpha=0.2, linewidth=0)
 
 
-def plot_test_curves(result: ComparisonResult, x: str = "episode", ax=None, ylim=None):
+def plot_test_curves(result: ComparisonResult, x: str = "episode", ax=None, ylim=None,
+                     legend: bool = True):
     """Greedy test return (mean over test states) against training episodes, cumulative
     training wall time (``x="cum_wall_time_s"``) or simulator steps (``"cum_env_steps"``);
     mean and 95 % CI over seeds; logarithmic x axis (the evaluation before training is off
-    the axis)."""
+    the axis). ``legend=False`` leaves the legend to the caller (one for a grid of panels,
+    outside the data: see :func:`figure_legend`)."""
     labels = {"episode": "training episodes", "cum_wall_time_s": "training wall time [s]",
               "cum_env_steps": "simulator steps (cumulative)"}
     if x not in labels:
@@ -160,8 +162,17 @@ def plot_test_curves(result: ComparisonResult, x: str = "episode", ax=None, ylim
     if ylim is not None:
         ax.set_ylim(*ylim)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    if legend:
+        ax.legend(fontsize=8)
     return fig, ax
+
+
+def figure_legend(fig, ax) -> None:
+    """One legend for the whole figure, from ``ax``'s curves, centred below the panels."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
 
 
 def _per_episode(result, algorithm, column, window):

@@ -246,81 +246,129 @@ def _series_label(row) -> str:
 
 
 def rates_by_reward_figure(summary, rate: str, series=("state_model", "cell_size"),
-                           title: str = ""):
+                           title: str = "", algorithm: str | None = None):
     """Grouped bars: ``rate`` (percent) of each reward system, one bar per ``series`` value
-    (a combination of state model and cell size), with CI error bars over seeds."""
+    (a combination of state model and cell size), with CI error bars over seeds; a bar a series
+    did not run is marked "not run" (never drawn as a zero)."""
     groups = list(summary.groupby(list(series), sort=False))
     rewards = sorted(summary["reward_code"].unique())
     width = 0.8 / max(len(groups), 1)
     fig, ax = plt.subplots(figsize=(9, 3.8))
     x = np.arange(len(rewards))
     for k, (_, group) in enumerate(groups):
+        first = group.iloc[0]
         group = group.set_index("reward_code").reindex(rewards)
-        mean = 100 * group[rate].to_numpy()
-        low = 100 * group[f"{rate}_low"].to_numpy()
-        high = 100 * group[f"{rate}_high"].to_numpy()
+        mean = 100 * group[rate].to_numpy(dtype=float)
+        low = 100 * group[f"{rate}_low"].to_numpy(dtype=float)
+        high = 100 * group[f"{rate}_high"].to_numpy(dtype=float)
         errors = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
-        first = group.dropna(subset=["state_model"]).iloc[0]
-        ax.bar(x + (k - (len(groups) - 1) / 2) * width, mean, width, yerr=errors, capsize=2,
-               label=_series_label(first), error_kw={"lw": 0.8})
+        positions = x + (k - (len(groups) - 1) / 2) * width
+        ax.bar(positions, mean, width, yerr=errors, capsize=2, label=_series_label(first),
+               error_kw={"lw": 0.8})
+        mark_not_run(ax, positions[~np.isfinite(mean)])
     ax.set_xticks(x, [str(r) for r in rewards])
     ax.set_xlabel("reward system (Table 5.1)")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
     ax.set_ylim(0, _top(summary, rate))
-    n_seeds = int(summary["n_seeds"].min())
-    ax.set_title((title + " " if title else "") + f"(95 % CI over {n_seeds} seeds)",
-                 fontsize=10)
-    ax.legend(fontsize=8, ncol=2)
+    what = _what(summary, algorithm)
+    ax.set_title((title + " " if title else "") + f"({what}; 95 % CI)" if what else
+                 (title + " " if title else "") + "(95 % CI over seeds)", fontsize=10)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
     return fig, ax
 
 
 # --- Figs. 5.14-5.19: summaries ---------------------------------------------------------------
 
-def summary_by_reward_figure(summary, rate: str):
-    """Figs. 5.14–5.16: ``rate`` against the reward system, one curve per state model and
-    cell size."""
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for _, group in summary.groupby(["state_model", "cell_size"], sort=False):
-        group = group.sort_values("reward_code")
-        mean = 100 * group[rate].to_numpy()
-        errors = np.vstack([np.nan_to_num(mean - 100 * group[f"{rate}_low"].to_numpy()),
-                            np.nan_to_num(100 * group[f"{rate}_high"].to_numpy() - mean)])
-        ax.errorbar(group["reward_code"], mean, yerr=errors, marker="o", capsize=2, lw=1.4,
-                    label=_series_label(group.iloc[0]))
-    ax.set_xticks(sorted(summary["reward_code"].unique()))
-    ax.set_xlabel("reward system (Table 5.1)")
+def _what(summary, algorithm: str | None) -> str:
+    """``"Q-learning, 5 seeds"``: the algorithm (the ``algorithm`` column, else the argument)
+    and the number of seeds per configuration of ``summary``."""
+    names = sorted(summary["algorithm"].unique()) if "algorithm" in summary else \
+        ([algorithm] if algorithm else [])
+    parts = [", ".join(ALGORITHM_LABELS.get(a, a) for a in names)] if names else []
+    seeds = summary["n_seeds"].dropna().astype(int) if "n_seeds" in summary else []
+    if len(seeds):
+        low, high = int(min(seeds)), int(max(seeds))
+        parts.append(f"{low} seeds" if low == high else f"{low}-{high} seeds")
+    return ", ".join(parts)
+
+
+def mark_not_run(ax, positions, label: str = "not run") -> None:
+    """Write ``label`` upright at the foot of each x position that has no value, so that a
+    missing bar never reads as a zero."""
+    for x in positions:
+        ax.text(x, 0.01, label, rotation=90, ha="center", va="bottom", fontsize=6.5,
+                color="0.4", transform=ax.get_xaxis_transform())
+
+
+def _dodged_points(ax, categories, groups, rate: str, labels, colours=None, markers="osD^v<>p"):
+    """One marker with its CI per category and group, groups side by side (a categorical axis:
+    no line joins two categories). ``groups`` is a list of frames indexed by category; a
+    category a group did not run is left empty."""
+    x = np.arange(len(categories))
+    spread = 0.6 / max(len(groups), 1)
+    for k, (group, label) in enumerate(zip(groups, labels, strict=True)):
+        group = group.reindex(categories)
+        mean = 100 * group[rate].to_numpy(dtype=float)
+        low = 100 * group[f"{rate}_low"].to_numpy(dtype=float)
+        high = 100 * group[f"{rate}_high"].to_numpy(dtype=float)
+        ran = np.isfinite(mean)
+        offset = (k - (len(groups) - 1) / 2) * spread
+        ax.errorbar(x[ran] + offset, mean[ran],
+                    yerr=[np.nan_to_num(mean - low)[ran], np.nan_to_num(high - mean)[ran]],
+                    fmt=markers[k % len(markers)], ls="none", capsize=2, ms=5, lw=1,
+                    color=None if colours is None else colours[k], label=label)
+    return x
+
+
+def summary_by_reward_figure(summary, rate: str, algorithm: str | None = None):
+    """Figs. 5.14–5.16: ``rate`` (percent, 95 % CI over seeds) for each reward system, one
+    marker per state model and cell size. Reward systems are categories: markers, never lines
+    joining them; a series shows only the reward systems it ran, and the axis only those some
+    series ran."""
+    rewards = sorted(summary["reward_code"].unique())
+    series = list(summary.groupby(["state_model", "cell_size"], sort=False))
+    fig, ax = plt.subplots(figsize=(8.5, 4))
+    x = _dodged_points(ax, rewards, [g.set_index("reward_code") for _, g in series], rate,
+                       [_series_label(g.iloc[0]) for _, g in series])
+    ax.set_xticks(x, [str(r) for r in rewards])
+    ax.set_xlim(-0.5, len(rewards) - 0.5)
+    ax.set_xlabel("reward system (Table 5.1; only the systems that ran)")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
     ax.set_ylim(0, _top(summary, rate))
-    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by reward system (95 % CI over seeds)",
-                 fontsize=10)
-    ax.legend(fontsize=8, ncol=2)
+    what = _what(summary, algorithm)
+    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by reward system"
+                 + (f" ({what}; 95 % CI)" if what else " (95 % CI over seeds)"), fontsize=10)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="state, cell",
+              title_fontsize=8)
+    fig.tight_layout()
     return fig, ax
 
 
-def summary_by_state_figure(summary, rate: str):
-    """Figs. 5.17–5.19: ``rate`` against the state model and cell size, one curve per reward
-    system."""
+def summary_by_state_figure(summary, rate: str, algorithm: str | None = None):
+    """Figs. 5.17–5.19: ``rate`` (percent, mean over seeds) for each state model and cell size,
+    one marker per reward system (categories: no lines between them; only what ran)."""
     combos = summary[["state_model", "cell_size"]].drop_duplicates()
     combos = combos.sort_values(["cell_size", "state_model"], ascending=[False, True])
-    names = [f"{m}\n{c:g} m" for m, c in zip(combos["state_model"], combos["cell_size"],
-                                             strict=True)]
-    position = {(m, c): k for k, (m, c) in enumerate(zip(combos["state_model"],
-                                                         combos["cell_size"], strict=True))}
-    fig, ax = plt.subplots(figsize=(8, 4))
-    colors = plt.cm.tab10(np.linspace(0, 1, 10))
-    for k, (code, group) in enumerate(summary.groupby("reward_code")):
-        xs = [position[(m, c)] for m, c in zip(group["state_model"], group["cell_size"],
-                                               strict=True)]
-        order = np.argsort(xs)
-        ax.plot(np.array(xs)[order], 100 * group[rate].to_numpy()[order], "-o",
-                color=colors[k % 10], lw=1.4, ms=4, label=f"reward {code}")
-    ax.set_xticks(range(len(names)), names)
+    keys = list(zip(combos["state_model"], combos["cell_size"], strict=True))
+    names = [f"{m}\n{c:g} m" for m, c in keys]
+    codes = sorted(summary["reward_code"].unique())
+    colours = plt.cm.tab10(np.linspace(0, 1, 10))
+    groups = [g.set_index(["state_model", "cell_size"])
+              for _, g in summary.groupby("reward_code")]
+    fig, ax = plt.subplots(figsize=(8.5, 4))
+    x = _dodged_points(ax, keys, groups, rate, [f"reward {c}" for c in codes],
+                       colours=[colours[k % 10] for k in range(len(codes))])
+    ax.set_xticks(x, names)
+    ax.set_xlim(-0.5, len(keys) - 0.5)
     ax.set_xlabel("state model and discretisation step")
     ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
     ax.set_ylim(0, _top(summary, rate))
-    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by state definition (mean over seeds)",
-                 fontsize=10)
-    ax.legend(fontsize=7, ncol=3)
+    what = _what(summary, algorithm)
+    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by state definition"
+                 + (f" ({what}; 95 % CI)" if what else " (95 % CI over seeds)"), fontsize=10)
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
     return fig, ax
 
 

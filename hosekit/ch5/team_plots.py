@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from hosekit.ch5.plots import mark_not_run
 from hosekit.ch5.team import ALGORITHM_LABELS
 from hosekit.deploy.base import ROBOT_COLOURS
 
@@ -21,10 +22,20 @@ SERIES_COLOURS = {("q_learning", 0.5): "#74c0fc", ("trq", 0.5): "#1864ab",
                   ("q_learning", 0.2): "#ffc078", ("trq", 0.2): "#d9480f"}
 
 
+def _seeds_text(summary) -> str:
+    """``" (3 seeds)"`` (or ``" (2-3 seeds)"``) from ``summary``'s ``n_seeds``, else ``""``."""
+    if "n_seeds" not in summary or summary["n_seeds"].isna().all():
+        return ""
+    low, high = int(summary["n_seeds"].min()), int(summary["n_seeds"].max())
+    return f" ({low} seeds)" if low == high else f" ({low}-{high} seeds)"
+
+
 def rate_bars(summary, rate: str, reward_codes=None, title: str | None = None):
     """Figs. 5.20–5.22: ``rate`` (percent) by reward system, one bar per algorithm and cell
     size present in ``summary`` (grouped by ``cell_size``, ``algorithm``, ``reward_code``),
-    with CI error bars over seeds."""
+    with CI error bars over seeds. Only the reward systems that ran are on the axis (unless
+    ``reward_codes`` names them); a bar a series did not run is marked "not run", never drawn
+    as a zero. The legend sits below the axes, off the bars."""
     if rate not in RATE_TITLES:
         raise ValueError(f"rate must be one of {sorted(RATE_TITLES)}, got {rate!r}")
     codes = sorted(summary["reward_code"].unique()) if reward_codes is None else \
@@ -32,25 +43,27 @@ def rate_bars(summary, rate: str, reward_codes=None, title: str | None = None):
     series = sorted({(a, c) for a, c in zip(summary["algorithm"], summary["cell_size"],
                                             strict=True)}, key=lambda s: (-s[1], s[0]))
     width = 0.8 / max(1, len(series))
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(codes) + 2), 3.8))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(codes) + 2), 4.2))
     x = np.arange(len(codes))
     for k, (algorithm, cell) in enumerate(series):
         rows = summary[(summary["algorithm"] == algorithm) & (summary["cell_size"] == cell)]
         rows = rows.set_index("reward_code")
-        mean = np.array([rows[rate].get(c, np.nan) for c in codes]) * 100
-        low = np.array([rows[f"{rate}_low"].get(c, np.nan) for c in codes]) * 100
-        high = np.array([rows[f"{rate}_high"].get(c, np.nan) for c in codes]) * 100
+        mean = np.array([rows[rate].get(c, np.nan) for c in codes], dtype=float) * 100
+        low = np.array([rows[f"{rate}_low"].get(c, np.nan) for c in codes], dtype=float) * 100
+        high = np.array([rows[f"{rate}_high"].get(c, np.nan) for c in codes], dtype=float) * 100
         error = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
-        ax.bar(x + (k - (len(series) - 1) / 2) * width, mean, width, yerr=error, capsize=2,
+        positions = x + (k - (len(series) - 1) / 2) * width
+        ax.bar(positions, mean, width, yerr=error, capsize=2,
                color=SERIES_COLOURS.get((algorithm, cell), f"C{k}"),
                label=f"{ALGORITHM_LABELS[algorithm]}, {cell:g} m")
+        mark_not_run(ax, positions[~np.isfinite(mean)])
     ax.set_xticks(x, [str(c) for c in codes])
     ax.set_xlabel("reward system (Table 5.1: lead robot only; 200–220: Tables 5.4–5.5)")
     ax.set_ylabel("% of test episodes")
-    ax.set_ylim(0, 118)  # room above 100 % for the legend
-    ax.set_yticks(range(0, 101, 20))
-    ax.set_title(title or f"Two robots: {RATE_TITLES[rate]}")
-    ax.legend(fontsize=7.5, ncol=len(series), loc="upper center", frameon=False)
+    ax.set_ylim(0, 100)
+    ax.set_title(title or f"Two robots: {RATE_TITLES[rate]}{_seeds_text(summary)}")
+    ax.legend(fontsize=7.5, ncol=min(len(series), 4), loc="upper center",
+              bbox_to_anchor=(0.5, -0.2), frameon=False)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return fig, ax
@@ -83,8 +96,11 @@ def _acted(episode: dict, step: int, prefix: str) -> str:
     return f"{prefix}robot {robot + 1} {action}"
 
 
-def episode_figure(episode: dict, n_panels: int = 4):
-    """A greedy test episode of the team: ``n_panels`` snapshots from start to end."""
+def episode_figure(episode: dict, n_panels: int = 4, description: str = ""):
+    """A greedy test episode of the team: ``n_panels`` snapshots from start to end.
+    ``description`` says what is shown (algorithm, reward system, cell, the seed and
+    replicate of the training run) in the title, beside which of the test configurations tried
+    (``episode["searched"]``) this is."""
     last = len(episode["hoses"]) - 1
     steps = sorted(set(np.linspace(0, last, min(n_panels, last + 1)).round().astype(int)))
     fig, axes = plt.subplots(1, len(steps), figsize=(3.1 * len(steps), 3.3), squeeze=False)
@@ -96,8 +112,10 @@ def episode_figure(episode: dict, n_panels: int = 4):
     axes[0, 0].set_ylabel("y (m)")
     axes[0, 0].legend(fontsize=7, loc="lower left")
     reason = f" ({episode['reason']})" if episode["reason"] else ""
-    fig.suptitle(f"Greedy test episode from a fresh configuration: {episode['outcome']}{reason}",
-                 fontsize=10)
+    which = f", test configuration {episode['searched']}" if "searched" in episode else ""
+    shown = f"{description}{which}: " if description or which else ""
+    fig.suptitle(f"Greedy test episode from a fresh configuration ({shown}"
+                 f"{episode['outcome']}{reason})", fontsize=10)
     fig.tight_layout()
     return fig, axes
 
@@ -117,38 +135,41 @@ def episode_frames(episode: dict, dpi: int = 70) -> list[np.ndarray]:
 
 
 def team_size_figure(summary):
-    """Success, compute cost and distinct states visited against the number of robots (one
+    """Success, simulator steps and distinct states visited against the number of robots (one
     line per cell size and algorithm in ``summary``, grouped by ``n_robots``, ``cell_size``,
-    ``algorithm`` with the columns ``success``, ``train_time_s``, ``env_steps``,
-    ``states_visited`` and ``product_states``)."""
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    ``algorithm`` with the columns ``success``, ``env_steps``, ``states_visited`` and
+    ``product_states``). The number of robots is a count, so lines join its values. Training
+    cost is drawn as simulator steps, which a re-run reproduces; the wall times are in
+    ``data/timings.csv``."""
+    fig, axes = plt.subplots(1, 3, figsize=(12.5, 3.8))
     for (cell, algorithm), rows in summary.groupby(["cell_size", "algorithm"]):
         rows = rows.sort_values("n_robots")
         label = f"{ALGORITHM_LABELS[algorithm]}, {cell:g} m"
         n = rows["n_robots"].to_numpy()
-        for ax, column, scale in ((axes[0], "success", 100), (axes[1], "train_time_s", 1),
+        for ax, column, scale in ((axes[0], "success", 100), (axes[1], "env_steps", 1),
                                   (axes[2], "states_visited", 1)):
-            mean = rows[column].to_numpy() * scale
-            low = np.nan_to_num(mean - rows[f"{column}_low"].to_numpy() * scale)
-            high = np.nan_to_num(rows[f"{column}_high"].to_numpy() * scale - mean)
+            mean = rows[column].to_numpy(dtype=float) * scale
+            low = np.nan_to_num(mean - rows[f"{column}_low"].to_numpy(dtype=float) * scale)
+            high = np.nan_to_num(rows[f"{column}_high"].to_numpy(dtype=float) * scale - mean)
             ax.errorbar(n, mean, yerr=[low, high], marker="o", capsize=3, label=label)
         axes[2].plot(n, rows["product_states"], "k--", lw=1,
                      label=f"dense product, {cell:g} m")
     axes[0].set_ylabel("success (% of test episodes)")
     axes[0].set_ylim(0, 100)
-    axes[1].set_ylabel("training wall time (s)")
+    axes[1].set_ylabel("simulator steps while training")
     axes[2].set_ylabel("distinct states")
     axes[2].set_yscale("log")
     for ax in axes:
         ax.set_xlabel("robots on the hose")
         ax.set_xticks(sorted(summary["n_robots"].unique()))
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    axes[2].legend(fontsize=7)
-    axes[0].set_title("success")
-    axes[1].set_title("compute cost")
+    axes[0].set_title("success" + _seeds_text(summary))
+    axes[1].set_title("training cost")
     axes[2].set_title("states visited while training")
-    fig.tight_layout()
+    handles, labels = axes[2].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=min(len(labels), 4),
+               frameon=False)
     return fig, axes
 
 
