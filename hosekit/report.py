@@ -340,16 +340,23 @@ def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
         name, *labels = path.stem.split(".")
         profile = labels[-1] if labels else ""
         variant = ".".join(labels[:-1])
+        failed = any("papermill-error-cell-tag" in c.metadata.get("tags", [])
+                     for c in notebook.cells)
         title = next((c.source.splitlines()[0].lstrip("# ") for c in notebook.cells
-                      if c.cell_type == "markdown" and c.source.strip()), name)
-        parameters = notebook.metadata.get("papermill", {}).get("parameters", {})
-        entries.append((name, variant, profile, title, page.name, parameters))
+                      if c.cell_type == "markdown" and c.source.strip()
+                      and "papermill-error-cell-tag" not in c.metadata.get("tags", [])), name)
+        if failed:
+            title += " (FAILED: see the error cell)"
+        run = notebook.metadata.get("papermill", {})
+        parameters = run.get("parameters", {})
+        executed = str(run.get("end_time") or "")[:16].replace("T", " ")
+        entries.append((name, variant, profile, title, page.name, parameters, executed))
     rows = "\n".join(
         f"<tr><td><a href=\"{html.escape(page)}\">{html.escape(title)}</a></td>"
         f"<td><code>{html.escape(name)}</code></td><td>{html.escape(variant)}</td>"
-        f"<td>{html.escape(profile)}</td><td><code>{html.escape(_parameter_text(params))}"
-        f"</code></td></tr>"
-        for name, variant, profile, title, page, params in entries)
+        f"<td>{html.escape(profile)}</td><td>{html.escape(executed)}</td>"
+        f"<td><code>{html.escape(_parameter_text(params))}</code></td></tr>"
+        for name, variant, profile, title, page, params, executed in entries)
     index = folder / "index.html"
     index.write_text(INDEX_TEMPLATE.format(rows=rows, count=len(entries)), encoding="utf-8")
     return index
@@ -377,7 +384,8 @@ executed by <code>make figures</code> (or <code>python -m hosekit.run</code>), w
 embedded: no Python is needed to read it. {count} page(s); profile <code>quick</code> is the
 default run, <code>full</code> the thesis's scale, <code>smoke</code> the tests' tiny one.</p>
 <table>
-<tr><th>notebook</th><th>file</th><th>variant</th><th>profile</th><th>parameters</th></tr>
+<tr><th>notebook</th><th>file</th><th>variant</th><th>profile</th><th>executed (UTC)</th>
+<th>parameters</th></tr>
 {rows}
 </table>
 </body></html>
