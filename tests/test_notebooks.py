@@ -132,3 +132,57 @@ def test_drawing_calls_are_found_and_conditions_told_apart():
     assert _drawing_calls("for k in ks:\n    savefig(f(k), str(k), d)") == (1, 0)
     assert _drawing_calls("if x:\n    plt.show()\nelse:\n    print('no')") == (0, 1)
     assert _drawing_calls("%matplotlib inline\nplt.show()") == (1, 0)
+
+
+@pytest.mark.parametrize("name", list_notebooks())
+def test_every_parameter_is_typed_and_explained(name):
+    """papermill's parser drops a parameter's type and help silently (a comment holding ``=``,
+    quotes or apostrophes): ``--help-notebook`` must list each one with both."""
+    import papermill
+
+    declared = papermill.inspect_notebook(str(notebook_folder() / f"{name}.ipynb"))
+    assert {"profile", "figures_dir", "data_dir", "seed"} <= set(declared)
+    untyped = [k for k, v in declared.items() if v["inferred_type_name"] in ("None", "")]
+    unexplained = [k for k, v in declared.items() if not v["help"].strip()]
+    assert not untyped and not unexplained, (untyped, unexplained)
+
+
+BAD_PARAMETERS = [
+    ("ch2_hose_model", {"seed": -3}, "seed must be an integer >= 0"),
+    ("ch2_hose_model", {"n_control": 2}, "n_control must be an integer >= 4"),
+    ("ch2_proof_of_concept", {"n_seeds": -2}, "n_seeds must be an integer >= 0"),
+    ("ch2_proof_of_concept", {"heading_noise": -0.1}, "heading_noise"),
+    ("ch4_rl_algorithms", {"n_seeds": -2}, "n_seeds must be an integer >= 0"),
+    ("ch4_rl_algorithms", {"seed": -1}, "seed must be an integer >= 0"),
+]
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("name, bad, message", BAD_PARAMETERS)
+def test_plain_papermill_names_the_bad_parameter(name, bad, message, tmp_path):
+    """papermill passes parameters unchecked; the notebook's check names the bad one (the
+    runner's type checks come on top of this, see tests/test_run.py)."""
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    notebook = notebook_folder() / f"{name}.ipynb"
+    with pytest.raises(PapermillExecutionError) as failed:
+        papermill.execute_notebook(
+            str(notebook), str(tmp_path / "out.ipynb"), cwd=str(notebook.parent),
+            parameters={"profile": "smoke", "figures_dir": str(tmp_path / "figures"),
+                        "data_dir": str(tmp_path / "data"), **bad}, progress_bar=False)
+    assert failed.value.ename == "ValueError" and message in failed.value.evalue
+    assert not (tmp_path / "data").exists()  # stopped before writing anything
+
+
+@pytest.mark.notebook
+def test_plain_papermill_refuses_a_smoke_run_into_the_repository(tmp_path):
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    notebook = notebook_folder() / "ch4_rl_algorithms.ipynb"
+    with pytest.raises(PapermillExecutionError) as failed:
+        papermill.execute_notebook(str(notebook), str(tmp_path / "out.ipynb"),
+                                   cwd=str(notebook.parent), parameters={"profile": "smoke"},
+                                   progress_bar=False)
+    assert "figures_dir '../figures' is the repository's own figures/" in failed.value.evalue

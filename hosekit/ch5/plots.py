@@ -137,9 +137,11 @@ def _workspace(ax, config: TaskConfig, goal):
     ax.set_ylabel("y (m)")
 
 
-def episode_figure(episode: dict, config: TaskConfig):
+def episode_figure(episode: dict, config: TaskConfig, description: str = ""):
     """Fig. 5.2: a greedy test episode (:func:`~hosekit.ch5.single.greedy_episode`):
-    the initial hose (solid), the final hose (dashed) and the robot's successive positions."""
+    the initial hose (solid), the final hose (dashed) and the robot's successive positions.
+    ``description`` (state model, algorithm, the training run's seed and replicate) heads the
+    title."""
     fig, ax = plt.subplots(figsize=(5, 5))
     _workspace(ax, config, episode["goal"])
     hoses, robots = episode["hoses"], episode["robots"]
@@ -149,14 +151,15 @@ def episode_figure(episode: dict, config: TaskConfig):
     for k, xy in enumerate(robots):
         ax.annotate(str(k), xy, xytext=(4, 4), textcoords="offset points", fontsize=8)
     ax.legend(loc="lower left", fontsize=8)
-    ax.set_title(f"Greedy test episode: {' → '.join(episode['actions'])} ({episode['outcome']})",
-                 fontsize=9)
+    head = f"{description}\n" if description else ""
+    ax.set_title(f"{head}Greedy test episode: {' → '.join(episode['actions'])} "
+                 f"({episode['outcome']})", fontsize=9)
     return fig, ax
 
 
-def hose_evolution_figure(episode: dict, config: TaskConfig):
+def hose_evolution_figure(episode: dict, config: TaskConfig, description: str = ""):
     """Fig. 5.3: the hose's evolution during an episode: the initial hose solid, every later
-    hose dotted, arrows for the tip's motion."""
+    hose dotted, arrows for the tip's motion; ``description`` as in :func:`episode_figure`."""
     fig, ax = plt.subplots(figsize=(5, 5))
     _workspace(ax, config, episode["goal"])
     hoses, robots = episode["hoses"], episode["robots"]
@@ -170,7 +173,8 @@ def hose_evolution_figure(episode: dict, config: TaskConfig):
                                                     "lw": 1.5})
     ax.plot(*robots[0], "o", color=ROBOT_COLOR, ms=8, label="robot, start")
     ax.legend(loc="lower left", fontsize=8)
-    ax.set_title("Evolution of the hose during the episode", fontsize=10)
+    ax.set_title((f"{description}\n" if description else "")
+                 + "Evolution of the hose during the episode", fontsize=10)
     return fig, ax
 
 
