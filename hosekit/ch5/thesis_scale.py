@@ -35,8 +35,9 @@ from hosekit.ch5.protocol import greedy_outcomes
 from hosekit.ch5.single import THESIS_TABLE_5_3, DeployRun
 from hosekit.deploy import HoseDeployEnv
 from hosekit.stats import wilson_interval
+from hosekit.sweeps import default_cache_dir
 
-CHECKPOINT_DIR = REPO_ROOT / "build" / "checkpoints"
+CHECKPOINT_DIR = default_cache_dir().parent / "checkpoints"
 """Where :func:`run_at_scale` keeps its checkpoints by default."""
 
 
