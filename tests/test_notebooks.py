@@ -19,7 +19,7 @@ from hosekit.run import execute, list_notebooks, notebook_folder, variants
 
 DRAWS = ("savefig", "show")
 """Calls that draw a figure in a cell: ``savefig(fig, ...)`` and ``plt.show()``."""
-PROGRESS_PENDING = {"ch3_consensus_control"}
+PROGRESS_PENDING: set[str] = set()
 """Notebooks whose sweeps still draw bars in a batch run (no ``show_progress`` parameter yet):
 their progress check is an expected failure until they take one."""
 PROGRESS_TEXT = re.compile(r"\d+%\|.*\||it/s\]|s/it\]|TqdmWarning|IProgress not found")
