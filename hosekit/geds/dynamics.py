@@ -116,6 +116,64 @@ def _band_solve(a, n, bw, x):
 
 
 @njit(cache=True)
+def _single_coordinate_constraints(cons, rhs, n, nc, fixed, value, saved_r):
+    """Mark the constraints on a single coordinate (``fixed[k]`` its index, else left as it
+    is), with the value they fix it to and the residual row they replace."""
+    for k in range(nc):
+        count = 0
+        dof = -1
+        for s in range(n):
+            if cons[k, s] != 0.0:
+                count += 1
+                dof = s
+        if count == 1:
+            fixed[k] = dof
+            value[k] = rhs[n + k] / cons[k, dof]
+            saved_r[k] = rhs[dof]
+
+
+@njit(cache=True)
+def _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_general,
+                           is_fixed, target, schur, mu):
+    """The common end of :func:`_schur_solve` and :func:`_schur_resolve`: solve with the banded
+    factor held in ``factor[:n]`` (columns ``factor[n + g]`` for the general constraints), the
+    Schur complement of the general constraints, and the multipliers of the fixed ones."""
+    _band_solve(factor, n, BAND, rhs[:n])
+    if n_general > 0:
+        for gi in range(n_general):
+            g = general[gi]
+            acc = -target[gi]
+            for s in range(n):
+                if not is_fixed[s]:
+                    acc += cons[g, s] * rhs[s]
+            mu[gi] = acc
+            for hi in range(n_general):
+                dot = 0.0
+                for s in range(n):
+                    if not is_fixed[s]:
+                        dot += cons[g, s] * factor[n + general[hi], s]
+                schur[gi, hi] = dot
+        if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
+            return False
+        for gi in range(n_general):
+            g = general[gi]
+            for s in range(n):
+                rhs[s] -= factor[n + g, s] * mu[gi]
+            rhs[n + g] = mu[gi]
+    for k in range(nc):
+        d = fixed[k]
+        if d < 0:
+            continue
+        acc = saved_r[k]
+        for s in range(n):
+            acc -= factor[n + k, s] * rhs[s]
+        for gi in range(n_general):
+            acc -= cons[general[gi], d] * rhs[n + general[gi]]
+        rhs[n + k] = acc / cons[k, d]
+    return True
+
+
+@njit(cache=True)
 def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed, target,
                  schur, mu):
     """Solve the KKT system with banded Cholesky of K (same unknowns as the dense solve).
@@ -129,17 +187,7 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
     fixed[:] = -1
     value[:] = 0.0
     saved_r[:] = 0.0
-    for k in range(nc):
-        count = 0
-        dof = -1
-        for s in range(n):
-            if cons[k, s] != 0.0:
-                count += 1
-                dof = s
-        if count == 1:
-            fixed[k] = dof
-            value[k] = rhs[n + k] / cons[k, dof]
-            saved_r[k] = rhs[dof]
+    _single_coordinate_constraints(cons, rhs, n, nc, fixed, value, saved_r)
     for k in range(nc):  # keep K's rows of the fixed coordinates for their multipliers
         d = fixed[k]
         if d >= 0:
@@ -181,39 +229,8 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
                 kkt[n + g, s] = cons[g, s]
         target[gi] = acc
         _band_solve(kkt, n, BAND, kkt[n + g, :n])
-    _band_solve(kkt, n, BAND, rhs[:n])
-    if n_general > 0:
-        for gi in range(n_general):
-            g = general[gi]
-            acc = -target[gi]
-            for s in range(n):
-                if not is_fixed[s]:
-                    acc += cons[g, s] * rhs[s]
-            mu[gi] = acc
-            for hi in range(n_general):
-                dot = 0.0
-                for s in range(n):
-                    if not is_fixed[s]:
-                        dot += cons[g, s] * kkt[n + general[hi], s]
-                schur[gi, hi] = dot
-        if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
-            return False
-        for gi in range(n_general):
-            g = general[gi]
-            for s in range(n):
-                rhs[s] -= kkt[n + g, s] * mu[gi]
-            rhs[n + g] = mu[gi]
-    for k in range(nc):
-        d = fixed[k]
-        if d < 0:
-            continue
-        acc = saved_r[k]
-        for s in range(n):
-            acc -= kkt[n + k, s] * rhs[s]
-        for gi in range(n_general):
-            acc -= cons[general[gi], d] * rhs[n + general[gi]]
-        rhs[n + k] = acc / cons[k, d]
-    return True
+    return _schur_back_substitute(kkt, rhs, cons, n, nc, fixed, saved_r, general, n_general,
+                                  is_fixed, target, schur, mu)
 
 
 @njit(cache=True)
@@ -229,17 +246,7 @@ def _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general, is_
     small Schur system is singular.
     """
     fixed[:] = -1
-    for k in range(nc):
-        count = 0
-        dof = -1
-        for s in range(n):
-            if cons[k, s] != 0.0:
-                count += 1
-                dof = s
-        if count == 1:
-            fixed[k] = dof
-            value[k] = rhs[n + k] / cons[k, dof]
-            saved_r[k] = rhs[dof]
+    _single_coordinate_constraints(cons, rhs, n, nc, fixed, value, saved_r)
     is_fixed[:] = False
     for k in range(nc):
         d = fixed[k]
@@ -263,39 +270,8 @@ def _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general, is_
             if is_fixed[s]:
                 acc -= cons[g, s] * rhs[s]
         target[gi] = acc
-    _band_solve(factor, n, BAND, rhs[:n])
-    if n_general > 0:
-        for gi in range(n_general):
-            g = general[gi]
-            acc = -target[gi]
-            for s in range(n):
-                if not is_fixed[s]:
-                    acc += cons[g, s] * rhs[s]
-            mu[gi] = acc
-            for hi in range(n_general):
-                dot = 0.0
-                for s in range(n):
-                    if not is_fixed[s]:
-                        dot += cons[g, s] * factor[n + general[hi], s]
-                schur[gi, hi] = dot
-        if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
-            return False
-        for gi in range(n_general):
-            g = general[gi]
-            for s in range(n):
-                rhs[s] -= factor[n + g, s] * mu[gi]
-            rhs[n + g] = mu[gi]
-    for k in range(nc):
-        d = fixed[k]
-        if d < 0:
-            continue
-        acc = saved_r[k]
-        for s in range(n):
-            acc -= factor[n + k, s] * rhs[s]
-        for gi in range(n_general):
-            acc -= cons[general[gi], d] * rhs[n + general[gi]]
-        rhs[n + k] = acc / cons[k, d]
-    return True
+    return _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_general,
+                                  is_fixed, target, schur, mu)
 
 
 @njit(cache=True)
@@ -460,6 +436,26 @@ MIN_STEP = 1.0 / 4096.0
 N_MODIFY = 8
 """Attempts at a descent direction per Newton iteration: the exact Hessian, the projected one,
 then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
+
+
+@njit(cache=True)
+def _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights, stretch_k, bend_k,
+                 kappa0, grad, hess, parts, max_strain, iterations):
+    """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
+    strain check; returns ``iterations``, or ``OVERSTRETCHED``."""
+    if not static:
+        for i in range(p.shape[0]):
+            for c in range(2):
+                v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
+    # the strain of the last evaluation stands for the converged state when it was evaluated
+    # there (backward Euler, static); the midpoint scheme evaluated the midpoint, so check the
+    # end state itself
+    if theta != 1.0:
+        _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
+                   parts, True)
+    if parts[2] > max_strain:
+        return OVERSTRETCHED
+    return iterations
 
 
 @njit(cache=True)
@@ -659,20 +655,8 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         if largest < tol:
             for r in range(n):
                 p_new[r // 2, r % 2] += rhs[r]
-            if not static:
-                for i in range(n_ctrl):
-                    for c in range(2):
-                        v_new[i, c] = ((p_new[i, c] - p[i, c]) / h
-                                       - (1.0 - theta) * v[i, c]) / theta
-            # the strain of the last evaluation stands for the converged state when it was
-            # evaluated there (backward Euler, static); the midpoint scheme evaluated the
-            # midpoint, so check the end state itself
-            if theta != 1.0:
-                _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad,
-                           hess, parts, True)
-            if parts[2] > max_strain:
-                return OVERSTRETCHED
-            return it + 1
+            return _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights,
+                                stretch_k, bend_k, kappa0, grad, hess, parts, max_strain, it + 1)
         # backtracking line search along dp (rhs[:n]) on the merit phi + rho |C p - b|_1
         p_base[:, :] = p_new
         base = phi + rho * violation
@@ -695,17 +679,8 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
             if alpha < MIN_STEP:
                 return NEWTON_FAILED
         if finishing and alpha == 1.0:  # the predicted last update, taken in full
-            if not static:
-                for i in range(n_ctrl):
-                    for c in range(2):
-                        v_new[i, c] = ((p_new[i, c] - p[i, c]) / h
-                                       - (1.0 - theta) * v[i, c]) / theta
-            if theta != 1.0:
-                _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad,
-                           hess, parts, True)
-            if parts[2] > max_strain:
-                return OVERSTRETCHED
-            return it + 1
+            return _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights,
+                                stretch_k, bend_k, kappa0, grad, hess, parts, max_strain, it + 1)
     return NEWTON_FAILED
 
 
