@@ -303,3 +303,19 @@ def readings_side_by_side(data_dir) -> pd.DataFrame | None:
         part = part.rename(columns={c: f"{c}_{reading}" for c in part.columns if c not in keys})
         both = both.merge(part, on=keys, how="outer")
     return both
+
+
+def thesis_scale_table(data_dir) -> pd.DataFrame | None:
+    """The runs of :mod:`hosekit.ch5.thesis_scale` (profile ``full``) recorded in ``data_dir``:
+    our success beside the thesis's at the thesis's own episode counts, with wall times; None if
+    none was recorded."""
+    from pathlib import Path
+
+    path = Path(data_dir) / "ch5_thesis_scale.csv"
+    if not path.exists():
+        return None
+    frame = pd.read_csv(path)
+    columns = ["reading", "state_model", "algorithm", "seed", "status", "episodes",
+               "thesis_episodes", "thesis_success", "success", "success_low", "success_high",
+               "failure", "inconclusive", "train_time_s", "thesis_time_s", "n_validation"]
+    return frame[[c for c in columns if c in frame.columns]]
