@@ -100,3 +100,22 @@ def test_the_hose_length_study_reports_a_hose_algorithm_5_1_cannot_lay():
     assert len(one_metre) == 2  # lead and middle robot
     assert np.allclose(one_metre[["executed", "blocked", "strain_cap", "collision",
                                   "other"]].sum(axis=1), 1.0)
+
+
+def test_a_complete_thesis_scale_run_becomes_full_profile_rows(tmp_path):
+    from hosekit.ch5.thesis_scale import record_replication
+
+    run = {"reading": "thesis", "state_model": "X1", "algorithm": "trq", "seed": 0,
+           "episodes": 17_390_000, "thesis_episodes": 17_390_000, "status": "complete",
+           "success": 0.8, "success_low": 0.77, "success_high": 0.82, "thesis_success": 0.79,
+           "failure": 0.1, "failure_low": 0.08, "failure_high": 0.12, "thesis_failure": 0.19,
+           "inconclusive": 0.1, "inconclusive_low": 0.08, "inconclusive_high": 0.12,
+           "thesis_inconclusive": 0.02}
+    partial = {**run, "state_model": "X2", "status": "partial"}
+    pd.DataFrame([run, partial]).to_csv(tmp_path / "ch5_thesis_scale.csv", index=False)
+    rows = record_replication(tmp_path)
+    assert len(rows) == 4 and {r["profile"] for r in rows} == {"full"}
+    assert {r["item"] for r in rows} == {"Table 5.3 (X1, TRQ-learning)"}  # partial left out
+    written = pd.read_csv(tmp_path / "replication.csv")
+    success = written[written.quantity == "success rate (%) [thesis reading]"].iloc[0]
+    assert success.ours == pytest.approx(80.0) and success.thesis == pytest.approx(79.0)

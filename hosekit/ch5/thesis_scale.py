@@ -150,6 +150,34 @@ def _append(path: Path, rows: pd.DataFrame, keys: list[str]) -> None:
     rows.to_csv(path, index=False)
 
 
+def record_replication(data_dir) -> list[dict]:
+    """Replication rows (profile ``full``, reading in the quantity) of every complete run in
+    ``data_dir/ch5_thesis_scale.csv``, written to ``data_dir/replication.csv``; returns them."""
+    from hosekit.ch5.protocol import ALGORITHM_LABELS, tag_rows
+    from hosekit.report import replication_row, update_replication
+
+    path = Path(data_dir) / "ch5_thesis_scale.csv"
+    if not path.exists():
+        return []
+    rows = []
+    for _, run in pd.read_csv(path).iterrows():
+        if run.status != "complete" or THESIS_TABLE_5_3[run.state_model]["algorithm"] \
+                != run.algorithm:
+            continue
+        item = f"Table 5.3 ({run.state_model}, {ALGORITHM_LABELS[run.algorithm]})"
+        part = [replication_row(item, f"{rate} rate (%)", 100 * run[f"thesis_{rate}"],
+                                100 * run[rate], 100 * run[f"{rate}_low"],
+                                100 * run[f"{rate}_high"], 1, "full")
+                for rate in ("success", "failure", "inconclusive")]
+        part.append(replication_row(item, "training episodes (thousands)",
+                                    run.thesis_episodes / 1000, run.episodes / 1000,
+                                    n_seeds=1, profile="full"))
+        rows += tag_rows(part, run.reading)
+    if rows:
+        update_replication(rows, data_dir)
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hosekit.ch5.thesis_scale",
                                      description=__doc__.split("\n\n")[0])
@@ -195,6 +223,7 @@ def main(argv=None) -> int:
     _append(args.data / "ch5_thesis_scale.csv", pd.DataFrame([row]), list(keys))
     _append(args.data / "ch5_thesis_scale_curves.csv",
             result["curve"].assign(**keys), list(keys))
+    record_replication(args.data)
     print(f"{config.label} ({args.reading}): success {result['success']:.3f} after "
           f"{result['episodes']:,} episodes, {result['train_time_s']:.0f} s of training "
           f"({time.perf_counter() - tic:.0f} s this session)")
