@@ -20,6 +20,13 @@ def _plt():
     return plt
 
 
+def _axes(ax, figsize):
+    """``(fig, ax)``: the figure of a given ``ax``, else a new figure of ``figsize`` inches."""
+    if ax is None:
+        return _plt().subplots(figsize=figsize)
+    return ax.figure, ax
+
+
 def _legend_right(ax, **kwargs):
     """A legend outside the axes, to their right."""
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8,
@@ -37,11 +44,7 @@ def plot_path(path, spacing=None, n_robots=None, ax=None):
 
     If ``spacing`` and ``n_robots`` are given, also the initial formation ``psi_H(0, L, i)``.
     """
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (5.5, 4.5))
     s = np.linspace(0.0, path.length, 600)
     xy = path.point(s)
     ax.plot(xy[:, 0], xy[:, 1], color="0.3", lw=2, label="path H(s)")
@@ -67,11 +70,7 @@ def plot_path(path, spacing=None, n_robots=None, ax=None):
 def plot_scene(path, trace, sample, ax=None):
     """Fig. 3.1: robots (green), their references ``H(s_i)`` (red) and the goal at one sample of
     a :class:`hosekit.ch3.experiments.Trace`; the hose drawn as straight segments."""
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (6, 4.5))
     s = np.linspace(-0.3, path.length, 600)
     xy = path.point(s)
     ax.plot(xy[:, 0], xy[:, 1], "--", color="0.6", lw=1, label="path H(s)")
@@ -98,11 +97,7 @@ def plot_scene(path, trace, sample, ax=None):
 
 def plot_consensus_estimates(consensus_trace, loss_probability, ax=None):
     """Fig. 3.2: each robot's local estimate ``xi_i`` over time (minus the drift ``v t``)."""
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 4))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (6.5, 4))
     t = consensus_trace.times
     drift = consensus_trace.truth - consensus_trace.truth[0]
     for i, color in enumerate(_robot_colors(consensus_trace.estimates.shape[1])):
@@ -117,11 +112,7 @@ def plot_consensus_estimates(consensus_trace, loss_probability, ax=None):
 
 def plot_messages(consensus_trace, n_robots, ax=None):
     """Fig. 3.3: messages delivered at each step (out of ``n (n - 1)`` sent)."""
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 3))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (6.5, 3))
     t = consensus_trace.times[1:]
     ax.vlines(t, 0, consensus_trace.delivered, color="tab:blue", lw=0.8)
     ax.set_xlabel("time (s)")
@@ -193,11 +184,7 @@ def plot_block_diagram():
 
 def plot_reference_error(trace, title, ax=None):
     """Figs. 3.6, 3.8, 3.10, 3.12: ``|P_i - H(s_i)|`` over time for every robot."""
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (6.5, 3.8))
     error = trace.reference_error
     for i, color in enumerate(_robot_colors(error.shape[1])):
         ax.plot(trace.times, 100 * error[:, i], color=color, label=f"robot {i}")
@@ -211,11 +198,7 @@ def plot_reference_error(trace, title, ax=None):
 
 def plot_distances(trace, spacing, title, ax=None):
     """Figs. 3.7, 3.9, 3.11, 3.13: ``|P_i - P_{i+1}|`` over time for every pair, and ``L``."""
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    else:
-        fig = ax.figure
+    fig, ax = _axes(ax, (6.5, 3.8))
     distances = trace.distances
     for i, color in enumerate(_robot_colors(distances.shape[1])):
         ax.plot(trace.times, 100 * distances[:, i], color=color, label=f"robots {i}–{i + 1}")

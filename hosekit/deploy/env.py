@@ -7,7 +7,7 @@ import numpy as np
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.rewards import reward
 from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, TaskConfig
-from hosekit.deploy.states import encode
+from hosekit.deploy.states import decode, encode
 
 
 class HoseDeployEnv(HoseTaskEnv):
@@ -94,8 +94,6 @@ class HoseDeployEnv(HoseTaskEnv):
 
     def decode(self, state: int) -> dict:
         """The state model's variables of an observation (inverse of the encoding)."""
-        from hosekit.deploy.states import decode
-
         return dict(zip(self.config.variables, decode(state, self.config.radices), strict=True))
 
     def _targets(self, action: int):

@@ -324,7 +324,6 @@ class TeamConfig(TaskSettings):
         for two robots at 0.5 m."""
         return math.prod(self.radices)
 
-    product_states = n_states
 
     @property
     def step_limit(self) -> int:

@@ -194,11 +194,6 @@ class HoseTeamEnv(HoseTaskEnv):
                           "i": i, "c": c, "V": flags, "pg": self.cell(self.goal)}
         return encode(self.state_tuple(self.variables), self.config.radices)
 
-    def perceive(self) -> dict:
-        """The state variables of the current configuration (continuous geometry)."""
-        self._encode(self.polyline())
-        return self.variables
-
     @staticmethod
     def state_tuple(variables: dict) -> tuple:
         """(turn, pr1, i, c, Vr1, pr2, Vr2, ..., prn, Vrn, pg): §5.8's X with the turn first."""
