@@ -57,6 +57,9 @@ CHECKOUT = checkout_root()
 package run outside one."""
 BUILD_DIR = Path(CHECKOUT or Path.cwd()) / "build" / "notebooks"
 NOTEBOOK_DIR_ENV = "HOSEKIT_NOTEBOOK_DIR"
+DASK_WORKERS = 32
+"""Dask workers ``--estimate`` assumes unless ``--dask-workers`` says (our choice: a few
+machines' cores)."""
 RUNNER_PARAMETERS = ("profile", "figures_dir", "data_dir")
 """Set by the runner itself (``--profile``, ``--out``), never by ``-p`` or a YAML file."""
 
@@ -303,6 +306,13 @@ def _parser() -> argparse.ArgumentParser:
                         help="copy the cells' output (sweep progress, prints) to the terminal")
     parser.add_argument("--list", action="store_true",
                         help="list the notebooks and their parameters, run nothing")
+    parser.add_argument("--estimate", action="store_true",
+                        help="print what each notebook run costs (training and test episodes, "
+                             "simulator steps, wall time on 1 core, on the local cores and on "
+                             "--dask-workers workers) from a short timed sample; run nothing")
+    parser.add_argument("--dask-workers", type=int, default=DASK_WORKERS, metavar="N",
+                        help=f"Dask workers the estimate assumes (default {DASK_WORKERS}; one "
+                             f"single-threaded worker per core, as fast as this machine's)")
     return parser
 
 
@@ -331,6 +341,8 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
     unknown = [n for n in names if n not in known]
     if unknown:
         raise ValueError(f"unknown notebook(s) {unknown}; known: {known}")
+    if args.dask_workers < 1:
+        raise ValueError(f"--dask-workers must be a positive integer, got {args.dask_workers}")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be a positive integer, got {args.workers}")
     if args.scheduler is not None and ":" not in args.scheduler:
@@ -355,6 +367,78 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
     return plan
 
 
+def plan_reference(notebook: Path) -> str | None:
+    """The notebook's plan function (metadata ``hosekit.plan``, ``"module:function"``: see
+    :mod:`hosekit.costs`), or ``None`` if it names none."""
+    import nbformat
+
+    return nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {}).get("plan")
+
+
+def local_cores() -> int:
+    """The local worker processes a sweep uses: ``$HOSEKIT_WORKERS`` if set, else the cores
+    this process may run on."""
+    from hosekit.sweeps import _worker_count
+
+    return _worker_count(None)
+
+
+def print_estimate(plan, args, out=None) -> int:
+    """Print, per notebook run of ``plan``, the counts its profile implies and the wall time
+    expected on 1 core, on the local cores and on ``args.dask_workers`` Dask workers, from a
+    short timed sample (see :mod:`hosekit.costs`). Runs none of the notebooks' cells and
+    writes no file; a notebook without a plan function gets a "no estimate" line."""
+    from hosekit import costs
+
+    out = out or sys.stdout
+    cores = args.workers or local_cores()
+    workers = args.dask_workers
+    started = time.perf_counter()
+    runs, samples = [], {}
+    for name, label, _, params in plan:
+        title = f"{name} [{label}]" if label else name
+        reference = plan_reference(notebook_folder(args.notebook_dir) / f"{name}.ipynb")
+        if reference is None:
+            runs.append((title, None, "no estimate: the notebook names no plan function "
+                                      "(metadata hosekit.plan)"))
+            continue
+        items = costs.plan_function(reference)(**params)
+        runs.append((title, items, None))
+    probes = costs.probes_of([item for _, items, _ in runs if items for item in items])
+    costs.measure(probes, progress=True, known=samples)
+    sampled = time.perf_counter() - started
+    header = (f"{'notebook run':<34} {'train ep.':>9} {'test ep.':>9} {'sim steps':>9} "
+              f"{'1 core':>8} {f'{cores} cores':>8} {f'{workers} Dask':>8}")
+    print(f"[hosekit.run] estimate for profile {args.profile!r} on this machine "
+          f"({sampled:.0f} s of timed samples)", file=out)
+    print(header, file=out)
+    totals = [0, 0, 0.0, 0.0, 0.0, 0.0]
+    models = []
+    for title, items, reason in runs:
+        if items is None:
+            print(f"{title:<34} {reason}", file=out)
+            continue
+        result = costs.estimate(items, samples)
+        times = (result.seconds_serial, result.wall_time(cores), result.wall_time(workers))
+        print(f"{title:<34} {costs.count(result.episodes):>9} {costs.count(result.tests):>9} "
+              f"{costs.count(result.sim_steps):>9} "
+              + " ".join(f"{costs.duration(t):>8}" for t in times), file=out)
+        for k, value in enumerate((result.episodes, result.tests, result.sim_steps, *times)):
+            totals[k] += value
+        models += result.models
+    print(f"{'all':<34} {costs.count(totals[0]):>9} {costs.count(totals[1]):>9} "
+          f"{costs.count(totals[2]):>9} "
+          + " ".join(f"{costs.duration(t):>8}" for t in totals[3:]), file=out)
+    print(f"Measured: the seconds per unit of {len(samples)} kinds of work, timed just now "
+          f"(units run serially, one core). Counted: episodes and jobs, from the profile's "
+          f"sizes. Wall time on w workers: each sweep's jobs longest first on w free cores as "
+          f"fast as this one; kernel start, plotting and file output are not counted.",
+          file=out)
+    for note in dict.fromkeys(models):
+        print(f"Modeled: {note}.", file=out)
+    return 0
+
+
 def _output_root(args) -> Path:
     """``--out``, else the checkout, else the current directory."""
     return Path(args.out if args.out is not None else CHECKOUT or Path.cwd())
@@ -372,6 +456,8 @@ def main(argv=None) -> int:
             declared = declared_parameters(notebook_folder(args.notebook_dir) / f"{name}.ipynb")
             print(f"{name}: " + ", ".join(f"{k}={v.get('default')}" for k, v in declared.items()))
         return 0
+    if args.estimate:
+        return print_estimate(plan, args)
 
     env = {key: str(value) for key, value in ((SCHEDULER_ENV, args.scheduler),
                                               (WORKERS_ENV, args.workers),

@@ -148,6 +148,15 @@ def sensitivity_configs(base: DeployRun, forces, moduli) -> list[DeployRun]:
             for force in forces for modulus in moduli]
 
 
+SENSITIVITY_VALUES = {
+    "smoke": ((10.0, 100.0), (5.0e6,)),
+    "quick": ((10.0, 25.0, 100.0), (5.0e6, 1.0e6)),
+    "full": ((10.0, 25.0, 100.0), (5.0e6, 1.0e6)),
+}
+"""Robot force limits (N) and Young's moduli (Pa) of the force and stiffness study per profile
+(our choice; the physical reading only)."""
+
+
 def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     """Train one agent by the protocol of §5.3/§5.6 and test it; the job of a sweep.
 

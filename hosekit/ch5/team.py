@@ -32,10 +32,11 @@ from hosekit.agents import make_agent
 from hosekit.ch5 import protocol
 from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
 from hosekit.deploy.base import FORCE_LIMIT, HOSE_OUT, SELF_CROSSING, SIMULATOR_ERROR, STRAIN_CAP
-from hosekit.deploy.settings import TeamConfig
+from hosekit.deploy.settings import TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
+from hosekit.sweeps import grid
 
 FAILURE_KINDS = {
     FORCE_LIMIT: "blocked",
@@ -89,6 +90,67 @@ class TeamRun(LearningRun):
     def __post_init__(self):
         super().__post_init__()
         validate.integer("state_capacity", self.state_capacity, 1)
+
+
+TEAM_SIZES = {  # our choice: run sizes per profile ("full" is the thesis's breadth, not its length)
+    "smoke": {"rewards_05": [210, 220], "rewards_02": [210], "episodes_05": 60,
+              "episodes_02": 30, "validation": 10, "seeds": 2, "team_sizes": [2, 3],
+              "capacity": 20_000, "feasibility": 5, "lengths": [1.0, 1.5],
+              "ceiling_05": 5, "ceiling_02": 3, "ceiling_nodes": 500},
+    "quick": {"rewards_05": [10, 30, 200, 210, 220], "rewards_02": [30, 210],
+              "episodes_05": 2000, "episodes_02": 1000, "validation": 100, "seeds": 3,
+              "team_sizes": [2, 3, 4], "capacity": 200_000, "feasibility": 100,
+              "lengths": [1.0, 1.5, 2.0], "ceiling_05": 200, "ceiling_02": 50,
+              "ceiling_nodes": 2000},
+    "full": {"rewards_05": list(TEAM_REWARD_CODES_ALL), "rewards_02": list(TEAM_REWARD_CODES_ALL),
+             "episodes_05": 1_000_000, "episodes_02": 1_000_000, "validation": 1000,
+             "seeds": 10, "team_sizes": [2, 3, 4], "capacity": 2_000_000,
+             "feasibility": 1000, "lengths": [1.0, 1.5, 2.0], "ceiling_05": 1000,
+             "ceiling_02": 400, "ceiling_nodes": 20_000},
+}
+"""Run sizes of ``notebooks/ch5_two_robots.ipynb`` per profile: reward systems at 0.5 m and
+0.2 m cells, training episodes at each, validation episodes, seeds, team sizes, Q-table rows,
+configurations of the move-feasibility study, hose lengths, ceiling configurations per cell
+size and the ceiling planner's node budget."""
+
+TEAM_ALGORITHMS = ("q_learning", "trq")
+"""The algorithms the two-robot study compares (thesis §5.9)."""
+
+
+def sized_base(reading_base: TeamRun, sizes: dict) -> TeamRun:
+    """The notebook's base run: ``reading_base`` with the profile's validation episodes and
+    Q-table rows."""
+    return reading_base.replace(n_validation=sizes["validation"],
+                                state_capacity=sizes["capacity"])
+
+
+def sweep_configs(base: TeamRun, sizes: dict, label: str) -> list[TeamRun]:
+    """Every training run of the two-robot notebook, in its order: the team sizes (TRQ #210
+    at 0.2 m), the two-robot grid of reward systems × algorithms at both cell sizes, and, under
+    the physical reading (``label``), TRQ #210 without the force limit. Team sizes come first
+    so that their wall times are measured under similar load; the two-robot TRQ #210 runs are
+    shared by both studies."""
+    configs = grid(base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"]),
+                   reward_code=sizes["rewards_05"], algorithm=list(TEAM_ALGORITHMS))
+    configs += grid(base.replace(cell_size=0.2, n_episodes=sizes["episodes_02"]),
+                    reward_code=sizes["rewards_02"], algorithm=list(TEAM_ALGORITHMS))
+    team_configs = grid(base.replace(cell_size=0.2, n_episodes=sizes["episodes_02"],
+                                     reward_code=210, algorithm="trq"),
+                        n_robots=sizes["team_sizes"])
+    force_configs = [base.replace(cell_size=cell, n_episodes=sizes[key], reward_code=210,
+                                  algorithm="trq", robot_max_force=1e12)
+                     for cell, key in ((0.5, "episodes_05"), (0.2, "episodes_02"))
+                     if label == "physical"]  # the force limit is the physical reading's
+    return list(dict.fromkeys(team_configs + configs + force_configs))
+
+
+def feasibility_cases(base: TeamRun, sizes: dict, label: str) -> list[tuple]:
+    """``(n_robots, cell_size, robot_max_force)`` of the move-feasibility study; under the
+    physical reading also two robots without the force limit (``inf``)."""
+    cases = [(n, cell, base.robot_max_force) for cell in (0.5, 0.2) for n in sizes["team_sizes"]]
+    if label == "physical":  # the force limit is the physical reading's
+        cases += [(2, 0.5, np.inf), (2, 0.2, np.inf)]
+    return cases
 
 
 def learning_envs(config: TeamRun) -> tuple[TabularIndex, TabularIndex]:
