@@ -39,7 +39,8 @@ class Sample:
     """The measured cost of one unit of some kind of work."""
 
     seconds: float
-    """Wall time per unit, s (measured on this machine)."""
+    """Time per unit on a free core of this machine, s (measured: wall time scaled by the
+    share of a core the sample had)."""
     sim_steps: float = 0.0
     """Simulator steps per unit (measured, or 1 for a probe of one simulator step)."""
     note: str = ""
@@ -48,7 +49,8 @@ class Sample:
 
 @dataclass(frozen=True)
 class Probe:
-    """A short timed sample: ``function(*arguments)`` returns a :class:`Sample`.
+    """A short timed sample: ``function(*arguments, budget=seconds)`` returns a
+    :class:`Sample`.
 
     ``function`` is a module-level function and ``arguments`` are hashable, so equal probes of
     different work items are timed once."""
@@ -56,8 +58,9 @@ class Probe:
     function: Callable
     arguments: tuple = ()
 
-    def run(self) -> Sample:
-        sample = self.function(*self.arguments)
+    def run(self, budget: float) -> Sample:
+        """Time the sample for about ``budget`` seconds."""
+        sample = self.function(*self.arguments, budget=budget)
         if not isinstance(sample, Sample):
             raise TypeError(f"probe {self.function.__qualname__} returned "
                             f"{type(sample).__name__}, not a Sample")
@@ -139,15 +142,26 @@ def probes_of(items: list[Work]) -> list[Probe]:
     return list(dict.fromkeys(probe for item in items for probe, _ in item.parts))
 
 
-def measure(probes, progress: bool = False, known: dict | None = None) -> dict[Probe, Sample]:
-    """Time every probe not in ``known`` (a dict of earlier samples, updated in place);
-    return ``known``. A tqdm bar over the probes with ``progress``."""
+SAMPLE_BUDGET = 10.0
+"""Seconds of timed samples :func:`measure` shares out among its probes (our choice: the
+whole estimate, imports and set-up included, stays under about 30 s)."""
+PROBE_MINIMUM = 0.05
+"""Seconds every probe gets however many there are."""
+
+
+def measure(probes, progress: bool = False, known: dict | None = None,
+            budget: float = SAMPLE_BUDGET) -> dict[Probe, Sample]:
+    """Time every probe not in ``known`` (a dict of earlier samples, updated in place), each
+    for ``budget`` / (number of probes) seconds (at least :data:`PROBE_MINIMUM`); return
+    ``known``. A tqdm bar over the probes with ``progress``."""
     from tqdm.auto import tqdm
 
+    validate.positive("budget", budget, "s")
     known = {} if known is None else known
     todo = [probe for probe in dict.fromkeys(probes) if probe not in known]
+    each = max(budget / max(len(todo), 1), PROBE_MINIMUM)
     for probe in tqdm(todo, desc="timing samples", disable=not progress, leave=False):
-        known[probe] = probe.run()
+        known[probe] = probe.run(each)
     return known
 
 

@@ -405,12 +405,16 @@ def print_estimate(plan, args, out=None) -> int:
         items = costs.plan_function(reference)(**params)
         runs.append((title, items, None))
     probes = costs.probes_of([item for _, items, _ in runs if items for item in items])
+    cpu = time.process_time()
     costs.measure(probes, progress=True, known=samples)
     sampled = time.perf_counter() - started
+    share = (time.process_time() - cpu) / max(sampled, 1e-9)
     header = (f"{'notebook run':<34} {'train ep.':>9} {'test ep.':>9} {'sim steps':>9} "
               f"{'1 core':>8} {f'{cores} cores':>8} {f'{workers} Dask':>8}")
     print(f"[hosekit.run] estimate for profile {args.profile!r} on this machine "
-          f"({sampled:.0f} s of timed samples)", file=out)
+          f"({sampled:.0f} s of set-up and timed samples, {100 * min(share, 1):.0f} % of a "
+          f"core while sampling: other work shares the cores; the times below are for free "
+          f"cores)", file=out)
     print(header, file=out)
     totals = [0, 0, 0.0, 0.0, 0.0, 0.0]
     models = []
@@ -430,9 +434,10 @@ def print_estimate(plan, args, out=None) -> int:
           f"{costs.count(totals[2]):>9} "
           + " ".join(f"{costs.duration(t):>8}" for t in totals[3:]), file=out)
     print(f"Measured: the seconds per unit of {len(samples)} kinds of work, timed just now "
-          f"(units run serially, one core). Counted: episodes and jobs, from the profile's "
-          f"sizes. Wall time on w workers: each sweep's jobs longest first on w free cores as "
-          f"fast as this one; kernel start, plotting and file output are not counted.",
+          f"on one core (wall time scaled by the core share the sample had). Counted: "
+          f"episodes and jobs, from the profile's sizes. Wall time on w workers: each "
+          f"sweep's jobs longest first on w free cores as fast as this one; kernel start, "
+          f"plotting and file output are not counted.",
           file=out)
     for note in dict.fromkeys(models):
         print(f"Modeled: {note}.", file=out)

@@ -11,7 +11,11 @@ functions (:data:`~hosekit.ch5.single.STUDY_SIZES`, :func:`~hosekit.ch5.single.t
 - TRQ-learning on each task: its per-episode time is fitted as ``a + b × simulator calls`` over
   the sampled episodes, so ``a`` is the price of an episode the cache serves (a reset and the
   cached steps) and ``b`` that of one simulator call (with its restore);
-- a ceiling search per configuration, and the move-feasibility study per configuration.
+- the ceiling searches and the move-feasibility study are charged as resets and simulator
+  steps at the TRQ probe's prices, with the steps per search of the recorded ceiling runs
+  (``data/ch5_ceiling_<reading>.csv``, ``data/ch5_two_robots_ceiling_<reading>.csv``; a hose
+  length without a record was not laid and is not searched) and four moves per robot and
+  configuration for the feasibility study.
 
 What is modeled: how many times TRQ-learning calls the simulator in ``n`` episodes. It grows
 far slower than ``n`` (the cache fills up), and the only way to know it is to run: the model
@@ -40,7 +44,7 @@ from hosekit.ch5 import single, team
 from hosekit.ch5.protocol import notebook_base
 from hosekit.costs import Probe, Sample, Work, timed
 from hosekit.deploy.env import HoseDeployEnv
-from hosekit.deploy.planner import CeilingRun, ceiling_job
+from hosekit.deploy.planner import DEFAULT_MAX_NODES
 
 PROBE_BUDGET = 0.2
 """Seconds each probe times (at least a few episodes whatever the budget); our choice, so
@@ -56,7 +60,8 @@ def _training_env(config):
 
 
 def _train_sample(config, budget: float) -> pd.DataFrame:
-    """Train ``config.algorithm`` for about ``budget`` seconds; its per-episode history."""
+    """Train ``config.algorithm`` for about ``budget`` seconds; its per-episode history, with
+    the wall times scaled to a free core (by the process's CPU time over its wall time)."""
     env = _training_env(config)
     agent = make_agent(config.algorithm, env, config.settings(), rng=np.random.default_rng(0))
     restore = team.restore_row if isinstance(config, team.TeamRun) else None
@@ -69,8 +74,14 @@ def _train_sample(config, budget: float) -> pd.DataFrame:
         agent.train(env, 5, progress=False, **extra)
         return 0.0
 
+    wall, cpu = time.perf_counter(), time.process_time()
     timed(block, budget, minimum=2)
-    return agent.history().iloc[warm:]
+    share = (time.process_time() - cpu) / (time.perf_counter() - wall)
+    history = agent.history().iloc[warm:].copy()
+    # price a free core: the wall time of each episode times the share of a core this
+    # process had while the sample ran (below 1 when other work shares the cores)
+    history["wall_time_s"] *= min(share, 1.0)
+    return history
 
 
 def q_episode_sample(config, budget: float = PROBE_BUDGET) -> Sample:
@@ -120,48 +131,6 @@ def trq_call_sample(config, budget: float = PROBE_BUDGET) -> Sample:
     _, per_call, n = _cached_fit(config, budget)
     return Sample(per_call, 1.0, f"{_task_label(config)}: same {n} TRQ episodes, "
                   f"b = {1e3 * per_call:.3f} ms per simulator call")
-
-
-def _not_laid(config, what: str, started: float, units: int) -> Sample:
-    return Sample((time.perf_counter() - started) / units, 0.0,
-                  f"{what}, {_task_label(config)}, {config.hose.length:g} m hose: Algorithm 5.1 "
-                  "lays no configuration (the notebook gives up after one failed reset)")
-
-
-def ceiling_sample(config: CeilingRun, budget: float = PROBE_BUDGET) -> Sample:
-    """Seconds and simulator steps of the ceiling planner per configuration."""
-    rng = np.random.default_rng(0)
-    probe = config.replace(n_configurations=1)
-
-    def once():
-        return float(sum(ceiling_job(probe, rng)["nodes"]))
-
-    started = time.perf_counter()
-    try:
-        seconds, steps, n = timed(once, budget, minimum=1)
-    except RuntimeError:
-        return _not_laid(config, "ceiling search", started, config.n_configurations)
-    return Sample(seconds, steps, f"ceiling search, {_task_label(config)}: {n} "
-                  f"configurations timed, {seconds:.3f} s each")
-
-
-def feasibility_sample(config: team.TeamRun, n_configurations: int,
-                       budget: float = PROBE_BUDGET) -> Sample:
-    """Seconds per configuration of :func:`~hosekit.ch5.team.move_feasibility` (every robot
-    tries the four moves) in a study of ``n_configurations``."""
-    rng = np.random.default_rng(0)
-
-    def once():
-        team.move_feasibility(config.task, 1, rng, config.hose)
-        return 4.0 * config.task.n_robots
-
-    started = time.perf_counter()
-    try:
-        seconds, steps, n = timed(once, budget, minimum=1)
-    except RuntimeError:
-        return _not_laid(config, "move feasibility", started, n_configurations)
-    return Sample(seconds, steps, f"move feasibility, {_task_label(config)}: {n} "
-                  f"configurations timed, {1e3 * seconds:.1f} ms each")
 
 
 def _task_label(config) -> str:
@@ -272,15 +241,15 @@ def _test_episodes(config) -> int:
     return curve + config.n_validation
 
 
-def _run_work(label: str, config, jobs: int, sweep: str, calls_model) -> Work:
+def _run_work(label: str, config, jobs: int, sweep: str, calls_model, reading: str) -> Work:
     """One training configuration run ``jobs`` times in ``sweep``."""
-    q_probe = Probe(q_episode_sample, (_probe_config(config, "q_learning"),))
+    q_probe = Probe(q_episode_sample, (_probe_config(config, "q_learning", reading),))
     tests = _test_episodes(config)
     parts = [(q_probe, tests)]
     if config.algorithm == "q_learning":
         parts.append((q_probe, config.n_episodes))
         return Work(label, tuple(parts), jobs, sweep, config.n_episodes, tests)
-    trq = _probe_config(config, "trq")
+    trq = _probe_config(config, "trq", reading)
     calls, note = calls_model(config)
     calls += getattr(config, "mismatch_samples", 0)
     parts += [(Probe(trq_episode_sample, (trq,)), config.n_episodes),
@@ -288,16 +257,41 @@ def _run_work(label: str, config, jobs: int, sweep: str, calls_model) -> Work:
     return Work(label, tuple(parts), jobs, sweep, config.n_episodes, tests, model=note)
 
 
-def _probe_config(config, algorithm: str):
-    """The run a probe times: one per task (cell size, team size, reading, hose), with the
-    task's default reward system, X0 for Q-learning and X1 for TRQ-learning (one robot), and
-    the learning settings of the run's own class."""
-    task = type(config.task)()
-    changes = {"reward_code": task.reward_code}
-    if not isinstance(config, team.TeamRun):
+def _probe_config(config, algorithm: str, reading: str):
+    """The run a probe times: one per reading, cell size and team size, with the task's
+    default reward system, X0 for Q-learning and X1 for TRQ-learning (one robot), the
+    reading's own force limit and the hose of ``config``'s base (variants of the force limit,
+    the stiffness or the hose length are charged at the base's price: a model)."""
+    task = type(config.task).for_reading(reading)
+    changes = {"cell_size": config.task.cell_size}
+    if isinstance(config, team.TeamRun):
+        changes["n_robots"] = config.task.n_robots
+    else:
         changes["state_model"] = "X1" if algorithm == "trq" else "X0"
-    return type(config)(task=config.task.replace(**changes), hose=config.hose,
-                        algorithm=algorithm)
+    return type(config)(task=task.replace(**changes), algorithm=algorithm)
+
+
+def _search_work(label: str, config, n_configurations: int, nodes: float | None,
+                 sweep: str | None, reading: str) -> Work:
+    """``n_configurations`` searches of ``nodes`` simulator steps each (a reset and the
+    steps), priced by the TRQ probe of ``config``'s task."""
+    trq = _probe_config(config, "trq", reading)
+    model = "" if nodes is not None else \
+        "ceiling: no recorded run in data/, each search charged its whole node budget"
+    nodes = nodes if nodes is not None else getattr(config, "max_nodes", DEFAULT_MAX_NODES)
+    return Work(label, ((Probe(trq_episode_sample, (trq,)), n_configurations),
+                        (Probe(trq_call_sample, (trq,)), n_configurations * nodes)),
+                1, sweep, sim_steps=n_configurations * nodes, model=model)
+
+
+def _ceiling_nodes(data_dir, name: str, n_robots: int, cell: float, length: float):
+    """Simulator steps per configuration of a recorded ceiling search, or None."""
+    frame = _records(data_dir, name)
+    if frame is None:
+        return None
+    rows = frame[(frame.n_robots == n_robots) & np.isclose(frame.cell_size, cell)
+                 & np.isclose(frame.hose_length, length)]
+    return float(rows.nodes_per_configuration.mean()) if len(rows) else None
 
 
 def single_robot_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
@@ -322,27 +316,26 @@ def single_robot_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
 
     table = single.table_5_3_configs(size, base)
     items = [_run_work(f"Table 5.3: {c.label}", c, size.table_seeds, "Table 5.3 runs",
-                       calls_model) for c in table]
+                       calls_model, reading) for c in table]
     items += [_run_work(f"reward sweep: {c.label}", c, size.n_seeds, "reward sweep",
-                        calls_model) for c in single.sweep_configs(size, base)]
+                        calls_model, reading) for c in single.sweep_configs(size, base)]
     items += [_run_work(f"alpha diagnostic: {c.label}", c, size.table_seeds, "diagnostic runs",
-                        calls_model) for c in single.diagnostic_configs(size, base)]
+                        calls_model, reading) for c in single.diagnostic_configs(size, base)]
     if label == "physical":
         x1_run = next(c for c in table if c.state_model == "X1" and c.algorithm == "trq")
         forces, moduli = single.SENSITIVITY_VALUES[profile]
         items += [_run_work(f"force and stiffness: {c.label} {c.robot_max_force:g} N "
                             f"{c.youngs_modulus:g} Pa", c, min(size.table_seeds, 3),
-                            "force and stiffness study", calls_model)
+                            "force and stiffness study", calls_model, reading)
                   for c in single.sensitivity_configs(x1_run, forces, moduli)]
-    reference = _probe_config(base, "q_learning")
+    reference = _probe_config(base, "q_learning", reading)
     items.append(Work("reference controller (greedy episodes)",
                       ((Probe(q_episode_sample, (reference,)), size.n_validation),), 1, None,
                       tests=size.n_validation))
     for cell in (0.5, 0.2):
-        ceiling = CeilingRun(task=base.task.replace(cell_size=cell), hose=base.hose,
-                             n_configurations=size.n_ceiling)
-        items.append(Work(f"ceiling, {cell:g} m", ((Probe(ceiling_sample, (ceiling,)),
-                                                    size.n_ceiling),), 1, "ceiling"))
+        nodes = _ceiling_nodes(data_dir, f"ch5_ceiling_{reading}", 1, cell, base.hose.length)
+        items.append(_search_work(f"ceiling, {cell:g} m", base.replace(cell_size=cell),
+                                  size.n_ceiling, nodes, "ceiling", reading))
     return items
 
 
@@ -368,27 +361,28 @@ def two_robots_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
         return trq_calls(config.n_episodes, points.get(key, []), cap), note
 
     items = [_run_work(f"{c.task.n_robots} robots {c.task.cell_size:g} m r{c.reward_code} "
-                       f"{c.algorithm}", c, n_runs, "two robots", calls_model)
+                       f"{c.algorithm}", c, n_runs, "two robots", calls_model, reading)
              for c in team.sweep_configs(base, sizes, label)]
     feasibility = sizes["feasibility"]
-    for n_robots, cell, force in team.feasibility_cases(base, sizes, label):
-        config = base.replace(n_robots=n_robots, cell_size=cell,
-                              robot_max_force=force if np.isfinite(force) else 1e12)
-        items.append(Work(f"move feasibility: {n_robots} robots {cell:g} m",
-                          ((Probe(feasibility_sample, (config, feasibility)), feasibility),)))
+    for n_robots, cell, _ in team.feasibility_cases(base, sizes, label):
+        config = base.replace(n_robots=n_robots, cell_size=cell)
+        items.append(_search_work(f"move feasibility: {n_robots} robots {cell:g} m",
+                                  config, feasibility, 4.0 * n_robots, None, reading))
     for length in sizes["lengths"]:
         for cell in (0.5, 0.2):
-            config = base.replace(cell_size=cell, length=float(length))
-            items.append(Work(f"hose length {length:g} m, {cell:g} m: feasibility",
-                              ((Probe(feasibility_sample, (config, feasibility)), feasibility),)))
+            config = base.replace(cell_size=cell)
+            items.append(_search_work(f"hose length {length:g} m, {cell:g} m: feasibility",
+                                      config, feasibility, 4.0 * config.task.n_robots, None,
+                                      reading))
+            nodes = _ceiling_nodes(data_dir, f"ch5_two_robots_ceiling_{reading}",
+                                   config.task.n_robots, cell, float(length))
             key = "ceiling_05" if cell == 0.5 else "ceiling_02"
-            ceiling = CeilingRun(task=base.task.replace(cell_size=cell),
-                                 hose=base.hose.replace(length=float(length)),
-                                 n_configurations=sizes[key], max_nodes=sizes["ceiling_nodes"])
-            items.append(Work(f"team ceiling, {length:g} m hose, {cell:g} m",
-                              ((Probe(ceiling_sample, (ceiling,)), sizes[key]),), 1,
-                              "team ceiling"))
+            if nodes is not None:  # a length without a record was not laid: not searched
+                items.append(_search_work(f"team ceiling, {length:g} m hose, {cell:g} m",
+                                          config, sizes[key], nodes, "team ceiling",
+                                          reading))
     example = base.replace(cell_size=0.5, reward_code=210, algorithm="trq",
                            n_episodes=sizes["episodes_05"])
-    items.append(_run_work("example episode (one training run)", example, 1, None, calls_model))
+    items.append(_run_work("example episode (one training run)", example, 1, None, calls_model,
+                           reading))
     return items
