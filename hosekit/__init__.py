@@ -12,7 +12,8 @@ Layers, bottom to top (each imports only from the layers below it):
 - infrastructure: :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint` (jobs, seeds, cache),
   :mod:`hosekit.stats` (intervals), :mod:`hosekit.report` and :mod:`hosekit.plotting` (tables,
   figures, replication rows), :mod:`hosekit.validate` (argument checks), :mod:`hosekit.run`
-  (the papermill runner behind ``make figures``);
+  (the papermill runner behind ``make figures``), :mod:`hosekit.costs` (what a run costs,
+  ``--estimate``);
 - chapters: :mod:`hosekit.ch2`, :mod:`hosekit.ch3`, :mod:`hosekit.ch4`, :mod:`hosekit.ch5`, one
   package per chapter notebook, importing only from the layers above.
 """
