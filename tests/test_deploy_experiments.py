@@ -254,7 +254,36 @@ def test_diagnostic_runs_change_only_the_step_size():
     table = ex.table_5_3_configs(quick)[0]
     diagnostic = ex.diagnostic_configs(quick)[0]
     assert diagnostic.alpha == ex.DIAGNOSTIC_ALPHA < 1 == table.alpha
-    assert diagnostic.replace(alpha=1.0) == table
+    assert diagnostic.n_curve_tests == 0  # validation only: no figure draws its curve
+    assert diagnostic.replace(alpha=1.0, n_curve_tests=table.n_curve_tests) == table
+
+
+def test_runs_without_a_curve_validate_as_runs_with_one():
+    """A run's curve tests draw from their own stream: dropping them (n_curve_tests = 0) or
+    spacing them out leaves training and validation exactly as they were."""
+    base = ex.DeployRun.of(state_model="X1", algorithm="trq", n_episodes=60, test_every=20,
+                           n_curve_tests=3, n_validation=20, mismatch_samples=0)
+    results = [ex.train_and_test(config, np.random.default_rng(4))
+               for config in (base, base.replace(n_curve_tests=0),
+                              base.replace(test_every=60, n_curve_tests=1))]
+    assert [len(r["curve"]["episodes"]) for r in results] == [4, 0, 2]
+    for other in results[1:]:
+        for key in ("success", "failure", "inconclusive", "env_steps", "states_visited"):
+            assert other[key] == results[0][key], key
+        assert np.array_equal(other["policy"], results[0]["policy"])
+    with pytest.raises(ValueError, match="n_curve_tests"):
+        base.replace(n_curve_tests=-1)
+
+
+def test_study_size_seeds_override_every_kind_of_run():
+    quick = ex.STUDY_SIZES["quick"]
+    assert quick.n_diagnostic_seeds == quick.diagnostic_seeds < quick.table_seeds
+    assert quick.with_seeds(0) is quick
+    seven = quick.with_seeds(7)
+    assert (seven.n_seeds, seven.table_seeds, seven.n_diagnostic_seeds,
+            seven.sensitivity_seeds) == (7, 7, 7, 7)
+    trq = [c for c in ex.table_5_3_configs(quick) if c.algorithm == "trq"]
+    assert {c.test_every for c in trq} == {quick.trq_test_every}
 
 
 def test_sensitivity_runs_reach_the_task_and_the_hose():
@@ -264,7 +293,9 @@ def test_sensitivity_runs_reach_the_task_and_the_hose():
     assert weak.task.robot_max_force == 0.01 and soft.hose.youngs_modulus == 1.0e6
     assert weak.robot_max_force == 0.01 and soft.youngs_modulus == 1.0e6  # read through
     assert base.hose == HoseParams()  # plain runs keep the library's hose
-    assert weak.replace(robot_max_force=10.0, youngs_modulus=base.youngs_modulus) == base
+    assert weak.replace(robot_max_force=10.0, youngs_modulus=base.youngs_modulus,
+                        n_curve_tests=base.n_curve_tests) == base
+    assert weak.n_curve_tests == 0  # the study reports validation only
     with pytest.raises(ValueError, match="no field"):
         base.replace(robot_max_forces=1.0)
     result = ex.train_and_test(weak, np.random.default_rng(0))

@@ -299,15 +299,11 @@ def single_robot_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
                       hose_length: float = 0.0, max_strain: float = 0.0,
                       max_turn_deg: float = 0.0, data_dir=None, **_) -> list[Work]:
     """The jobs of ``notebooks/ch5_single_robot.ipynb`` at ``profile`` (its parameters)."""
-    import dataclasses
-
     check_profile(profile)
     base, label = notebook_base(single.DeployRun, reading, robot_max_force=robot_max_force,
                                 youngs_modulus=youngs_modulus, hose_length=hose_length,
                                 max_strain=max_strain, max_turn_deg=max_turn_deg)
-    size = single.STUDY_SIZES[profile]
-    if n_seeds > 0:
-        size = dataclasses.replace(size, n_seeds=n_seeds, table_seeds=n_seeds)
+    size = single.STUDY_SIZES[profile].with_seeds(n_seeds)
     points, tail, note = _single_trq_model(reading, data_dir)
 
     def calls_model(config):
@@ -319,13 +315,14 @@ def single_robot_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
                        calls_model, reading) for c in table]
     items += [_run_work(f"reward sweep: {c.label}", c, size.n_seeds, "reward sweep",
                         calls_model, reading) for c in single.sweep_configs(size, base)]
-    items += [_run_work(f"alpha diagnostic: {c.label}", c, size.table_seeds, "diagnostic runs",
+    items += [_run_work(f"alpha diagnostic: {c.label}", c, size.n_diagnostic_seeds,
+                        "diagnostic runs",
                         calls_model, reading) for c in single.diagnostic_configs(size, base)]
     if label == "physical":
         x1_run = next(c for c in table if c.state_model == "X1" and c.algorithm == "trq")
         forces, moduli = single.SENSITIVITY_VALUES[profile]
         items += [_run_work(f"force and stiffness: {c.label} {c.robot_max_force:g} N "
-                            f"{c.youngs_modulus:g} Pa", c, min(size.table_seeds, 3),
+                            f"{c.youngs_modulus:g} Pa", c, size.sensitivity_seeds,
                             "force and stiffness study", calls_model, reading)
                   for c in single.sensitivity_configs(x1_run, forces, moduli)]
     reference = _probe_config(base, "q_learning", reading)

@@ -27,6 +27,7 @@ on the pooled test episodes (:func:`wilson_interval`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -66,7 +67,8 @@ class DeployRun(LearningRun):
     test_every: int = 1000
     """Training episodes between two learning-curve points, episodes; thesis §5.3 (1000)."""
     n_curve_tests: int = 100
-    """Greedy test episodes per learning-curve point, episodes; thesis §5.3 (100)."""
+    """Greedy test episodes per learning-curve point, episodes; thesis §5.3 (100); 0 = no
+    learning curve (a run whose curve nothing draws: validation only)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
     protocol: int = 3
@@ -76,7 +78,7 @@ class DeployRun(LearningRun):
     def __post_init__(self):
         super().__post_init__()
         validate.integer("test_every", self.test_every, 1)
-        validate.integer("n_curve_tests", self.n_curve_tests, 1)
+        validate.integer("n_curve_tests", self.n_curve_tests, 0)
         validate.integer("mismatch_samples", self.mismatch_samples, 0)
 
     @property
@@ -143,8 +145,10 @@ def reference_outcomes(env: HoseDeployEnv, n_episodes: int, seed) -> dict:
 
 def sensitivity_configs(base: DeployRun, forces, moduli) -> list[DeployRun]:
     """``base`` with the robot's force limit and the hose's Young's modulus varied (our study
-    of two values the thesis leaves unstated), one run per pair."""
-    return [base.replace(robot_max_force=float(force), youngs_modulus=float(modulus))
+    of two values the thesis leaves unstated), one run per pair; no learning curve (the study
+    reports validation only)."""
+    return [base.replace(robot_max_force=float(force), youngs_modulus=float(modulus),
+                         n_curve_tests=0)
             for force in forces for modulus in moduli]
 
 
@@ -190,6 +194,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
                                    "env_steps", "wall_time_s")}
 
     def curve_point():
+        if config.n_curve_tests == 0:
+            return
         counts = greedy_outcomes(test_env, agent.greedy_policy(), config.n_curve_tests,
                                  curve_rng.integers(0, 2**63 - 1))
         curve["episodes"].append(agent.counters.episodes)
@@ -363,7 +369,8 @@ class StudySize:
     n_curve_tests: int
     """Greedy test episodes per learning-curve point of the Table 5.3 runs (thesis: 100)."""
     sweep_curve_tests: int
-    """Greedy test episodes per learning-curve point of the sweep runs (thesis: 100)."""
+    """Greedy test episodes per learning-curve point of the sweep runs (thesis: 100; 0: no
+    curve, as no figure draws one)."""
     n_validation: int
     """Validation episodes of each Table 5.3 run (thesis: 1000)."""
     sweep_validation: int
@@ -381,10 +388,30 @@ class StudySize:
     trq_episodes: int = 0
     """Training episodes of the TRQ runs of Table 5.3 when they differ from ``table_episodes``
     (0: the same): long enough for the test curve to level off."""
+    trq_test_every: int = 0
+    """Training episodes between learning-curve points of the TRQ runs of Table 5.3 (0:
+    ``test_every``)."""
     diagnostic_models: tuple[str, ...] = ("X0", "X1")
     """State models of the α = 0.1 diagnostic runs (our choice)."""
+    diagnostic_seeds: int = 0
+    """Independent runs (seeds) of every diagnostic configuration (0: ``table_seeds``)."""
+    sensitivity_seeds: int = 3
+    """Independent runs (seeds) of every force-and-stiffness configuration (our choice)."""
     n_ceiling: int = 400
     """Fresh configurations searched by the ceiling planner per reading and cell size."""
+
+    @property
+    def n_diagnostic_seeds(self) -> int:
+        """Seeds of every diagnostic configuration."""
+        return self.diagnostic_seeds or self.table_seeds
+
+    def with_seeds(self, n_seeds: int) -> StudySize:
+        """This size with ``n_seeds`` seeds for every configuration (the notebooks'
+        ``n_seeds`` parameter; 0 keeps the profile's own)."""
+        if n_seeds <= 0:
+            return self
+        return dataclasses.replace(self, n_seeds=n_seeds, table_seeds=n_seeds,
+                                   diagnostic_seeds=n_seeds, sensitivity_seeds=n_seeds)
 
 
 STUDY_SIZES = {
@@ -392,13 +419,14 @@ STUDY_SIZES = {
                        sweep_curve_tests=2, n_validation=10, sweep_validation=5, n_seeds=2,
                        table_seeds=2,
                        models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,),
-                       n_ceiling=3),
+                       sensitivity_seeds=2, n_ceiling=3),
     "quick": StudySize(table_episodes=8000, sweep_episodes=600, test_every=1000,
-                       n_curve_tests=100, sweep_curve_tests=20, n_validation=1000,
+                       n_curve_tests=100, sweep_curve_tests=0, n_validation=1000,
                        sweep_validation=100, n_seeds=3, table_seeds=5,
                        models_coarse=("X0", "Xc", "X1"),
                        models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90),
-                       trq_episodes=20_000, diagnostic_models=("X0",), n_ceiling=400),
+                       trq_episodes=20_000, trq_test_every=2000, diagnostic_models=("X0",),
+                       diagnostic_seeds=3, sensitivity_seeds=2, n_ceiling=400),
     "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
                       sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
                       table_seeds=5, models_coarse=("X0", "Xc", "XP", "X1", "X2"),
@@ -417,10 +445,12 @@ def table_5_3_configs(size: StudySize, base: DeployRun | None = None) -> list[De
     for model, algorithm in (("X0", "q_learning"), ("X1", "trq"), ("X2", "trq"),
                              ("X0", "trq")):
         episodes = size.table_episodes or 1000 * THESIS_TABLE_5_3[model]["episodes_k"]
-        if algorithm == "trq" and size.trq_episodes:
-            episodes = size.trq_episodes
+        test_every = size.test_every
+        if algorithm == "trq":
+            episodes = size.trq_episodes or episodes
+            test_every = size.trq_test_every or test_every
         configs.append(base.replace(state_model=model, algorithm=algorithm, reward_code=10,
-                                    n_episodes=episodes, test_every=size.test_every,
+                                    n_episodes=episodes, test_every=test_every,
                                     n_curve_tests=size.n_curve_tests,
                                     n_validation=size.n_validation))
     return configs
@@ -456,10 +486,11 @@ def diagnostic_configs(size: StudySize, base: DeployRun | None = None) -> list[D
     """Our diagnostic runs (not in the thesis): Q-learning with α = ``DIAGNOSTIC_ALPHA`` on X0
     and X1, reward 10, 0.5 m, as long as the Table 5.3 runs (10^7 episodes in ``full``). They
     test whether α = 1 on a state that does not determine the hose is what holds Q-learning
-    back, and whether V helps once the values are averaged."""
+    back, and whether V helps once the values are averaged. They draw no learning curve
+    (validation only)."""
     base = DeployRun() if base is None else base
     episodes = size.table_episodes or 10_000_000
     return [base.replace(state_model=model, algorithm="q_learning", reward_code=10,
                          alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
-                         n_curve_tests=size.n_curve_tests, n_validation=size.n_validation)
+                         n_curve_tests=0, n_validation=size.n_validation)
             for model in size.diagnostic_models]

@@ -111,12 +111,14 @@ def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
                                     "> 0 in 15 of 18 cases (Figs. 5.11-5.12)",
                                     *(100 * np.array(mean_ci(coarse_vs_fine))),
                                     len(coarse_vs_fine), profile))
-    alpha_gain = per_seed(diagnostic_runs, "X0", "q_learning", "success") - \
-        per_seed(table_runs, "X0", "q_learning", "success")
+    diagnostic = per_seed(diagnostic_runs, "X0", "q_learning", "success")
+    # the diagnostic may run fewer seeds than Table 5.3: pair replicate k with replicate k
+    alpha_gain = diagnostic - per_seed(table_runs, "X0", "q_learning", "success")[:diagnostic.size]
     rows.append(replication_row("our diagnostic: Q-learning step size", "success with alpha = "
                                 f"{ex.DIAGNOSTIC_ALPHA:g} minus alpha = 1, X0, reward 10, 0.5 m "
                                 "(percentage points)", "not studied (alpha = 1 assumed, §5.3)",
-                                *(100 * np.array(mean_ci(alpha_gain))), n, profile))
+                                *(100 * np.array(mean_ci(alpha_gain))), alpha_gain.size,
+                                profile))
     if "X1" in set(diagnostic_runs.state_model):  # the diagnostic on X1 runs in full only
         v_gain = per_seed(diagnostic_runs, "X1", "q_learning", "success") - \
             per_seed(diagnostic_runs, "X0", "q_learning", "success")
@@ -124,7 +126,8 @@ def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
                                     f"Q-learning with alpha = {ex.DIAGNOSTIC_ALPHA:g}, reward "
                                     "10, 0.5 m (percentage points)",
                                     "> 0 (V gives the best results)",
-                                    *(100 * np.array(mean_ci(v_gain))), n, profile))
+                                    *(100 * np.array(mean_ci(v_gain))), v_gain.size,
+                                    profile))
     q_steps = per_seed(table_runs, "X0", "q_learning", "env_steps")
     trq_steps = per_seed(table_runs, "X0", "trq", "env_steps")
     q_time = per_seed(table_runs, "X0", "q_learning", "train_time_s")
