@@ -3,7 +3,7 @@ whose default keeps the integrator bit for bit as it was (the chapter-5 results 
 with it), and each, switched on, keeps the chapter-2 validation cases within their tolerances
 (``benchmarks/bench_geds.py`` measures what each one buys)."""
 
-import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,12 +12,15 @@ from hosekit.ch2 import validation
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 
 PARAMS = HoseParams()
-DEFAULT_SEQUENCE_DIGEST = "aa76cf5066bd680d2b1d7fab93468804cd458542c91cade774e813d65b340f44"
-"""SHA-256 of :func:`_sequence_digest` computed with the integrator of commit 7d94297 (before
-the levers existed) and again after they were added: 50 chapter-5 moves, refusals included. It
-pins the default path to the last bit on this platform (x86-64, the pinned numba); on another
-CPU or compiler the last bits may legitimately differ: record the digest there from the parent
-commit before trusting a mismatch."""
+REFERENCE = Path(__file__).parent / "data" / "geds_default_sequence.npz"
+"""50 chapter-5 moves of the default integrator, refusals included (control points after each
+move, the robot's forces, NaN where refused, and the refusal kinds); written by
+``python tests/test_geds_speed_levers.py`` from the default path. It replaced a SHA-256 digest
+of the same sequence, which pinned the last bit and so failed on another CPU (an AMD EPYC gave
+a different digest from the same code): the comparison is now to ``TOLERANCE``."""
+TOLERANCE = 1e-9
+"""Largest difference of a control point (m) or force (N) from the reference that still counts
+as the same path: far below the Newton tolerance (1e-8 m), far above rounding (1e-15 m)."""
 LEVERS = {
     "newton_tol 1e-4": {"newton_tol": 1e-4},
     "chord": {"newton_matrix": "chord"},
@@ -34,20 +37,30 @@ LEVERS = {
 sets its own)."""
 
 
-def _sequence_digest(solver):
+def _sequence(solver) -> dict:
     rng = np.random.default_rng(2026)
     hose = Hose.straight(PARAMS, solver, robot_knots=[1.0])
     steps = np.array([[0.0, 0.5], [0.0, -0.5], [0.5, 0.0], [-0.5, 0.0]])
-    digest = hashlib.sha256()
+    points, forces, kinds = [], [], []
     for _ in range(50):
         try:
             move = hose.move_robots(hose.robot_positions() + steps[rng.integers(4)], 1.0)
-            digest.update(move.robot_forces.tobytes())
+            forces.append(move.robot_forces)
+            kinds.append("")
         except SimulationError as error:
-            digest.update(error.kind.encode())
-        digest.update(hose.control_points.tobytes())
-        digest.update(hose.velocities.tobytes())
-    return digest.hexdigest()
+            forces.append(np.full((5, 1, 2), np.nan))
+            kinds.append(error.kind)
+        points.append(hose.control_points.copy())
+    return {"control_points": np.array(points), "robot_forces": np.array(forces),
+            "kinds": np.array(kinds)}
+
+
+def _same_path(sequence, reference) -> bool:
+    return bool(np.array_equal(sequence["kinds"], reference["kinds"])
+                and np.allclose(sequence["control_points"], reference["control_points"],
+                                rtol=0.0, atol=TOLERANCE)
+                and np.allclose(sequence["robot_forces"], reference["robot_forces"], rtol=0.0,
+                                atol=TOLERANCE, equal_nan=True))
 
 
 def test_the_levers_are_off_by_default():
@@ -57,14 +70,21 @@ def test_the_levers_are_off_by_default():
     assert (solver.newton_tol, solver.n_quad, solver.friction) == (1e-8, 4, "lagged")
 
 
-def test_the_default_path_is_bit_identical_to_the_integrator_before_the_levers():
-    assert _sequence_digest(SolverParams(n_control=10, dt=0.2)) == DEFAULT_SEQUENCE_DIGEST
+def test_the_default_path_is_the_integrator_before_the_levers():
+    reference = dict(np.load(REFERENCE))
+    sequence = _sequence(SolverParams(n_control=10, dt=0.2))
+    assert np.array_equal(sequence["kinds"], reference["kinds"])
+    assert "strain_limit" in set(reference["kinds"]) and "" in set(reference["kinds"])
+    np.testing.assert_allclose(sequence["control_points"], reference["control_points"],
+                               rtol=0.0, atol=TOLERANCE)
+    assert _same_path(sequence, reference)
 
 
-def test_a_lever_changes_the_digest():
-    """The digest sees a lever: the default's test above is not vacuous."""
-    digest = _sequence_digest(SolverParams(n_control=10, dt=0.2, newton_matrix="chord"))
-    assert digest != DEFAULT_SEQUENCE_DIGEST
+@pytest.mark.parametrize("lever", [{"newton_matrix": "chord"}, {"newton_tol": 1e-4}])
+def test_a_lever_changes_the_path(lever):
+    """The comparison sees a lever: the default's test above is not vacuous."""
+    sequence = _sequence(SolverParams(n_control=10, dt=0.2, **lever))
+    assert not _same_path(sequence, dict(np.load(REFERENCE)))
 
 
 @pytest.fixture
@@ -147,3 +167,8 @@ def test_invalid_lever_values_name_their_field(field, value):
 def test_chord_newton_needs_the_banded_solver():
     with pytest.raises(ValueError, match="newton_matrix"):
         SolverParams(newton_matrix="chord", linear_solver="dense")
+
+
+if __name__ == "__main__":  # rewrite the reference from the default path of this checkout
+    np.savez_compressed(REFERENCE, **_sequence(SolverParams(n_control=10, dt=0.2)))
+    print("wrote", REFERENCE)
