@@ -21,6 +21,7 @@ import numpy as np
 from gymnasium import spaces
 
 from hosekit import bspline
+from hosekit.chain import ChainHose
 from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerline
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception
@@ -41,6 +42,9 @@ FORCE_LIMIT = "infeasible move (robot force above its limit)"
 """Failure reason: the move needs more force than ``robot_max_force`` (the robots stall)."""
 STRAIN_CAP = "infeasible move (hose strain above the solver's cap)"
 """Failure reason: the move would stretch the hose beyond ``max_strain`` (refused)."""
+OUT_OF_REACH = "infeasible move (target beyond the hose's reach)"
+"""Failure reason of the simple model (``hose_model="simple"``): the robot's target lies
+farther from the source than the chain reaches (the simple model's only refusal)."""
 SIMULATOR_ERROR = "simulator error"
 """Failure reason prefix: the GEDS step failed for another reason (its kind follows)."""
 SELF_CROSSING = "hose crosses itself"
@@ -84,7 +88,11 @@ class HoseTaskEnv(gym.Env):
                               max_strain=config.max_strain)
         length = self.hose_params.length
         self.robot_knots = np.array(config.robot_knots(length))
-        self.hose = Hose.straight(self.hose_params, solver, robot_knots=self.robot_knots)
+        if config.hose_model == "simple":
+            self.hose = ChainHose.straight(self.hose_params, solver, robot_knots=self.robot_knots,
+                                           max_stretch=config.chain_max_stretch)
+        else:
+            self.hose = Hose.straight(self.hose_params, solver, robot_knots=self.robot_knots)
         self._n_source_rows = self.hose.targets.size - 2 * self.n_robots
         self._polyline_basis = bspline.basis_matrix(self.hose.knots,
                                                     np.linspace(0.0, length, N_POLYLINE))
@@ -274,6 +282,8 @@ class HoseTaskEnv(gym.Env):
             self.hose.set_state(before)
             if error.kind == "strain_limit":
                 return "failure", STRAIN_CAP, None
+            if error.kind == "out_of_reach":
+                return "failure", OUT_OF_REACH, None
             return "failure", f"{SIMULATOR_ERROR} ({error.kind})", None
         if cfg.robot_max_force < math.inf:
             force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))

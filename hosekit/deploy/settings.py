@@ -88,6 +88,11 @@ Every other unstated value (hose length, stiffness, SmoothAngle, corner radius, 
 pool rate) is the same in both readings and declared once, in the fields below and in
 :class:`hosekit.geds.HoseParams`."""
 
+HOSE_MODELS = ("geds", "simple")
+"""Hose models the task can simulate: the GEDS hose of chapter 2 (:class:`hosekit.geds.Hose`)
+or the simple inextensible chain of its control points (:class:`hosekit.chain.ChainHose`,
+thesis ch. 6's future work)."""
+
 SEED_NEUTRAL = {"seed": False}
 """Field metadata of rules added after results were committed: they enter the sweep cache key
 but not the seed (:func:`hosekit.sweeps.canonical`), so earlier configurations keep their
@@ -123,6 +128,11 @@ class TaskSettings:
     self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
     """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
     position", in both readings); False makes it a sensitivity row."""
+    hose_model: str = field(default="geds", metadata=SEED_NEUTRAL)
+    """The hose simulated, one of :data:`HOSE_MODELS`: "geds" (chapter 2, the thesis's) or
+    "simple" (our choice for chapter 6: the chain of :mod:`hosekit.chain`, one robot only; it
+    has no forces, so ``robot_max_force`` never refuses a move on it, see
+    :attr:`chain_max_stretch`)."""
     dt: float = 0.2
     """GEDS time step during a move, s (our choice: benchmarks/bench_geds.py shows shape
     errors near 2 mm against a 0.002 s reference)."""
@@ -166,6 +176,7 @@ class TaskSettings:
         if not isinstance(self.self_crossing_fails, bool):
             raise ValueError(f"self_crossing_fails must be True or False, got "
                              f"{self.self_crossing_fails!r}")
+        validate.choice("hose_model", self.hose_model, HOSE_MODELS)
         validate.positive("dt", self.dt, "s")
         validate.integer("n_control", self.n_control, 4)
         validate.integer("hose_corners", self.hose_corners, 1)
@@ -189,6 +200,16 @@ class TaskSettings:
     def move_duration(self) -> float:
         """Duration of one action, s."""
         return self.cell_size / self.robot_speed
+
+    @property
+    def chain_max_stretch(self) -> float:
+        """How far the simple model's chain stretches when the robot pulls it beyond its
+        length (our mapping of the readings onto a model without forces): ``max_strain`` when
+        no force limit holds the robot back (the thesis reading: the GEDS hose stretches up to
+        the solver's cap), else 0 (a finite limit such as the physical reading's 10 N stretches
+        a hose of stretching stiffness E A = 1,005 N by 1 %: the chain is inextensible and a
+        target beyond its length is an infeasible move)."""
+        return self.max_strain if self.robot_max_force == math.inf else 0.0
 
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""
@@ -291,6 +312,9 @@ class TeamConfig(TaskSettings):
     def __post_init__(self):
         validate.integer("n_robots", self.n_robots, 1)
         super().__post_init__()
+        if self.hose_model != "geds":
+            raise ValueError(f"hose_model must be 'geds' for the team task (the simple chain "
+                             f"holds one robot, at the tip), got {self.hose_model!r}")
         limit = 0.5 / self.n_robots
         if not 0 <= self.attach_clearance < limit:
             raise ValueError(f"attach_clearance must lie in [0, {limit:g}) m (half the spacing "

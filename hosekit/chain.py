@@ -1,0 +1,309 @@
+"""A cheap hose for learning fast: an inextensible chain of the GEDS control points (thesis
+ch. 6, future work: "learn on a simple model, refine on the realistic one").
+
+:class:`ChainHose` has the interface the hose-deployment task uses of a GEDS
+:class:`~hosekit.geds.Hose` (``straight``, ``control_points``, ``targets``, ``knots``,
+``reset_shape``, ``settle``, ``get_state`` / ``set_state``, ``move_robots`` raising
+:class:`~hosekit.geds.SimulationError` subclasses with a ``kind``), so the task's perception,
+rewards and terminal tests run unchanged on it: the hose drawn is the same clamped cubic
+B-spline through the chain's points.
+
+The model: the control points are joined by rigid links whose rest lengths are those of the
+straight GEDS hose (their sum is the hose's length); the source end ``p_0`` is fixed where the
+hose was laid, as GEDS pins it. A move drags the robot's point (the tip, ``p_{n-1}``) along the
+straight line to its target in sub-steps; after each sub-step the chain is projected back onto
+its link lengths by one sweep of FABRIK's two passes (tip to source following the leader, then
+source to tip from the fixed source); at the move's end the sweeps are repeated until the tip
+is within :data:`TOLERANCE` of where the robot holds it. No mass, no friction, no bending
+stiffness and therefore no forces: the robot forces it reports are zeros.
+
+A target farther from the source than the chain's reach is an infeasible move
+(:class:`OutOfReachError`, kind ``"out_of_reach"``), refused like GEDS's failed moves: the
+chain stays as it was. The reach is the hose's length times ``1 + max_stretch``; beyond its
+rest length the chain is stretched uniformly (links scaled together), as a hose pulled taut.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from hosekit import bspline, validate
+from hosekit.geds.hose import MoveResult, NotConvergedError, SimulationError
+from hosekit.geds.params import HoseParams, SolverParams
+
+SUBSTEP = 0.02
+"""Longest sub-step of the dragged tip, m (our choice: 2 cm, a fifth of the links of a 1 m
+hose of 10 control points; 25 sub-steps per 0.5 m move)."""
+TOLERANCE = 1e-6
+"""Distance from the robot at which a projected tip counts as attached, m (our choice)."""
+MAX_ITERATIONS = 20_000
+"""FABRIK iterations allowed per sub-step before the move counts as not converged (our
+choice: a sub-step takes a handful, but FABRIK converges slowly when the chain is nearly
+taut; a whole move just short of full extension took 2,913 iterations, about 30 µs)."""
+
+_OK, _OUT_OF_REACH, _NOT_CONVERGED = 0, -1, -2
+
+
+class OutOfReachError(SimulationError):
+    """The robot's target lies beyond the chain's reach (kind ``"out_of_reach"``)."""
+
+    kind = "out_of_reach"
+
+
+@numba.njit(cache=True)
+def _project(points, lengths, source, tip, tol, max_iterations):
+    """FABRIK: move ``points`` in place so consecutive points are ``lengths`` apart, the first
+    at ``source`` and the last within ``tol`` of ``tip``; the iterations used, or -1."""
+    n = points.shape[0]
+    for iteration in range(max_iterations):
+        points[n - 1, 0] = tip[0]
+        points[n - 1, 1] = tip[1]
+        for i in range(n - 2, -1, -1):  # follow the leader, from the tip
+            dx = points[i, 0] - points[i + 1, 0]
+            dy = points[i, 1] - points[i + 1, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < 1e-15:
+                dx, dy, d = 1.0, 0.0, 1.0
+            points[i, 0] = points[i + 1, 0] + lengths[i] * dx / d
+            points[i, 1] = points[i + 1, 1] + lengths[i] * dy / d
+        points[0, 0] = source[0]
+        points[0, 1] = source[1]
+        for i in range(n - 1):  # and back from the fixed source
+            dx = points[i + 1, 0] - points[i, 0]
+            dy = points[i + 1, 1] - points[i, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < 1e-15:
+                dx, dy, d = 1.0, 0.0, 1.0
+            points[i + 1, 0] = points[i, 0] + lengths[i] * dx / d
+            points[i + 1, 1] = points[i, 1] + lengths[i] * dy / d
+        ex = points[n - 1, 0] - tip[0]
+        ey = points[n - 1, 1] - tip[1]
+        if math.sqrt(ex * ex + ey * ey) <= tol:
+            return iteration + 1
+    return -1
+
+
+@numba.njit(cache=True)
+def _drag(points, rest, lengths, source, start, end, n_sub, max_stretch, tol, max_iterations,
+          strains):
+    """Drag the tip from ``start`` to ``end`` in ``n_sub`` equal sub-steps: one FABRIK sweep
+    after each sub-step on the way, the full projection at the end (``lengths`` is scratch,
+    ``strains[k]`` the uniform stretch of sub-step k); returns the total sweeps, or a negative
+    status (the points are then partly moved)."""
+    total_rest = 0.0
+    for i in range(rest.shape[0]):
+        total_rest += rest[i]
+    iterations = 0
+    tip = np.empty(2)
+    for k in range(1, n_sub + 1):
+        f = k / n_sub
+        tip[0] = start[0] + f * (end[0] - start[0])
+        tip[1] = start[1] + f * (end[1] - start[1])
+        dx = tip[0] - source[0]
+        dy = tip[1] - source[1]
+        distance = math.sqrt(dx * dx + dy * dy)
+        if distance > total_rest * (1.0 + max_stretch) + tol:
+            return _OUT_OF_REACH
+        scale = max(1.0, distance / total_rest)
+        strains[k - 1] = scale - 1.0
+        for i in range(rest.shape[0]):
+            lengths[i] = rest[i] * scale
+        if distance >= total_rest * scale * (1.0 - 1e-12):
+            # taut: the only configuration is the straight chain towards the tip
+            position = 0.0
+            for i in range(rest.shape[0]):
+                position += lengths[i]
+                points[i + 1, 0] = source[0] + dx * position / distance
+                points[i + 1, 1] = source[1] + dy * position / distance
+            points[0, 0] = source[0]
+            points[0, 1] = source[1]
+            continue
+        if k < n_sub:  # on the way, one two-pass sweep drags the chain along
+            iterations += _project(points, lengths, source, tip, 0.0, 1) + 1
+            continue
+        used = _project(points, lengths, source, tip, tol, max_iterations)
+        if used < 0:
+            return _NOT_CONVERGED
+        iterations += used
+    return iterations
+
+
+class ChainHose:
+    """An inextensible chain of control points with the task's interface of a GEDS hose.
+
+    Parameters
+    ----------
+    control_points : array (n, 2)
+        Initial points, m; ``p_0`` is the source (fixed), ``p_{n-1}`` the tip.
+    params : HoseParams
+        The hose; only its ``length`` is used (the chain has no material).
+    solver : SolverParams
+        Only ``n_control`` (through :meth:`straight`) is used.
+    robot_knots : sequence of float
+        Where robots hold the hose; the chain supports one robot at the tip (``[L]``) or none.
+    rest_lengths : array (n - 1,), optional
+        Link lengths, m; default the distances between ``control_points``.
+    max_stretch : float
+        Largest uniform strain the chain takes when pulled beyond its length (0: inextensible);
+        a target beyond ``L (1 + max_stretch)`` from the source is out of reach.
+
+    Notes
+    -----
+    Build it with :meth:`straight`, which takes the rest lengths from the straight GEDS hose
+    of the same parameters (``Hose.straight``): its control points are collinear, so the links
+    add up to the hose's length. A bent B-spline is a little shorter than its control polygon,
+    so the drawn hose of a bent chain is shorter than ``L`` (by 0.3 % for a quarter circle of
+    10 control points).
+    """
+
+    def __init__(self, control_points, params: HoseParams | None = None,
+                 solver: SolverParams | None = None, robot_knots=(), rest_lengths=None,
+                 max_stretch: float = 0.0):
+        self.params = HoseParams() if params is None else params
+        self.solver = SolverParams() if solver is None else solver
+        points = np.array(control_points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 4:
+            raise ValueError("control_points must have shape (n >= 4, 2), got "
+                             f"{np.shape(control_points)}")
+        if not np.all(np.isfinite(points)):
+            raise ValueError("control_points must be finite")
+        length = self.params.length
+        knots_r = np.atleast_1d(np.asarray(robot_knots, dtype=float))
+        if knots_r.size > 1 or (knots_r.size and abs(knots_r[0] - length) > 1e-12 * length):
+            raise ValueError(f"robot_knots must be [{length:g}] (one robot, at the tip) or "
+                             f"empty for the chain model, got {knots_r.tolist()}")
+        if rest_lengths is None:
+            rest_lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        rest = np.array(rest_lengths, dtype=float)
+        if rest.shape != (points.shape[0] - 1,) or not np.all(rest > 0):
+            raise ValueError(f"rest_lengths must hold {points.shape[0] - 1} positive lengths, "
+                             f"got {rest.tolist()}")
+        validate.non_negative("max_stretch", max_stretch)
+        self.control_points = points
+        self.velocities = np.zeros_like(points)
+        self.rest_lengths = rest
+        self.max_stretch = float(max_stretch)
+        self.robot_knots = np.minimum(knots_r, length)
+        self.knots = bspline.clamped_knots(points.shape[0], length)
+        self.time = 0.0
+        self._lengths = np.zeros_like(rest)
+        self._attach()
+
+    @classmethod
+    def straight(cls, params: HoseParams | None = None, solver: SolverParams | None = None,
+                 angle: float = 0.0, origin=(0.0, 0.0), **kwargs) -> ChainHose:
+        """A straight chain from ``origin`` in direction ``angle`` (rad), its links those of
+        the straight GEDS hose (:meth:`hosekit.geds.Hose.straight`)."""
+        params = HoseParams() if params is None else params
+        solver = SolverParams() if solver is None else solver
+        direction = np.array([math.cos(angle), math.sin(angle)])
+        u = np.linspace(0.0, params.length, solver.n_control)
+        samples = np.asarray(origin, dtype=float) + u[:, None] * direction
+        _, control = bspline.interpolate(samples, params.length)
+        return cls(control, params, solver, **kwargs)
+
+    def _attach(self) -> None:
+        """Targets as GEDS lays them out: the source's two rows, then two per robot."""
+        rows = [self.control_points[0]]
+        if self.robot_knots.size:
+            rows.append(self.control_points[-1])
+        self.targets = np.concatenate(rows).astype(float)
+
+    @property
+    def n_control(self) -> int:
+        """Number of control points."""
+        return self.control_points.shape[0]
+
+    @property
+    def n_robots(self) -> int:
+        """Robots attached (0 or 1)."""
+        return int(self.robot_knots.size)
+
+    @property
+    def reach(self) -> float:
+        """Farthest the tip can be from the source, m."""
+        return float(self.rest_lengths.sum()) * (1.0 + self.max_stretch)
+
+    # ----------------------------------------------------------------- state
+    def reset_shape(self, control_points, velocities=None) -> None:
+        """Lay the chain in a new shape (links not yet projected: :meth:`settle` does it); the
+        source and the robot take the positions of the first and last points."""
+        points = np.asarray(control_points, dtype=float)
+        if points.shape != self.control_points.shape or not np.all(np.isfinite(points)):
+            raise ValueError(f"control_points must be finite with shape "
+                             f"{self.control_points.shape}, got {points.shape}")
+        self.control_points[:] = points
+        self._attach()
+        self.time = 0.0
+
+    def get_state(self) -> dict:
+        """A copy of the mutable state, with the keys of ``Hose.get_state``."""
+        return {"control_points": self.control_points.copy(),
+                "velocities": self.velocities.copy(), "targets": self.targets.copy(),
+                "time": self.time}
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state of :meth:`get_state` (or a GEDS hose's, of the same layout)."""
+        if np.shape(state["control_points"]) != self.control_points.shape:
+            raise ValueError("state has a different number of control points")
+        self.control_points[:] = state["control_points"]
+        self.targets = np.array(state["targets"], dtype=float)
+        self.time = float(state["time"])
+
+    # ----------------------------------------------------------------- moves
+    def settle(self, duration: float, **kwargs) -> MoveResult:
+        """Project the chain onto its link lengths with the source and the robot held still
+        (GEDS relaxes the laying pre-strain here); ``duration`` only advances the clock."""
+        if not self.n_robots:
+            return self._result(1, duration, 0)
+        tip = self.targets[2:4].reshape(1, 2)
+        return self.move_robots(tip, duration, 1)
+
+    def move_robots(self, robot_positions, duration: float, n_steps: int | None = None,
+                    **kwargs) -> MoveResult:
+        """Drag the robot (the tip) in a straight line to ``robot_positions`` (shape (1, 2)).
+
+        Sub-steps: at least ``n_steps`` and at most :data:`SUBSTEP` long. Raises
+        :class:`OutOfReachError` if a sub-step's tip lies beyond :attr:`reach`, or
+        :class:`~hosekit.geds.NotConvergedError` if the projection does not converge; the chain
+        is then left as it was. ``duration`` only advances the clock; ``kwargs`` of GEDS's
+        ``move_robots`` (``smooth``, ``record``, ...) are accepted and ignored.
+        """
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+        if n_steps is None:
+            n_steps = 1
+        if int(n_steps) != n_steps or n_steps < 1:
+            raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+        positions = np.asarray(robot_positions, dtype=float)
+        if positions.shape != (self.n_robots, 2) or not np.all(np.isfinite(positions)):
+            raise ValueError(f"robot positions must be finite with shape ({self.n_robots}, 2), "
+                             f"got {positions.shape}")
+        if not self.n_robots:
+            raise ValueError("a chain without a robot has nothing to move")
+        start, end = self.targets[2:4].copy(), positions[0]
+        n_sub = max(int(n_steps), math.ceil(float(np.linalg.norm(end - start)) / SUBSTEP))
+        strains = np.zeros(n_sub)
+        before = self.control_points.copy()
+        status = _drag(self.control_points, self.rest_lengths, self._lengths, self.targets[:2],
+                       start, end, n_sub, self.max_stretch, TOLERANCE, MAX_ITERATIONS, strains)
+        if status < 0:
+            self.control_points[:] = before
+            if status == _OUT_OF_REACH:
+                raise OutOfReachError(f"the target {end.tolist()} lies beyond the chain's reach "
+                                      f"({self.reach:.4g} m from the source)", time=self.time)
+            raise NotConvergedError(f"the chain's projection did not converge in "
+                                    f"{MAX_ITERATIONS} iterations", time=self.time)
+        self.targets[2:4] = end
+        self.time += duration
+        return self._result(n_steps, duration, status, float(strains.max()))
+
+    def _result(self, n_steps: int, duration: float, iterations: int,
+                strain: float = 0.0) -> MoveResult:
+        return MoveResult(times=np.arange(1, n_steps + 1) * (duration / n_steps),
+                          robot_forces=np.zeros((n_steps, self.n_robots, 2)),
+                          source_force=np.zeros((n_steps, 2)), snapshots=None,
+                          newton_iterations=int(iterations), strain=np.full(n_steps, strain))
