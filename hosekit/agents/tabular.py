@@ -611,11 +611,24 @@ ALGORITHMS: dict[str, type[TabularAgent]] = {
 """Algorithm name (as stored in files) to agent class."""
 
 
-def make_agent(algorithm: str, env, settings: AgentSettings | None = None, *, rng) -> TabularAgent:
-    """An agent of ``algorithm`` ("q_learning", "dyna_q" or "trq") sized for ``env``."""
+def make_agent(algorithm: str, env, settings: AgentSettings | None = None, *, rng,
+               q=None) -> TabularAgent:
+    """An agent of ``algorithm`` ("q_learning", "dyna_q" or "trq") sized for ``env``.
+
+    ``q``: start from a copy of this Q-table (shape ``(n_states, n_actions)``, finite values)
+    instead of ``settings.q_init``; the model tables (Dyna-Q's, TRQ's T and R) start empty and
+    the counters at zero, so an agent refining a Q-table learnt elsewhere (another simulator of
+    the same task) keeps its values and none of its transitions."""
     if algorithm not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {sorted(ALGORITHMS)}, got {algorithm!r}")
-    return ALGORITHMS[algorithm].for_env(env, settings, rng=rng)
+    agent = ALGORITHMS[algorithm].for_env(env, settings, rng=rng)
+    if q is not None:
+        values = np.asarray(q, dtype=float)
+        if values.shape != agent.q.shape or not np.all(np.isfinite(values)):
+            raise ValueError(f"q must be a finite Q-table of shape {agent.q.shape}, got shape "
+                             f"{values.shape}")
+        agent.q[:] = values
+    return agent
 
 
 # ---- environments ------------------------------------------------------------------------
