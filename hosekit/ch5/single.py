@@ -426,7 +426,7 @@ STUDY_SIZES = {
                        models_coarse=("X0", "Xc", "X1"),
                        models_fine=("X0", "Xc"), rewards_fine=(10, 50, 90),
                        trq_episodes=20_000, trq_test_every=2000, diagnostic_models=("X0",),
-                       diagnostic_seeds=3, sensitivity_seeds=2, n_ceiling=400),
+                       diagnostic_seeds=3, n_ceiling=400),
     "full": StudySize(table_episodes=0, sweep_episodes=0, test_every=1000, n_curve_tests=100,
                       sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
                       table_seeds=5, models_coarse=("X0", "Xc", "XP", "X1", "X2"),
