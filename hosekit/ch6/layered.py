@@ -318,9 +318,9 @@ LAYERED_SIZES = {
     "smoke": LayeredSize(pretrain_episodes=30, geds_episodes=20, test_every=10,
                          pretrain_test_every=15, n_curve_tests=3, n_validation=10, n_seeds=2,
                          n_agreement=3, n_ceiling=2, ceiling_nodes=200),
-    "quick": LayeredSize(pretrain_episodes=1500, geds_episodes=400, test_every=200,
-                         pretrain_test_every=750, n_curve_tests=20, n_validation=200,
-                         n_seeds=2, n_agreement=30, n_ceiling=20, ceiling_nodes=1000),
+    "quick": LayeredSize(pretrain_episodes=3000, geds_episodes=3000, test_every=300,
+                         pretrain_test_every=1500, n_curve_tests=20, n_validation=400,
+                         n_seeds=3, n_agreement=30, n_ceiling=40, ceiling_nodes=1000),
     "full": LayeredSize(pretrain_episodes=200_000, geds_episodes=50_000, test_every=5000,
                         pretrain_test_every=20_000, n_curve_tests=100, n_validation=1000,
                         n_seeds=5, n_agreement=400, n_ceiling=400, ceiling_nodes=20_000),
@@ -499,8 +499,9 @@ def replication_rows(summary: pd.DataFrame, reach: pd.DataFrame, profile: str) -
                 continue
             r = part.iloc[0]
             rows.append(replication_row(
-                ITEM, f"GEDS validation success, {PROTOCOL_LABELS[protocol]} {where}", "",
-                r["success"], r["success_low"], r["success_high"], int(r["n_seeds"]), profile))
+                ITEM, f"GEDS validation success (%), {PROTOCOL_LABELS[protocol]} {where}", "",
+                100 * r["success"], 100 * r["success_low"], 100 * r["success_high"],
+                int(r["n_seeds"]), profile))
         cost = reach[(reach.reading == reading) & (reach.cell_size == cell)]
         for protocol in ("geds", "simple_then_trq"):
             part = cost[cost.protocol == protocol]
@@ -511,6 +512,6 @@ def replication_rows(summary: pd.DataFrame, reach: pd.DataFrame, profile: str) -
                 ITEM, f"GEDS steps to {REACH_FRACTION:.0%} of (a)'s success, "
                 f"{PROTOCOL_LABELS[protocol]} {where}",
                 claim if protocol == "simple_then_trq" else "",
-                r["geds_steps"], r["geds_steps_low"], r["geds_steps_high"], int(r["n_seeds"]),
-                profile))
+                r["geds_steps"], np.clip(r["geds_steps_low"], 0.0, None), r["geds_steps_high"],
+                int(r["n_seeds"]), profile))  # a count: its t-interval is cut at 0 (NaN stays)
     return rows
