@@ -36,6 +36,7 @@ from hosekit.ch2.robots import (
     ELECTRICAL_CABLE,
     LIGHT_CABLE,
     LIGHT_SOLVER,
+    WEAK_ROBOT,
     RobotParams,
     Team,
     bulged_centerline,
@@ -208,6 +209,17 @@ def _heading_noise(params: PathFollowingParams, n_periods, n_robots, rng):
     return noise
 
 
+def path_periods(params: PathFollowingParams | None = None, path: Path | None = None) -> int:
+    """Control periods of one path-following run (:func:`run_path_following`): its
+    ``duration``, else the time the leader's reference takes to reach the end of ``path``
+    (default :func:`s_curve`) from its start ``2 spacing`` along it."""
+    params = PathFollowingParams() if params is None else params
+    path = s_curve() if path is None else path
+    lead = 2 * params.spacing  # the leader's offset of three robots, leader first
+    duration = params.duration or (path.length - lead) / params.reference_speed
+    return int(round(duration / params.control_period))
+
+
 def run_path_following(case: str, params: PathFollowingParams | None = None,
                        robot: RobotParams | None = None, cable: HoseParams | None = None,
                        solver: SolverParams | None = None, path: Path | None = None,
@@ -246,8 +258,7 @@ def run_path_following(case: str, params: PathFollowingParams | None = None,
         team.max_speeds[-1] = params.slow_factor * robot.max_speed
     if case == "switched_off":
         team.switch_off(n_robots - 1)
-    duration = params.duration or (path.length - offsets[0]) / params.reference_speed
-    n_periods = int(round(duration / params.control_period))
+    n_periods = path_periods(params, path)
     noise = _heading_noise(params, n_periods, n_robots, np.random.default_rng(seed))
     controller = PathController(params, n_robots)
     record = {k: [] for k in ("times", "positions", "velocities", "references", "headings",
@@ -435,3 +446,63 @@ def link_effect(params: PathFollowingParams | None = None, robot: RobotParams | 
             measures[f"follower_{case}_m"].append(follower[case])
             measures[f"leader_{case}_m"].append(leader[case])
     return {name: _interval(values) for name, values in measures.items()}
+
+
+@dataclass(frozen=True)
+class ProofOfConceptSetup:
+    """What ``notebooks/ch2_proof_of_concept`` runs at one profile (:func:`proof_of_concept_setup`)."""
+
+    seeds: list
+    """Heading-noise seeds of the path-following experiments (from ``SeedSequence(seed)``)."""
+    line_params: LineFollowingParams
+    path_params: PathFollowingParams
+    robot: RobotParams
+    noise_scales: list
+    """Leader heading-noise scales of the noise-sensitivity table (first 3 seeds)."""
+    slacks: list
+    """Cable slacks of the noise-sensitivity table."""
+    strengths: dict
+    """Robot models of the robot-strength table (first 3 seeds), name -> :class:`RobotParams`."""
+    resistances: list
+    """Switched-off robot resistances of the off-resistance table (every seed), N."""
+
+
+PROOF_OF_CONCEPT_SIZES = {
+    # noise seeds, line and path durations (s; 0: the whole path), the sensitivity tables' axes
+    "smoke": dict(n_seeds=1, line_duration=8.0, path_duration=6.0, noise_scales=[1.0],
+                  slacks=[None], resistances=[None]),
+    "quick": dict(n_seeds=5, line_duration=30.0, path_duration=0.0,
+                  noise_scales=[1.0, 3.0, 5.0], slacks=[0.03, None],
+                  resistances=[0.3, 1.0, 2.0, 3.5]),
+    "full": dict(n_seeds=20, line_duration=30.0, path_duration=0.0,
+                 noise_scales=[1.0, 2.0, 3.0, 4.0, 5.0], slacks=[0.03, None, 0.2],
+                 resistances=[0.3, 0.6, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5]),
+}
+"""Run sizes per profile; our choice. ``None`` in ``slacks`` is the notebook's ``slack``, in
+``resistances`` the default robot's ``off_resistance``."""
+
+
+def proof_of_concept_setup(profile: str, seed: int = 0, n_seeds: int = 0,
+                           heading_noise: float = 0.2, slack: float = 0.1) -> ProofOfConceptSetup:
+    """The settings ``notebooks/ch2_proof_of_concept`` runs at ``profile`` with its parameters
+    (``n_seeds=0``: the profile's)."""
+    from hosekit import check_profile
+
+    size = PROOF_OF_CONCEPT_SIZES[check_profile(profile)]
+    n_seeds = n_seeds or size["n_seeds"]
+    seeds = [int(s.generate_state(1)[0] % 2**31)
+             for s in np.random.SeedSequence(seed).spawn(n_seeds)]
+    robot = RobotParams()
+    return ProofOfConceptSetup(
+        seeds=seeds,
+        line_params=LineFollowingParams(duration=size["line_duration"]),
+        path_params=PathFollowingParams(heading_noise=heading_noise, slack=slack,
+                                        duration=size["path_duration"]),
+        robot=robot,
+        noise_scales=list(size["noise_scales"]),
+        slacks=[slack if s is None else s for s in size["slacks"]],
+        strengths={"default": robot,
+                   "medium": robot.replace(drive_damping=5.0, traction=0.5,
+                                           off_resistance=0.35),
+                   "weak": WEAK_ROBOT},
+        resistances=[robot.off_resistance if r is None else r for r in size["resistances"]])

@@ -20,6 +20,13 @@ from hosekit.geds.hose import Hose
 from hosekit.geds.params import HoseParams, SolverParams
 from hosekit.report import replication_row
 
+CONVERGENCE_N_CONTROL = {"smoke": (5, 10), "quick": (5, 7, 10, 14, 20),
+                         "full": (5, 7, 10, 14, 20, 28, 40)}
+"""Control-point counts of the convergence study per profile (``notebooks/ch2_hose_model``);
+our choice (the thesis uses 10)."""
+PRESTRAIN_HOSES = {"smoke": 10, "quick": 100, "full": 1000}
+"""Random hoses of the prestrain-by-selection table per profile; our choice."""
+
 
 def axial_stretch(params: HoseParams, force: float, n_control: int = 10) -> dict:
     """Pull the tip of a clamped straight hose with ``force`` along its axis (static)."""

@@ -871,3 +871,58 @@ def closest_model(summary: pd.DataFrame, exclude=("literal",)) -> tuple[str, pd.
     if candidates.empty:
         raise ValueError("exclude must leave at least one model")
     return str(candidates.idxmin()), distance
+
+
+PROFILE_SIZES = {
+    # seeds per experiment; the sensitivity sweeps (values, seeds); the Ks x Fmax heat maps
+    "smoke": dict(n_seeds=3, speeds=[0.2, 0.24], tracker_kps=[40.0], sensitivity_seeds=2,
+                  start_seeds=2, sweep_ks=[40.0], sweep_fmax=[2.5, 5.0], sweep_seeds=1,
+                  joint_speeds=[0.2, 0.22], joint_kps=[40.0], joint_seeds=1),
+    "quick": dict(n_seeds=30, speeds=[0.1, 0.15, 0.2, 0.21, 0.22, 0.23, 0.24, 0.25],
+                  tracker_kps=[10.0, 20.0, 40.0, 80.0, 160.0], sensitivity_seeds=10,
+                  start_seeds=15, sweep_ks=[10.0, 20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+                  sweep_fmax=list(np.arange(0.5, 5.01, 0.5)), sweep_seeds=4,
+                  joint_speeds=[0.2, 0.21, 0.22, 0.23, 0.24], joint_kps=[10.0, 20.0, 40.0, 80.0],
+                  joint_seeds=4),
+    "full": dict(n_seeds=100, speeds=list(np.round(np.arange(0.05, 0.301, 0.01), 3)),
+                 tracker_kps=[5.0, 10.0, 20.0, 40.0, 80.0, 160.0, 320.0], sensitivity_seeds=20,
+                 start_seeds=50, sweep_ks=list(np.arange(10.0, 201.0, 10.0)),
+                 sweep_fmax=list(np.arange(0.5, 5.01, 0.25)), sweep_seeds=10,
+                 joint_speeds=list(np.round(np.arange(0.18, 0.261, 0.01), 3)),
+                 joint_kps=[5.0, 10.0, 20.0, 40.0, 80.0, 160.0], joint_seeds=10),
+}
+"""Run sizes of ``notebooks/ch3_consensus_control`` per profile; our choice."""
+
+
+def profile_sizes(profile: str) -> dict:
+    """A copy of :data:`PROFILE_SIZES` for ``profile``."""
+    import copy
+
+    from hosekit import check_profile
+
+    return copy.deepcopy(PROFILE_SIZES[check_profile(profile)])
+
+
+def sensitivity_sweeps(sizes: dict, models, stiffness: float, params: ControlParams,
+                       weak_fmax: float, healthy_fmax: float) -> dict[str, tuple[list, int]]:
+    """The notebook's sensitivity sweeps and heat map: sweep name -> ``(growth_configs,
+    seeds)`` for :func:`run_growth_sweep`, from ``sizes`` (:func:`profile_sizes`)."""
+    def growth(kps=None, **axes):
+        if kps is None:
+            return growth_configs(models, (stiffness,), params, weak_fmax=weak_fmax,
+                                  healthy_fmax=healthy_fmax, **axes)
+        return [config for kp in kps
+                for config in growth_configs(models, (stiffness,), params,
+                                             weak_fmax=weak_fmax, healthy_fmax=healthy_fmax,
+                                             **axes, tracker_kp=[kp], tracker_ki=[kp / 4])]  # the notebook's axis order
+
+    return {
+        "speed": (growth(speed=sizes["speeds"]), sizes["sensitivity_seeds"]),
+        "tracker gains": (growth(kps=sizes["tracker_kps"]), sizes["sensitivity_seeds"]),
+        "start": (growth(start=["rest", "cruise"]), sizes["start_seeds"]),
+        "speed x gain": (growth(kps=sizes["joint_kps"], speed=sizes["joint_speeds"]),
+                         sizes["joint_seeds"]),
+        "Ks x Fmax": (growth_configs(models, sizes["sweep_ks"], params, experiments=("A",),
+                                     healthy_fmax=healthy_fmax, weak_fmax=sizes["sweep_fmax"]),
+                      sizes["sweep_seeds"]),
+    }

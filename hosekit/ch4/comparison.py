@@ -236,3 +236,33 @@ def value_table(result: ComparisonResult, states) -> pd.DataFrame:
             row[name], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = mean_ci(values)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+SIZES = {  # our choice: run sizes per profile
+    "smoke": {"taxi_episodes": 100, "cliff_episodes": 50, "seeds": 2, "eval_every": 25,
+              "n_test": 5},
+    "quick": {"taxi_episodes": 5000, "cliff_episodes": 1000, "seeds": 5, "eval_every": 100,
+              "n_test": 30},
+    "full": {"taxi_episodes": 20000, "cliff_episodes": 4000, "seeds": 20, "eval_every": 100,
+             "n_test": 100},
+}
+"""Run sizes of ``notebooks/ch4_rl_algorithms`` per profile; our choice."""
+NOTEBOOK_SETTINGS = AgentSettings(alpha=0.5, gamma=0.95, epsilon=0.2, max_steps=100,
+                                  planning_steps=10)
+"""The learning parameters the notebook's three algorithms share; our choice."""
+
+
+def notebook_configs(profile: str, n_seeds: int = 0) -> tuple[ComparisonConfig, ComparisonConfig]:
+    """The Taxi-v4 and CliffWalking-v1 studies ``notebooks/ch4_rl_algorithms`` runs at
+    ``profile`` (``n_seeds=0``: the profile's seeds)."""
+    from hosekit import check_profile
+
+    size = SIZES[check_profile(profile)]
+    seeds = n_seeds if n_seeds > 0 else size["seeds"]
+    taxi = ComparisonConfig(env_id="Taxi-v4", settings=NOTEBOOK_SETTINGS,
+                            n_episodes=size["taxi_episodes"], eval_every=size["eval_every"],
+                            n_test_episodes=size["n_test"], n_seeds=seeds)
+    cliff = ComparisonConfig(env_id="CliffWalking-v1", settings=NOTEBOOK_SETTINGS,
+                             n_episodes=size["cliff_episodes"], eval_every=10,
+                             n_test_episodes=1, n_seeds=seeds)
+    return taxi, cliff
