@@ -211,6 +211,19 @@ def timed(run_once: Callable[[], float], budget: float, minimum: int = 3,
     return elapsed / calls, steps / calls, calls
 
 
+def timed_on_free_core(run_once: Callable[[], float], budget: float, minimum: int = 1,
+                       warm_up: bool = True) -> tuple[float, float, int]:
+    """:func:`timed` with the seconds scaled to a free core (by the process's CPU time over
+    its wall time while the sample ran: below 1 when other work shares the cores); one call
+    first, untimed, with ``warm_up`` (numba compilation, caches)."""
+    if warm_up:
+        run_once()
+    wall, cpu = time.perf_counter(), time.process_time()
+    seconds, steps, calls = timed(run_once, budget, minimum=minimum)
+    share = (time.process_time() - cpu) / max(time.perf_counter() - wall, 1e-12)
+    return seconds * min(share, 1.0), steps, calls
+
+
 def duration(seconds: float) -> str:
     """``seconds`` as a short human duration: ``45 s``, ``12 min``, ``3.4 h``, ``5.2 d``."""
     if not math.isfinite(seconds):

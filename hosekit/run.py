@@ -26,7 +26,10 @@ Outputs go to the checkout's ``figures/`` and ``data/`` (whose README replicatio
 rewritten), or under ``--out``; a ``smoke`` run is refused there (it would overwrite the
 committed quick and full results): give it ``--out``. Progress bars inside the notebooks are
 off (``HOSEKIT_PROGRESS=0``, and ``show_progress=False`` for a notebook that declares it) unless
-``--show-output`` or ``-p show_progress=True``.
+``--show-output`` or ``-p show_progress=True``. The runner's own bar over the notebook runs,
+with an ETA from ``--estimate``'s per-run times (:class:`RunBar`; a few seconds of timed
+samples before the first run), is drawn where :func:`hosekit.report.show_progress` says bars
+are wanted (a terminal, unless ``HOSEKIT_PROGRESS=0``).
 
 Sweeps inside the notebooks run on local processes unless ``--scheduler`` (or the environment
 variable ``HOSEKIT_SCHEDULER``) names a Dask scheduler; see :mod:`hosekit.sweeps`.
@@ -49,7 +52,7 @@ import time
 from pathlib import Path
 
 from hosekit import PROFILES, check_profile
-from hosekit.report import PROGRESS_ENV, check_output_folders, update_readme
+from hosekit.report import PROGRESS_ENV, check_output_folders, show_progress, update_readme
 from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV, checkout_root
 
 CHECKOUT = checkout_root()
@@ -383,17 +386,12 @@ def local_cores() -> int:
     return _worker_count(None)
 
 
-def print_estimate(plan, args, out=None) -> int:
-    """Print, per notebook run of ``plan``, the counts its profile implies and the wall time
-    expected on 1 core, on the local cores and on ``args.dask_workers`` Dask workers, from a
-    short timed sample (see :mod:`hosekit.costs`). Runs none of the notebooks' cells and
-    writes no file; a notebook without a plan function gets a "no estimate" line."""
+def plan_items(plan, args, progress: bool = True) -> tuple[list, dict]:
+    """The cost plan of every notebook run of ``plan`` and the timed samples they need:
+    ``([(title, work items or None, reason)], samples)`` (see :mod:`hosekit.costs`); a tqdm
+    bar over the samples with ``progress``."""
     from hosekit import costs
 
-    out = out or sys.stdout
-    cores = args.workers or local_cores()
-    workers = args.dask_workers
-    started = time.perf_counter()
     runs, samples = [], {}
     for name, label, _, params in plan:
         title = f"{name} [{label}]" if label else name
@@ -405,8 +403,97 @@ def print_estimate(plan, args, out=None) -> int:
         items = costs.plan_function(reference)(**params)
         runs.append((title, items, None))
     probes = costs.probes_of([item for _, items, _ in runs if items for item in items])
+    costs.measure(probes, progress=progress, known=samples)
+    return runs, samples
+
+
+def expected_seconds(plan, args) -> list[float | None]:
+    """Expected wall time of each notebook run of ``plan`` (``None`` without a plan
+    function): on ``args.dask_workers`` workers with ``--scheduler``, else on the local
+    cores, from a short timed sample (see :func:`print_estimate`)."""
+    from hosekit import costs
+
+    workers = args.dask_workers if args.scheduler else (args.workers or local_cores())
+    runs, samples = plan_items(plan, args)
+    return [None if items is None else costs.estimate(items, samples).wall_time(workers)
+            for _, items, _ in runs]
+
+
+class RunBar:
+    """The runner's progress bar over its notebook runs, with an ETA from the estimate.
+
+    The time left is the estimate of the runs not yet done (:func:`expected_seconds`), times
+    the ratio of measured to estimated time of the runs done so far (1 before the first): so
+    it holds from the start, and learns how much slower than free cores this machine runs
+    (other work, numba compilation, kernel start and plotting, which the estimate leaves out).
+    A run without an estimate counts as the mean of those with one, or, if none has one, as the
+    mean measured time of the runs done (tqdm's own ETA)."""
+
+    def __init__(self, expected: list[float | None], description: str = "notebooks"):
+        from tqdm.auto import tqdm
+
+        known = [t for t in expected if t is not None]
+        fill = sum(known) / len(known) if known else None
+        self.expected = [fill if t is None else t for t in expected]
+        self.done, self.measured = 0, 0.0
+        self.bar = tqdm(total=len(expected), desc=description, unit="run", file=sys.stderr,
+                        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}, {postfix}]")
+        self._show()
+
+    def left(self) -> float | None:
+        """Seconds expected until the last run ends, or None when nothing tells."""
+        rest = self.expected[self.done:]
+        if self.expected[0] is None:  # no estimate at all: the mean measured run
+            return None if not self.done else self.measured / self.done * len(rest)
+        estimated_done = sum(self.expected[:self.done])
+        ratio = self.measured / estimated_done if self.done and estimated_done > 0 else 1.0
+        return ratio * sum(rest)
+
+    def _show(self):
+        from hosekit.costs import duration
+
+        left = self.left()
+        self.bar.set_postfix_str("about ? left" if left is None else
+                                 f"about {duration(left)} left")
+
+    def finished(self, seconds: float):
+        """One more run done, in ``seconds``."""
+        self.done += 1
+        self.measured += seconds
+        self._show()
+        self.bar.update(1)
+
+    def write(self, text: str, error: bool = False):
+        self.bar.write(text, file=sys.stderr if error else sys.stdout)
+
+    def close(self):
+        self.bar.close()
+
+
+def _run_bar(plan, args) -> RunBar:
+    """A :class:`RunBar` for ``plan``; a failing estimate leaves the bar without one."""
+    try:
+        expected = expected_seconds(plan, args)
+    except Exception as error:  # an estimate must never stop a run
+        print(f"[hosekit.run] no ETA: the estimate failed ({type(error).__name__}: {error})",
+              file=sys.stderr)
+        expected = [None] * len(plan)
+    return RunBar(expected)
+
+
+def print_estimate(plan, args, out=None) -> int:
+    """Print, per notebook run of ``plan``, the counts its profile implies and the wall time
+    expected on 1 core, on the local cores and on ``args.dask_workers`` Dask workers, from a
+    short timed sample (see :mod:`hosekit.costs`). Runs none of the notebooks' cells and
+    writes no file; a notebook without a plan function gets a "no estimate" line."""
+    from hosekit import costs
+
+    out = out or sys.stdout
+    cores = args.workers or local_cores()
+    workers = args.dask_workers
+    started = time.perf_counter()
     cpu = time.process_time()
-    costs.measure(probes, progress=True, known=samples)
+    runs, samples = plan_items(plan, args)
     sampled = time.perf_counter() - started
     share = (time.process_time() - cpu) / max(sampled, 1e-9)
     header = (f"{'notebook run':<34} {'train ep.':>9} {'test ep.':>9} {'sim steps':>9} "
@@ -471,22 +558,35 @@ def main(argv=None) -> int:
     root = _output_root(args)
     figures_dir, data_dir = Path(root) / "figures", Path(root) / "data"
     failures, started = [], time.perf_counter()
-    for number, (name, label, extra, params) in enumerate(plan, start=1):
-        start = time.perf_counter()
-        title = f"{name} [{label}]" if label else name
-        print(f"[hosekit.run] [{number}/{len(plan)}] {title} (profile={args.profile}) ...",
-              flush=True)
-        out = Path(args.build) / _executed_name(name, label, args.profile)
-        try:
-            out = execute(name, args.profile, figures_dir, data_dir, extra, build_dir=args.build,
-                          notebook_dir=args.notebook_dir, env=env,
-                          show_output=args.show_output, label=label)
-        except Exception as error:  # report and go on with the others
-            failures.append(title)
-            print(describe_failure(name, error, params, out), file=sys.stderr, flush=True)
-            continue
-        print(f"[hosekit.run] {title} done in {time.perf_counter() - start:.0f} s -> {out}",
-              flush=True)
+    bar = _run_bar(plan, args) if show_progress() else None
+
+    def say(text: str, error: bool = False):
+        if bar is not None:
+            bar.write(text, error)
+        else:
+            print(text, file=sys.stderr if error else sys.stdout, flush=True)
+
+    try:
+        for number, (name, label, extra, params) in enumerate(plan, start=1):
+            start = time.perf_counter()
+            title = f"{name} [{label}]" if label else name
+            say(f"[hosekit.run] [{number}/{len(plan)}] {title} (profile={args.profile}) ...")
+            out = Path(args.build) / _executed_name(name, label, args.profile)
+            try:
+                out = execute(name, args.profile, figures_dir, data_dir, extra,
+                              build_dir=args.build, notebook_dir=args.notebook_dir, env=env,
+                              show_output=args.show_output, label=label)
+            except Exception as error:  # report and go on with the others
+                failures.append(title)
+                say(describe_failure(name, error, params, out), error=True)
+                continue
+            finally:
+                if bar is not None:
+                    bar.finished(time.perf_counter() - start)
+            say(f"[hosekit.run] {title} done in {time.perf_counter() - start:.0f} s -> {out}")
+    finally:
+        if bar is not None:
+            bar.close()
     if args.out is None and CHECKOUT is not None and not failures:
         update_readme(CHECKOUT / "README.md", data_dir=data_dir)  # never with stale rows
     elapsed = time.perf_counter() - started

@@ -450,7 +450,8 @@ def link_effect(params: PathFollowingParams | None = None, robot: RobotParams | 
 
 @dataclass(frozen=True)
 class ProofOfConceptSetup:
-    """What ``notebooks/ch2_proof_of_concept`` runs at one profile (:func:`proof_of_concept_setup`)."""
+    """What ``notebooks/ch2_proof_of_concept`` runs at one profile
+    (:func:`proof_of_concept_setup`)."""
 
     seeds: list
     """Heading-noise seeds of the path-following experiments (from ``SeedSequence(seed)``)."""

@@ -911,10 +911,11 @@ def sensitivity_sweeps(sizes: dict, models, stiffness: float, params: ControlPar
         if kps is None:
             return growth_configs(models, (stiffness,), params, weak_fmax=weak_fmax,
                                   healthy_fmax=healthy_fmax, **axes)
+        # the notebook's axis order: the other axes first, then the gains
         return [config for kp in kps
                 for config in growth_configs(models, (stiffness,), params,
                                              weak_fmax=weak_fmax, healthy_fmax=healthy_fmax,
-                                             **axes, tracker_kp=[kp], tracker_ki=[kp / 4])]  # the notebook's axis order
+                                             **axes, tracker_kp=[kp], tracker_ki=[kp / 4])]
 
     return {
         "speed": (growth(speed=sizes["speeds"]), sizes["sensitivity_seeds"]),
