@@ -422,12 +422,12 @@ def expected_seconds(plan, args) -> list[float | None]:
 class RunBar:
     """The runner's progress bar over its notebook runs, with an ETA from the estimate.
 
-    The time left is the estimate of the runs not yet done (:func:`expected_seconds`), times
-    the ratio of measured to estimated time of the runs done so far (1 before the first): so
-    it holds from the start, and learns how much slower than free cores this machine runs
-    (other work, numba compilation, kernel start and plotting, which the estimate leaves out).
-    A run without an estimate counts as the mean of those with one, or, if none has one, as the
-    mean measured time of the runs done (tqdm's own ETA)."""
+    The time left is the estimate of the runs not yet done (:func:`expected_seconds`) plus, per
+    run, the mean time the runs done so far took beyond their estimates (0 before the first):
+    so it holds from the start, and learns what the estimate leaves out (kernel start, numba
+    compilation, plotting, other work on the machine) without multiplying a long run's
+    estimate by a short run's start-up. A run without an estimate counts as the mean of those
+    with one, or, if none has one, as the mean measured time of the runs done."""
 
     def __init__(self, expected: list[float | None], description: str = "notebooks"):
         from tqdm.auto import tqdm
@@ -437,17 +437,18 @@ class RunBar:
         self.expected = [fill if t is None else t for t in expected]
         self.done, self.measured = 0, 0.0
         self.bar = tqdm(total=len(expected), desc=description, unit="run", file=sys.stderr,
-                        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}, {postfix}]")
+                        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}{postfix}]")
         self._show()
 
     def left(self) -> float | None:
         """Seconds expected until the last run ends, or None when nothing tells."""
-        rest = self.expected[self.done:]
-        if self.expected[0] is None:  # no estimate at all: the mean measured run
-            return None if not self.done else self.measured / self.done * len(rest)
-        estimated_done = sum(self.expected[:self.done])
-        ratio = self.measured / estimated_done if self.done and estimated_done > 0 else 1.0
-        return ratio * sum(rest)
+        rest = len(self.expected) - self.done
+        if self.expected and self.expected[0] is None:  # no estimate at all
+            return None if not self.done else self.measured / self.done * rest
+        beyond = 0.0
+        if self.done:
+            beyond = max((self.measured - sum(self.expected[:self.done])) / self.done, 0.0)
+        return sum(self.expected[self.done:]) + beyond * rest
 
     def _show(self):
         from hosekit.costs import duration

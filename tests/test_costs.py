@@ -204,11 +204,13 @@ def test_rl_plan_counts_the_notebooks_runs():
     assert ch4_costs.rl_algorithms_plan("quick", n_seeds=2)[0].jobs == 2
 
 
-def test_run_bar_eta_holds_from_the_start_and_learns_the_machines_speed():
+def test_run_bar_eta_holds_from_the_start_and_learns_the_start_up():
     bar = RunBar([10.0, 30.0, None], description="test")
     assert bar.left() == pytest.approx(60.0)  # the run without an estimate counts as the mean
-    bar.finished(20.0)  # twice as slow as estimated
-    assert bar.left() == pytest.approx(2 * 50.0)
+    bar.finished(16.0)  # 6 s beyond its estimate: start-up the estimate leaves out
+    assert bar.left() == pytest.approx(50.0 + 2 * 6.0)
+    bar.finished(20.0)  # faster than estimated: the mean excess is 0 now
+    assert bar.left() == pytest.approx(20.0)
     bar.close()
     blind = RunBar([None, None])
     assert blind.left() is None
