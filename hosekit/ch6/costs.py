@@ -1,0 +1,102 @@
+"""What ``notebooks/ch6_future_work`` costs, for ``python -m hosekit.run --estimate``.
+
+:func:`future_work_plan` lists the notebook's sweeps from the same size table and configuration
+functions the notebook runs (:data:`~hosekit.ch6.layered.LAYERED_SIZES`,
+:func:`~hosekit.ch6.layered.transfer_configs`, :func:`~hosekit.ch6.layered.agreement_configs`,
+:func:`~hosekit.ch6.layered.ceiling_configs`) as :class:`hosekit.costs.Work` items, priced by
+chapter 5's probes (:mod:`hosekit.ch5.costs`) on the same task:
+
+- the GEDS phase of a transfer run as a chapter 5 training run of its algorithm, episodes and
+  test protocol (TRQ-learning's simulator calls modeled from chapter 5's records);
+- the simple-model phase as TRQ-learning episodes *on GEDS*: an upper bound (the chain's action
+  costs about 1/2 to 1/5 of GEDS's, ``benchmarks/bench_simple_model.py``), with its GEDS
+  learning-curve tests;
+- a model-agreement walk as one greedy episode per configuration on each model;
+- a ceiling search at the node budget of its size (the recorded chapter 5 searches are of the
+  GEDS model only): an upper bound.
+"""
+
+from __future__ import annotations
+
+from hosekit import check_profile
+from hosekit.ch5 import costs as ch5_costs
+from hosekit.ch5.single import DeployRun
+from hosekit.ch6 import layered
+from hosekit.costs import Probe, Work
+
+
+def _deploy_view(config: layered.TransferRun, *, algorithm: str, n_episodes: int,
+                 test_every: int, n_validation: int) -> DeployRun:
+    """The chapter 5 run with the same task, hose and test protocol (what the probes price)."""
+    return DeployRun(task=config.task, hose=config.hose, algorithm=algorithm,
+                     n_episodes=n_episodes, test_every=test_every,
+                     n_curve_tests=config.n_curve_tests, n_validation=n_validation,
+                     mismatch_samples=0)
+
+
+def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list[Work]:
+    """The jobs of ``notebooks/ch6_future_work.ipynb`` at ``profile`` (its parameters)."""
+    check_profile(profile)
+    size = layered.LAYERED_SIZES[profile]
+    seeds = n_seeds if n_seeds > 0 else size.n_seeds
+    items: list[Work] = []
+    models = {reading: ch5_costs._single_trq_model(reading, data_dir)
+              for reading in layered.READINGS}
+
+    for config in layered.transfer_configs(size):
+        reading = config.task.reading
+        points, tail, note = models[reading]
+
+        def calls_model(run, points=points, tail=tail, note=note):
+            return ch5_costs.trq_calls(run.n_episodes, points.get(run.state_model, []),
+                                       run.task.step_limit, tail), note
+
+        label = (f"transfer {layered.PROTOCOL_LABELS[config.protocol]}, "
+                 f"{config.task.cell_size:g} m ({reading} reading)")
+        phases = []  # the last phase carries the GEDS validation episodes
+        if config.pretrain_episodes:
+            phases.append(_deploy_view(config, algorithm=config.pretrain_algorithm,
+                                       n_episodes=config.pretrain_episodes,
+                                       test_every=config.pretrain_test_every, n_validation=1))
+        if config.n_episodes:
+            phases.append(_deploy_view(config, algorithm=config.algorithm,
+                                       n_episodes=config.n_episodes,
+                                       test_every=config.test_every,
+                                       n_validation=config.n_validation))
+        else:
+            phases[-1] = phases[-1].replace(n_validation=config.n_validation)
+        parts, episodes, tests, notes = [], 0, 0, []
+        for phase in phases:
+            work = ch5_costs._run_work(label, phase, seeds, "transfer", calls_model, reading)
+            parts += list(work.parts)
+            episodes += work.episodes
+            tests += work.tests
+            if work.model:
+                notes.append(work.model)
+        if config.pretrain_episodes:
+            notes.append("simple-model episodes charged at GEDS prices (an upper bound)")
+        items.append(Work(label, tuple(parts), seeds, "transfer", episodes, tests,
+                          model="; ".join(dict.fromkeys(notes))))
+
+    for config in layered.agreement_configs(size):
+        reading = config.task.reading
+        probe_run = DeployRun(task=config.task, algorithm="q_learning")
+        q_probe = Probe(ch5_costs.q_episode_sample,
+                        (ch5_costs._probe_config(probe_run, "q_learning", reading),))
+        items.append(Work(f"model agreement, {config.task.cell_size:g} m ({reading} reading)",
+                          ((q_probe, 2 * config.n_configurations),), 1, "agreement",
+                          tests=config.n_configurations,
+                          model="a walk charged as one greedy episode on each model"))
+
+    for config in layered.ceiling_configs(size):
+        reading = config.task.reading
+        probe_run = DeployRun(task=config.task.replace(hose_model="geds"), algorithm="trq")
+        nodes = getattr(config, "max_nodes", size.ceiling_nodes)
+        work = ch5_costs._search_work(
+            f"ceiling, {config.task.cell_size:g} m, {config.task.hose_model} model "
+            f"({reading} reading)", probe_run, config.n_configurations, nodes, "ceilings",
+            reading)
+        items.append(Work(work.label, work.parts, work.jobs, work.sweep, work.episodes,
+                          work.tests, work.sim_steps,
+                          model="each search charged its whole node budget (an upper bound)"))
+    return items
