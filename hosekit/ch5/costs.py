@@ -104,8 +104,10 @@ def _trq_fit(config, budget: float) -> tuple[float, float, int]:
     served = seconds[calls == 0]
     if per_episode <= 0 or per_call <= 0:  # too few misses or hits to separate them
         per_episode = float(served.mean()) if served.size else float(seconds.mean())
-        per_call = max(float((seconds.sum() - per_episode * len(seconds))
-                             / max(calls.sum(), 1.0)), 0.0)
+        per_call = float((seconds.sum() - per_episode * len(seconds)) / max(calls.sum(), 1.0))
+    if per_episode <= 0 or per_call <= 0:  # still noise (a loaded machine, a short sample):
+        # one price for an episode and for a call, from the total
+        per_episode = per_call = float(seconds.sum() / (len(seconds) + calls.sum()))
     return float(per_episode), float(per_call), len(history)
 
 
