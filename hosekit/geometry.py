@@ -84,6 +84,28 @@ def _self_intersects(poly):
 
 
 @njit(cache=True)
+def _all_within(points, half):
+    """Is every coordinate of ``points`` within ``[-half, half]`` (``abs(x) <= half``: a NaN
+    counts as outside), the workspace test of a laid hose."""
+    flat = points.ravel()
+    for k in range(flat.shape[0]):
+        if not abs(flat[k]) <= half:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _any_beyond(points, half):
+    """Is some coordinate of ``points`` beyond ``half`` in magnitude (``abs(x) > half``: a NaN
+    counts as inside), the workspace test of a move."""
+    flat = points.ravel()
+    for k in range(flat.shape[0]):
+        if abs(flat[k]) > half:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _distance_to_polyline(px, py, poly, start, stop):
     """Smallest distance from point p to polyline segments start..stop-1."""
     best = np.inf

@@ -26,7 +26,7 @@ from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerl
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geometry import _self_intersects
+from hosekit.geometry import _all_within, _any_beyond, _self_intersects
 
 N_POLYLINE = 51
 """Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
@@ -166,7 +166,7 @@ class HoseTaskEnv(gym.Env):
         self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
         poly = self.polyline()
         half = 0.5 * self.config.workspace + BOUNDARY_TOLERANCE
-        return bool(np.all(np.abs(poly) <= half) and not _self_intersects(poly))
+        return bool(_all_within(poly, half) and not _self_intersects(poly))
 
     def new_configuration(self, rng: np.random.Generator) -> None:
         """Algorithm 5.1: a fresh hose, robots on it and a goal whose cell is not the tip's
@@ -273,7 +273,7 @@ class HoseTaskEnv(gym.Env):
         collides, leaves = self._label(robot)
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
             return "failure", f"{collides} runs into the hose", None
-        if np.any(np.abs(targets[robot]) > half):
+        if _any_beyond(targets[robot], half):
             return "failure", f"{leaves} leaves the workspace", None
         before = self.hose.get_state()
         try:
@@ -292,7 +292,7 @@ class HoseTaskEnv(gym.Env):
                 return "failure", FORCE_LIMIT, None
         self.robots = targets
         poly = self.polyline()
-        if np.any(np.abs(poly) > half):
+        if _any_beyond(poly, half):
             return "failure", HOSE_OUT, poly
         if cfg.self_crossing_fails and _self_intersects(poly):
             return "failure", SELF_CROSSING, poly

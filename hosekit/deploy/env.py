@@ -83,11 +83,9 @@ class HoseDeployEnv(HoseTaskEnv):
         return self.robots[0]
 
     def _encode(self, poly: np.ndarray) -> int:
-        i, c, (v,) = self.perception.flags(poly, self.robots, self.goal)
-        cell = self.perception.cell
-        third = self.perception.third
-        self.variables = {"Pr": cell(self.robots[0]), "Pd": cell(self.goal), "i": i, "c": c,
-                          "P1": cell(poly[third]), "P2": cell(poly[2 * third]), "V": v}
+        i, c, v, robot, goal, p1, p2 = self.perception.perceive(poly, self.robots,
+                                                                self.goal).tolist()
+        self.variables = {"Pr": robot, "Pd": goal, "i": i, "c": c, "P1": p1, "P2": p2, "V": v}
         self._flags = (v,)
         return encode([self.variables[name] for name in self.config.variables],
                       self.config.radices)

@@ -188,10 +188,12 @@ class HoseTeamEnv(HoseTaskEnv):
         return np.array(TEAM_ACTION_STEPS[:N_MOVES])
 
     def _encode(self, poly: np.ndarray) -> int:
-        i, c, flags = self.perception.flags(poly, self.robots, self.goal)
+        values = self.perception.perceive(poly, self.robots, self.goal).tolist()
+        n = self.n_robots
+        flags = values[2:2 + n]
         self._flags = tuple(flags)
-        self.variables = {"turn": self.turn, "pr": [self.cell(r) for r in self.robots],
-                          "i": i, "c": c, "V": flags, "pg": self.cell(self.goal)}
+        self.variables = {"turn": self.turn, "pr": values[2 + n:2 + 2 * n],
+                          "i": values[0], "c": values[1], "V": flags, "pg": values[2 + 2 * n]}
         return encode(self.state_tuple(self.variables), self.config.radices)
 
     @staticmethod
