@@ -8,14 +8,17 @@ written by ``python tests/test_deploy_compiled.py``): observations, rewards, out
 reasons exactly, robot positions and final hose control points within ``TOLERANCE``.
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from hosekit.bspline import uniform_samples
 from hosekit.ch5.protocol import notebook_base
 from hosekit.ch5.single import DeployRun
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
+from hosekit.deploy.initial import random_polyline, rounded_centerline
 from hosekit.deploy.settings import TeamConfig
 
 REFERENCE = Path(__file__).parent / "data" / "deploy_episodes.npz"
@@ -95,6 +98,59 @@ def test_episodes_unchanged(case, reference):
     for field in ("robots", "control"):
         np.testing.assert_allclose(got[field], reference[_key(case, field)], rtol=0,
                                    atol=TOLERANCE, err_msg=field)
+
+
+def _numpy_rounded_centerline(polyline: np.ndarray, corner_radius: float,
+                              n_points: int = 400) -> np.ndarray:
+    """The polyline with each corner replaced by a tangent circular arc (a fillet) of radius
+    ``corner_radius`` (smaller where a segment is too short), and the last segment lengthened
+    so that the total length is the polyline's. Returns ``n_points`` points.
+
+    A real hose has no sharp corners, and a cubic spline through samples of one overshoots:
+    with sharp 90 degree corners the interpolated hose starts stretched by tens of percent.
+    """
+    polyline = np.asarray(polyline, dtype=float)
+    length = float(np.sum(np.hypot(*np.diff(polyline, axis=0).T)))
+    points = [polyline[0]]
+    for k in range(1, len(polyline) - 1):
+        before, after = polyline[k] - polyline[k - 1], polyline[k + 1] - polyline[k]
+        la, lb = np.linalg.norm(before), np.linalg.norm(after)
+        da, db = before / la, after / lb
+        turn = math.atan2(da[0] * db[1] - da[1] * db[0], float(da @ db))
+        if abs(turn) < 1e-9:
+            continue
+        radius = min(corner_radius, 0.5 * min(la, lb) / math.tan(abs(turn) / 2))
+        offset = radius * math.tan(abs(turn) / 2)
+        start = polyline[k] - offset * da
+        normal = np.array([-da[1], da[0]]) * math.copysign(1.0, turn)
+        centre = start + radius * normal
+        phi0 = math.atan2(*(start - centre)[::-1])
+        arc = np.linspace(0.0, turn, max(3, int(abs(turn) * 20)))
+        points.extend(centre + radius * np.column_stack([np.cos(phi0 + arc),
+                                                         np.sin(phi0 + arc)]))
+    points.append(polyline[-1])
+    rounded = np.array(points)
+    missing = length - float(np.sum(np.hypot(*np.diff(rounded, axis=0).T)))
+    direction = rounded[-1] - rounded[-2]
+    rounded[-1] = rounded[-1] + missing * direction / np.linalg.norm(direction)
+    return uniform_samples(rounded, n_points)
+
+
+@pytest.mark.parametrize("corners", [1, 2, 4, 7, 12])
+def test_rounded_centerline_same_bits_as_numpy(corners):
+    """The compiled fillet and resampling give NumPy's bits (pairwise sums past 8 and 128
+    points, corners down to straight, radii clipped by short segments)."""
+    rng = np.random.default_rng(corners)
+    for _ in range(300):
+        polyline = random_polyline(rng, float(rng.uniform(0.3, 3.0)), corners,
+                                   float(rng.uniform(10.0, 180.0)))
+        radius = float(rng.choice([0.0001, 0.05, 0.2, 1.0]))
+        n_points = int(rng.choice([2, 7, 50, 400, 1000]))
+        np.testing.assert_array_equal(rounded_centerline(polyline, radius, n_points),
+                                      _numpy_rounded_centerline(polyline, radius, n_points))
+    straight = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]])
+    np.testing.assert_array_equal(rounded_centerline(straight, 0.1),
+                                  _numpy_rounded_centerline(straight, 0.1))
 
 
 if __name__ == "__main__":

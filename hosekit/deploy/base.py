@@ -22,7 +22,12 @@ from gymnasium import spaces
 
 from hosekit import bspline
 from hosekit.chain import ChainHose
-from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerline
+from hosekit.deploy.initial import (
+    _arc_length_samples,
+    random_goal,
+    random_polyline,
+    rounded_centerline,
+)
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
@@ -99,6 +104,7 @@ class HoseTaskEnv(gym.Env):
         self._greville = bspline.greville_abscissae(self.hose.knots)
         self._interpolation = np.linalg.inv(bspline.basis_matrix(self.hose.knots,
                                                                  self._greville))
+        self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
         self._steps_array = np.array(self.action_steps)
@@ -157,7 +163,11 @@ class HoseTaskEnv(gym.Env):
 
     def _lay(self, centerline) -> bool:
         """Lay the hose through a centerline and let it relax; False if the result is invalid."""
-        samples = bspline.arc_length_samples(centerline, self._greville / self._greville[-1])
+        # bspline.arc_length_samples at the Greville fractions, compiled (same bits)
+        samples = np.empty((self._greville.shape[0], 2))
+        if not _arc_length_samples(centerline, centerline.shape[0], self._lay_fractions,
+                                   samples):
+            return False
         self.hose.reset_shape(self._interpolation @ samples)
         try:
             self.hose.settle(SETTLE_TIME)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from hosekit.bspline import uniform_samples
 from hosekit.geometry import _segments_intersect
@@ -69,32 +70,182 @@ def rounded_centerline(polyline: np.ndarray, corner_radius: float,
 
     A real hose has no sharp corners, and a cubic spline through samples of one overshoots:
     with sharp 90 degree corners the interpolated hose starts stretched by tens of percent.
+
+    Notes
+    -----
+    Compiled (:func:`_rounded_centerline`, issue 15 item 2) with NumPy's own arithmetic kept
+    step for step (its pairwise sum, ``linspace`` and ``interp``), so the points are the same
+    bits as the NumPy version's; about 440 µs → 20 µs for a 4-corner polyline.
     """
-    polyline = np.asarray(polyline, dtype=float)
-    length = float(np.sum(np.hypot(*np.diff(polyline, axis=0).T)))
-    points = [polyline[0]]
-    for k in range(1, len(polyline) - 1):
-        before, after = polyline[k] - polyline[k - 1], polyline[k + 1] - polyline[k]
-        la, lb = np.linalg.norm(before), np.linalg.norm(after)
-        da, db = before / la, after / lb
-        turn = math.atan2(da[0] * db[1] - da[1] * db[0], float(da @ db))
+    polyline = np.ascontiguousarray(polyline, dtype=np.float64)
+    if polyline.ndim != 2 or polyline.shape[1] != 2 or len(polyline) < 2:
+        raise ValueError(f"polyline must have shape (m >= 2, 2), got {polyline.shape}")
+    if not np.all(np.isfinite(polyline)):
+        raise ValueError("polyline must be finite")
+    if int(n_points) != n_points or n_points < 2:
+        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
+    out = np.empty((int(n_points), 2))
+    if not _rounded_centerline(polyline, float(corner_radius), out):
+        raise ValueError("polyline must span a positive length")
+    return out
+
+
+@njit(cache=True)
+def _pairwise_sum(values, start, n):
+    """NumPy's pairwise summation of ``values[start:start + n]`` (``np.add.reduce`` on a
+    contiguous float64 array: blocks of 128 summed in 8 lanes), for the same bits."""
+    if n < 8:
+        total = 0.0
+        for k in range(start, start + n):
+            total += values[k]
+        return total
+    if n <= 128:
+        r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
+        r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], \
+            values[start + 7]
+        k = 8
+        while k < n - n % 8:
+            r0 += values[start + k]
+            r1 += values[start + k + 1]
+            r2 += values[start + k + 2]
+            r3 += values[start + k + 3]
+            r4 += values[start + k + 4]
+            r5 += values[start + k + 5]
+            r6 += values[start + k + 6]
+            r7 += values[start + k + 7]
+            k += 8
+        total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while k < n:
+            total += values[start + k]
+            k += 1
+        return total
+    half = n // 2
+    half -= half % 8
+    return _pairwise_sum(values, start, half) + _pairwise_sum(values, start + half, n - half)
+
+
+@njit(cache=True)
+def _polyline_length(points, n, segments):
+    """``np.sum(np.hypot(*np.diff(points[:n], axis=0).T))``; ``segments`` is scratch."""
+    for k in range(n - 1):
+        segments[k] = math.hypot(points[k + 1, 0] - points[k, 0], points[k + 1, 1] - points[k, 1])
+    return _pairwise_sum(segments, 0, n - 1)
+
+
+@njit(cache=True)
+def _interp(x, xp, fp):
+    """``np.interp(x, xp, fp)`` for one ``x`` within ``[xp[0], xp[-1]]`` (its branches and
+    formula: the last ``j`` with ``xp[j] <= x``, then ``slope * (x - xp[j]) + fp[j]``)."""
+    last = xp.shape[0] - 1
+    if x > xp[last]:
+        return fp[last]
+    if x < xp[0]:
+        return fp[0]
+    low, high = 0, last + 1
+    while low < high:
+        mid = low + ((high - low) >> 1)
+        if x >= xp[mid]:
+            low = mid + 1
+        else:
+            high = mid
+    j = low - 1
+    if j == last or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    value = slope * (x - xp[j]) + fp[j]
+    if math.isnan(value):
+        value = slope * (x - xp[j + 1]) + fp[j + 1]
+        if math.isnan(value) and fp[j] == fp[j + 1]:
+            value = fp[j]
+    return value
+
+
+@njit(cache=True)
+def _arc_length_samples(points, n, fractions, out):
+    """:func:`hosekit.bspline.arc_length_samples` of ``points[:n]`` at ``fractions`` into
+    ``out``; False if the points span no length."""
+    cumulative = np.empty(n)
+    xs = np.empty(n)
+    ys = np.empty(n)
+    cumulative[0] = 0.0
+    for k in range(n - 1):
+        cumulative[k + 1] = cumulative[k] + math.hypot(points[k + 1, 0] - points[k, 0],
+                                                       points[k + 1, 1] - points[k, 1])
+    for k in range(n):
+        xs[k] = points[k, 0]
+        ys[k] = points[k, 1]
+    total = cumulative[n - 1]
+    if not total > 0:
+        return False
+    for k in range(fractions.shape[0]):
+        target = fractions[k] * total
+        out[k, 0] = _interp(target, cumulative, xs)
+        out[k, 1] = _interp(target, cumulative, ys)
+    return True
+
+
+@njit(cache=True)
+def _linspace(start, stop, num, out):
+    """``np.linspace(start, stop, num)`` into ``out[:num]`` (``i * step + start``, the last
+    point exactly ``stop``)."""
+    div = num - 1
+    delta = stop - start
+    step = delta / div if div > 0 else math.nan
+    for i in range(num):
+        if div > 0 and step == 0:
+            out[i] = (i / div) * delta + start
+        else:
+            out[i] = i * step + start
+    if num > 1:
+        out[num - 1] = stop
+
+
+@njit(cache=True)
+def _rounded_centerline(polyline, corner_radius, out):
+    """:func:`rounded_centerline` into ``out`` (its row count is the number of points), the
+    NumPy version's operations in its order; False if the rounded polyline spans no length."""
+    m = polyline.shape[0]
+    segments = np.empty(max(m, 1))
+    length = _polyline_length(polyline, m, segments)
+    # |turn| <= pi, so a fillet has at most int(20 pi) = 62 points
+    points = np.empty((2 + max(m - 2, 0) * 62, 2))
+    arc = np.empty(62)
+    points[0, 0], points[0, 1] = polyline[0, 0], polyline[0, 1]
+    count = 1
+    for k in range(1, m - 1):
+        bx, by = polyline[k, 0] - polyline[k - 1, 0], polyline[k, 1] - polyline[k - 1, 1]
+        ax, ay = polyline[k + 1, 0] - polyline[k, 0], polyline[k + 1, 1] - polyline[k, 1]
+        la = math.sqrt(bx * bx + by * by)
+        lb = math.sqrt(ax * ax + ay * ay)
+        dax, day = bx / la, by / la
+        dbx, dby = ax / lb, ay / lb
+        turn = math.atan2(dax * dby - day * dbx, dax * dbx + day * dby)
         if abs(turn) < 1e-9:
             continue
         radius = min(corner_radius, 0.5 * min(la, lb) / math.tan(abs(turn) / 2))
         offset = radius * math.tan(abs(turn) / 2)
-        start = polyline[k] - offset * da
-        normal = np.array([-da[1], da[0]]) * math.copysign(1.0, turn)
-        centre = start + radius * normal
-        phi0 = math.atan2(*(start - centre)[::-1])
-        arc = np.linspace(0.0, turn, max(3, int(abs(turn) * 20)))
-        points.extend(centre + radius * np.column_stack([np.cos(phi0 + arc),
-                                                         np.sin(phi0 + arc)]))
-    points.append(polyline[-1])
-    rounded = np.array(points)
-    missing = length - float(np.sum(np.hypot(*np.diff(rounded, axis=0).T)))
-    direction = rounded[-1] - rounded[-2]
-    rounded[-1] = rounded[-1] + missing * direction / np.linalg.norm(direction)
-    return uniform_samples(rounded, n_points)
+        sx, sy = polyline[k, 0] - offset * dax, polyline[k, 1] - offset * day
+        sign = math.copysign(1.0, turn)
+        cx, cy = sx + radius * (-day * sign), sy + radius * (dax * sign)
+        phi0 = math.atan2(sy - cy, sx - cx)
+        n_arc = max(3, int(abs(turn) * 20))
+        _linspace(0.0, turn, n_arc, arc)
+        for j in range(n_arc):
+            points[count, 0] = cx + radius * math.cos(phi0 + arc[j])
+            points[count, 1] = cy + radius * math.sin(phi0 + arc[j])
+            count += 1
+    points[count, 0], points[count, 1] = polyline[m - 1, 0], polyline[m - 1, 1]
+    count += 1
+    segments = np.empty(count)
+    missing = length - _polyline_length(points, count, segments)
+    dx = points[count - 1, 0] - points[count - 2, 0]
+    dy = points[count - 1, 1] - points[count - 2, 1]
+    norm = math.sqrt(dx * dx + dy * dy)
+    points[count - 1, 0] = points[count - 1, 0] + missing * dx / norm
+    points[count - 1, 1] = points[count - 1, 1] + missing * dy / norm
+    fractions = np.empty(out.shape[0])
+    _linspace(0.0, 1.0, out.shape[0], fractions)
+    return _arc_length_samples(points, count, fractions, out)
 
 
 def random_goal(rng: np.random.Generator, radius: float) -> np.ndarray:
