@@ -12,13 +12,26 @@ simulation), so the TRQ runs are timed after ``--warmup`` episodes and over the 
 ``--episodes``; Q-learning's cost per episode does not change with training (it is timed the
 same way). The rate counts training episodes only, not the greedy tests of the protocol.
 
-Run: ``python benchmarks/bench_deploy.py [--episodes 3000] [--warmup 3000] [--seed 0]``
+Before → after (issue 15, item 2): ``--baseline REV`` (default ``main``) checks REV out in a
+temporary ``git worktree`` and times its code in a subprocess, alternating with the current
+tree's, ``--repeats`` times each; medians are printed side by side, with the issue's targets
+(a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least 10,000 episodes/s)
+and the load average. ``--baseline none`` times the current tree only.
+
+Run: ``python benchmarks/bench_deploy.py [--episodes 3000] [--warmup 3000] [--seed 0]
+[--repeats 3] [--baseline main]``
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -32,7 +45,7 @@ THESIS = {"q_learning": (76_000_000, 623_000.0), "trq": (17_390_000, 21_000.0)}
 
 def episodes_per_second(config: DeployRun, warmup: int, episodes: int, seed: int) -> dict:
     """Train ``warmup`` episodes, then time ``episodes`` more; return the rate and counters."""
-    env = HoseDeployEnv(config.task(), state_pool=True)
+    env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
     agent = make_agent(config.algorithm, env, config.settings(),
                        rng=np.random.default_rng(seed))
     agent.train(env, warmup, deterministic=True, progress=False)
@@ -46,24 +59,93 @@ def episodes_per_second(config: DeployRun, warmup: int, episodes: int, seed: int
             "cache_hits": hits, "resets": agent.counters.env_resets - before[2]}
 
 
+RUNS = {"Q-learning, X0": {"state_model": "X0", "algorithm": "q_learning"},
+        "TRQ-learning, X1": {"state_model": "X1", "algorithm": "trq"},
+        "TRQ-learning, X0": {"state_model": "X0", "algorithm": "trq"}}
+TARGETS = {"Q-learning, X0": 2500.0, "TRQ-learning, X1": 10_000.0}
+"""Issue 15 item 2's targets, episodes/s: Q-learning X(0) at most 0.4 ms per training episode,
+TRQ X(1) at least 10,000 episodes per second."""
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def measure(warmup: int, episodes: int, seed: int) -> dict:
+    """Every run of :data:`RUNS` on the code importable here."""
+    return {name: episodes_per_second(DeployRun.of(**fields), warmup, episodes, seed)
+            for name, fields in RUNS.items()}
+
+
+def measure_in(tree: Path, warmup: int, episodes: int, seed: int) -> dict:
+    """:func:`measure` in a subprocess importing hosekit from ``tree``."""
+    env = {**os.environ, "PYTHONPATH": str(tree), "OMP_NUM_THREADS": "1",
+           "NUMBA_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, __file__, "--worker", "--warmup", str(warmup),
+                          "--episodes", str(episodes), "--seed", str(seed)], env=env,
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def before_after(baseline: str, repeats: int, warmup: int, episodes: int, seed: int):
+    """Median rates of ``baseline`` (a git revision, or None) and of the current tree, timed
+    alternately ``repeats`` times each."""
+    rates = {"before": [], "after": []}
+    with tempfile.TemporaryDirectory() as scratch:
+        old = Path(scratch) / "baseline"
+        if baseline is not None:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old),
+                            baseline], check=True, capture_output=True)
+        try:
+            for _ in range(repeats):
+                if baseline is not None:
+                    rates["before"].append(measure_in(old, warmup, episodes, seed))
+                rates["after"].append(measure_in(ROOT, warmup, episodes, seed))
+        finally:
+            if baseline is not None:
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                                str(old)], check=True, capture_output=True)
+    median = {side: {name: {key: float(np.median([r[name][key] for r in runs]))
+                            for key in runs[0][name]} for name in RUNS}
+              for side, runs in rates.items() if runs}
+    return median
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3000, help="timed training episodes")
     parser.add_argument("--warmup", type=int, default=3000,
                         help="training episodes before timing")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3, help="timings of each tree")
+    parser.add_argument("--baseline", default="main",
+                        help="git revision timed as 'before' ('none': skip)")
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    runs = [("Q-learning, X0", DeployRun.of(state_model="X0", algorithm="q_learning")),
-            ("TRQ-learning, X1", DeployRun.of(state_model="X1", algorithm="trq")),
-            ("TRQ-learning, X0", DeployRun.of(state_model="X0", algorithm="trq"))]
+    if args.worker:
+        print(json.dumps(measure(args.warmup, args.episodes, args.seed)))
+        return
+    baseline = None if args.baseline == "none" else args.baseline
+    load = os.getloadavg()[0]
+    median = before_after(baseline, args.repeats, args.warmup, args.episodes, args.seed)
+    after = median["after"]
     print(f"hose deployment, 0.5 m, reward 10, 10 steps; {args.warmup} warm-up episodes, "
-          f"then {args.episodes} timed, one core")
+          f"then {args.episodes} timed, one core; median of {args.repeats}; load average "
+          f"{load:.1f} → {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if baseline is not None:
+        before = median["before"]
+        print(f"before = {baseline}, after = this tree")
+        print(f"{'run':<18} {'before ep/s':>12} {'after ep/s':>11} {'after/before':>13} "
+              f"{'ms/ep before → after':>22} {'target ep/s':>12} {'after/target':>13}")
+        for name in RUNS:
+            b, a = before[name]["rate"], after[name]["rate"]
+            target = TARGETS.get(name)
+            tail = f"{target:>12.0f} {a / target:>13.2f}" if target else f"{'–':>12} {'–':>13}"
+            print(f"{name:<18} {b:>12.0f} {a:>11.0f} {a / b:>13.2f} "
+                  f"{1e3 / b:>10.3f} → {1e3 / a:<9.3f} {tail}")
     print(f"{'run':<18} {'ours ep/s':>10} {'thesis ep/s':>12} {'ours/thesis':>12} "
           f"{'sim steps/ep':>13} {'cache hits/ep':>14}")
     rates = {}
-    for name, config in runs:
-        result = episodes_per_second(config, args.warmup, args.episodes, args.seed)
-        thesis_episodes, thesis_seconds = THESIS[config.algorithm]
+    for name, fields in RUNS.items():
+        result = after[name]
+        thesis_episodes, thesis_seconds = THESIS[fields["algorithm"]]
         thesis_rate = thesis_episodes / thesis_seconds
         rates[name] = result["rate"]
         print(f"{name:<18} {result['rate']:>10.0f} {thesis_rate:>12.0f} "

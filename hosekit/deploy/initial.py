@@ -91,37 +91,68 @@ def rounded_centerline(polyline: np.ndarray, corner_radius: float,
 
 
 @njit(cache=True)
-def _pairwise_sum(values, start, n):
-    """NumPy's pairwise summation of ``values[start:start + n]`` (``np.add.reduce`` on a
-    contiguous float64 array: blocks of 128 summed in 8 lanes), for the same bits."""
+def _pairwise_block(values, start, n):
+    """NumPy's pairwise sum of ``values[start:start + n]`` for ``n <= 128`` (8 lanes)."""
     if n < 8:
         total = 0.0
         for k in range(start, start + n):
             total += values[k]
         return total
-    if n <= 128:
-        r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
-        r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], \
-            values[start + 7]
-        k = 8
-        while k < n - n % 8:
-            r0 += values[start + k]
-            r1 += values[start + k + 1]
-            r2 += values[start + k + 2]
-            r3 += values[start + k + 3]
-            r4 += values[start + k + 4]
-            r5 += values[start + k + 5]
-            r6 += values[start + k + 6]
-            r7 += values[start + k + 7]
-            k += 8
-        total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-        while k < n:
-            total += values[start + k]
-            k += 1
-        return total
-    half = n // 2
-    half -= half % 8
-    return _pairwise_sum(values, start, half) + _pairwise_sum(values, start + half, n - half)
+    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
+    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
+    k = 8
+    while k < n - n % 8:
+        r0 += values[start + k]
+        r1 += values[start + k + 1]
+        r2 += values[start + k + 2]
+        r3 += values[start + k + 3]
+        r4 += values[start + k + 4]
+        r5 += values[start + k + 5]
+        r6 += values[start + k + 6]
+        r7 += values[start + k + 7]
+        k += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while k < n:
+        total += values[start + k]
+        k += 1
+    return total
+
+
+@njit(cache=True)
+def _pairwise_sum(values, start, n):
+    """NumPy's pairwise summation of ``values[start:start + n]`` (``np.add.reduce`` on a
+    contiguous float64 array: halves split at a multiple of 8 down to blocks of 128, each summed
+    in 8 lanes), for the same bits. Its recursion is unrolled onto a stack (a recursive
+    kernel crashed when loaded from numba's cache)."""
+    starts = np.empty(64, dtype=np.int64)
+    sizes = np.empty(64, dtype=np.int64)
+    phases = np.empty(64, dtype=np.int64)
+    sums = np.empty(64)
+    depth, n_sums = 0, 0
+    starts[0], sizes[0], phases[0] = start, n, 0
+    while depth >= 0:
+        size = sizes[depth]
+        if size <= 128:
+            sums[n_sums] = _pairwise_block(values, starts[depth], size)
+            n_sums += 1
+            depth -= 1
+            continue
+        half = size // 2
+        half -= half % 8
+        if phases[depth] == 0:
+            phases[depth] = 1
+            starts[depth + 1], sizes[depth + 1], phases[depth + 1] = starts[depth], half, 0
+            depth += 1
+        elif phases[depth] == 1:
+            phases[depth] = 2
+            starts[depth + 1] = starts[depth] + half
+            sizes[depth + 1], phases[depth + 1] = size - half, 0
+            depth += 1
+        else:
+            n_sums -= 1
+            sums[n_sums - 1] = sums[n_sums - 1] + sums[n_sums]
+            depth -= 1
+    return sums[0]
 
 
 @njit(cache=True)
