@@ -121,7 +121,7 @@ class Perception:
         Notes
         -----
         Issue 15 (item 2): replaces one :meth:`flags` call and five :meth:`cell` calls per step
-        (35 µs → 7 µs on X(0) at 0.5 m, on a loaded 2-core AMD EPYC), with the same results.
+        (the X(0) encoding 34 µs → 19 µs at 0.5 m, on a loaded 2-core AMD EPYC), same results.
         """
         cfg = self.config
         _perceive(polyline, robots, np.asarray(goal, dtype=np.float64), self._ranges,
