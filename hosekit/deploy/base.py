@@ -22,11 +22,16 @@ from gymnasium import spaces
 
 from hosekit import bspline
 from hosekit.chain import ChainHose
-from hosekit.deploy.initial import random_goal, random_polyline, rounded_centerline
+from hosekit.deploy.initial import (
+    _arc_length_samples,
+    random_goal,
+    random_polyline,
+    rounded_centerline,
+)
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geometry import _self_intersects
+from hosekit.geometry import _all_within, _any_beyond, _self_intersects
 
 N_POLYLINE = 51
 """Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
@@ -99,6 +104,7 @@ class HoseTaskEnv(gym.Env):
         self._greville = bspline.greville_abscissae(self.hose.knots)
         self._interpolation = np.linalg.inv(bspline.basis_matrix(self.hose.knots,
                                                                  self._greville))
+        self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
         self._steps_array = np.array(self.action_steps)
@@ -157,7 +163,11 @@ class HoseTaskEnv(gym.Env):
 
     def _lay(self, centerline) -> bool:
         """Lay the hose through a centerline and let it relax; False if the result is invalid."""
-        samples = bspline.arc_length_samples(centerline, self._greville / self._greville[-1])
+        # bspline.arc_length_samples at the Greville fractions, compiled (same bits)
+        samples = np.empty((self._greville.shape[0], 2))
+        if not _arc_length_samples(centerline, centerline.shape[0], self._lay_fractions,
+                                   samples):
+            return False
         self.hose.reset_shape(self._interpolation @ samples)
         try:
             self.hose.settle(SETTLE_TIME)
@@ -166,7 +176,7 @@ class HoseTaskEnv(gym.Env):
         self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
         poly = self.polyline()
         half = 0.5 * self.config.workspace + BOUNDARY_TOLERANCE
-        return bool(np.all(np.abs(poly) <= half) and not _self_intersects(poly))
+        return bool(_all_within(poly, half) and not _self_intersects(poly))
 
     def new_configuration(self, rng: np.random.Generator) -> None:
         """Algorithm 5.1: a fresh hose, robots on it and a goal whose cell is not the tip's
@@ -273,7 +283,7 @@ class HoseTaskEnv(gym.Env):
         collides, leaves = self._label(robot)
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
             return "failure", f"{collides} runs into the hose", None
-        if np.any(np.abs(targets[robot]) > half):
+        if _any_beyond(targets[robot], half):
             return "failure", f"{leaves} leaves the workspace", None
         before = self.hose.get_state()
         try:
@@ -292,7 +302,7 @@ class HoseTaskEnv(gym.Env):
                 return "failure", FORCE_LIMIT, None
         self.robots = targets
         poly = self.polyline()
-        if np.any(np.abs(poly) > half):
+        if _any_beyond(poly, half):
             return "failure", HOSE_OUT, poly
         if cfg.self_crossing_fails and _self_intersects(poly):
             return "failure", SELF_CROSSING, poly
