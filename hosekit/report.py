@@ -19,6 +19,7 @@ Three rules keep the committed outputs meaningful (see README, "Outputs"):
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -107,6 +108,26 @@ def show_progress(requested: bool = True) -> bool:
     return bool(requested) and interactive
 
 
+@contextlib.contextmanager
+def folder_lock(folder):
+    """Hold an exclusive lock on the folder ``folder`` for the block (``flock`` on the folder
+    itself, so no lock file is left behind): the shared tables of a data folder
+    (``replication.csv``, ``timings.csv``) are read, changed and written whole, and two
+    notebooks run at once (``python -m hosekit.run --jobs 2``) must not lose each other's rows.
+    Where ``fcntl`` is missing (Windows) the block runs unlocked."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on POSIX
+        yield
+        return
+    handle = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(handle)  # closing releases the lock
+
+
 def output_dir(path) -> Path:
     """Create (if needed) and return the output folder ``path``."""
     if path is None or str(path).strip() == "":
@@ -171,6 +192,11 @@ def _row_keys(frame: pd.DataFrame, key) -> list[str]:
 
 def _update_timings(folder: Path, table: str, records: list[dict]) -> Path:
     """Replace ``table``'s rows of ``<folder>/timings.csv`` with ``records``."""
+    with folder_lock(folder):
+        return _replace_timings(folder, table, records)
+
+
+def _replace_timings(folder: Path, table: str, records: list[dict]) -> Path:
     path = folder / TIMINGS_FILE
     new = pd.DataFrame(records, columns=TIMING_COLUMNS).astype(object)
     if path.exists():
@@ -203,6 +229,11 @@ def update_replication(rows, data_dir, drop_stale: bool = False) -> Path:
     instead.
     """
     folder = output_dir(data_dir)
+    with folder_lock(folder):
+        return _update_replication(rows, folder, drop_stale)
+
+
+def _update_replication(rows, folder: Path, drop_stale: bool) -> Path:
     path = folder / "replication.csv"
     new = pd.DataFrame(list(rows), columns=REPLICATION_COLUMNS).astype(object)
     timed = new["quantity"].map(is_wall_time).astype(bool)

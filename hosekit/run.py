@@ -305,6 +305,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--cache", type=Path, default=None,
                         help="sweep result cache folder (sets HOSEKIT_CACHE; default "
                              "build/cache of the checkout, else the user cache directory)")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help=f"notebook runs at once (default ${JOBS_ENV}, else 2 on two or "
+                             f"more cores: see default_jobs); each run's sweeps still use "
+                             f"every core")
     parser.add_argument("--show-output", action="store_true",
                         help="copy the cells' output (sweep progress, prints) to the terminal")
     parser.add_argument("--list", action="store_true",
@@ -348,9 +352,13 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
         raise ValueError(f"--dask-workers must be a positive integer, got {args.dask_workers}")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be a positive integer, got {args.workers}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be a positive integer, got {args.jobs}")
     if args.scheduler is not None and ":" not in args.scheduler:
         raise ValueError(f"--scheduler must be an address like tcp://host:8786, "
                          f"got {args.scheduler!r}")
+    if args.jobs is None:
+        default_jobs()  # a malformed $HOSEKIT_JOBS stops the run here
     common, sections = ({}, {}) if args.params is None else load_parameters(args.params, known)
     command_line = dict(parse_parameter(p) for p in args.param)
     root = _output_root(args)
@@ -427,15 +435,20 @@ class RunBar:
     so it holds from the start, and learns what the estimate leaves out (kernel start, numba
     compilation, plotting, other work on the machine) without multiplying a long run's
     estimate by a short run's start-up. A run without an estimate counts as the mean of those
-    with one, or, if none has one, as the mean measured time of the runs done."""
+    with one, or, if none has one, as the mean measured time of the runs done. With
+    ``parallel`` runs at once (``--jobs``) the sum is shared among them: each run's measured
+    time then includes its share of the cores with the others, which the excess learns."""
 
-    def __init__(self, expected: list[float | None], description: str = "notebooks"):
+    def __init__(self, expected: list[float | None], description: str = "notebooks",
+                 parallel: int = 1):
         from tqdm.auto import tqdm
 
         known = [t for t in expected if t is not None]
         fill = sum(known) / len(known) if known else None
         self.expected = [fill if t is None else t for t in expected]
-        self.done, self.measured = 0, 0.0
+        self.parallel = parallel
+        self.done, self.measured, self.expected_done = 0, 0.0, 0.0
+        self._left = list(range(len(expected)))
         self.bar = tqdm(total=len(expected), desc=description, unit="run", file=sys.stderr,
                         bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}{postfix}]")
         self._show()
@@ -444,11 +457,12 @@ class RunBar:
         """Seconds expected until the last run ends, or None when nothing tells."""
         rest = len(self.expected) - self.done
         if self.expected and self.expected[0] is None:  # no estimate at all
-            return None if not self.done else self.measured / self.done * rest
+            return None if not self.done else self.measured / self.done * rest / self.parallel
         beyond = 0.0
         if self.done:
-            beyond = max((self.measured - sum(self.expected[:self.done])) / self.done, 0.0)
-        return sum(self.expected[self.done:]) + beyond * rest
+            beyond = max((self.measured - self.expected_done) / self.done, 0.0)
+        waiting = sum(self.expected[k] for k in self._left)
+        return (waiting + beyond * rest) / max(1, min(self.parallel, rest or 1))
 
     def _show(self):
         from hosekit.costs import duration
@@ -457,8 +471,13 @@ class RunBar:
         self.bar.set_postfix_str("about ? left" if left is None else
                                  f"about {duration(left)} left")
 
-    def finished(self, seconds: float):
-        """One more run done, in ``seconds``."""
+    def finished(self, seconds: float, index: int | None = None):
+        """One more run done, in ``seconds``: run number ``index`` (0-based) of the
+        expected list, else the first not yet done."""
+        index = self._left[0] if index is None or index not in self._left else index
+        self._left.remove(index)
+        if self.expected[index] is not None:
+            self.expected_done += self.expected[index]
         self.done += 1
         self.measured += seconds
         self._show()
@@ -537,6 +556,92 @@ def _output_root(args) -> Path:
     return Path(args.out if args.out is not None else CHECKOUT or Path.cwd())
 
 
+JOBS_ENV = "HOSEKIT_JOBS"
+"""Notebook runs at once when ``--jobs`` is not given (default: :func:`default_jobs`)."""
+
+
+def default_jobs() -> int:
+    """Notebook runs executed at once: ``$HOSEKIT_JOBS`` if set, else 2 on a machine with two
+    or more cores, else 1.
+
+    Two at once, each with its sweeps on every core, fill what one run leaves idle (kernel
+    start, numba loading, plots, the last jobs of a sweep) without running more processes
+    than a machine's memory holds; on more cores each run's sweeps already use them all."""
+    setting = os.environ.get(JOBS_ENV, "").strip()
+    if setting:
+        try:
+            count = int(setting)
+        except ValueError:
+            count = 0
+        if count < 1:
+            raise ValueError(f"${JOBS_ENV} must be a positive integer, got {setting!r}")
+        return count
+    return 2 if local_cores() >= 2 else 1
+
+
+def _execute_run(name, label, extra, params, profile, figures_dir, data_dir, build,
+                 notebook_dir, env, show_output, progress):
+    """One notebook run, in this process or a worker: ``(executed copy, failure report or
+    None, seconds)``; a failure is reported as text (it must cross a process boundary)."""
+    start = time.perf_counter()
+    out = Path(build) / _executed_name(name, label, profile)
+    try:
+        out = execute(name, profile, figures_dir, data_dir, extra, build_dir=build,
+                      notebook_dir=notebook_dir, env=env, show_output=show_output, label=label,
+                      progress=progress)
+    except Exception as error:  # report and go on with the others
+        return out, describe_failure(name, error, params, out), time.perf_counter() - start
+    return out, None, time.perf_counter() - start
+
+
+def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
+    """Execute ``runs`` (``(number, name, label, extra, params)``), ``jobs`` at a time; yield
+    ``(number, title, executed copy, failure report or None, seconds)`` as each ends.
+
+    With ``jobs`` > 1 each run is a spawned process of its own (papermill's kernel client is
+    not made for threads), started in plan order as a slot frees; papermill's per-cell bar is
+    off then (the runner's own bar stays)."""
+    def call(number, name, label, extra, params, progress):
+        return (name, label, extra, params, args.profile, figures_dir, data_dir, args.build,
+                args.notebook_dir, env, args.show_output, progress)
+
+    def title(name, label):
+        return f"{name} [{label}]" if label else name
+
+    total = len(runs)
+    if jobs <= 1:
+        for number, name, label, extra, params in runs:
+            say(f"[hosekit.run] [{number}/{total}] {title(name, label)} "
+                f"(profile={args.profile}) ...")
+            out, error, seconds = _execute_run(*call(number, name, label, extra, params, True))
+            yield number, title(name, label), out, error, seconds
+        return
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        futures = {}
+        for number, name, label, extra, params in runs:
+            futures[pool.submit(_execute_run, *call(number, name, label, extra, params,
+                                                    False))] = (number, name, label, params)
+        say(f"[hosekit.run] {total} notebook run(s), {jobs} at a time "
+            f"(profile={args.profile}; --jobs 1 runs one after another)")
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in sorted(finished, key=lambda f: futures[f][0]):
+                number, name, label, params = futures[future]
+                try:
+                    out, error, seconds = future.result()
+                except Exception as lost:  # the worker died: not a notebook failure report
+                    out = Path(args.build) / _executed_name(name, label, args.profile)
+                    error, seconds = describe_failure(name, lost, params, out), 0.0
+                yield number, title(name, label), out, error, seconds
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
@@ -567,24 +672,21 @@ def main(argv=None) -> int:
         else:
             print(text, file=sys.stderr if error else sys.stdout, flush=True)
 
+    runs = [(number, name, label, extra, params)
+            for number, (name, label, extra, params) in enumerate(plan, start=1)]
+    jobs = 1 if args.show_output else min(args.jobs or default_jobs(), len(runs))
+    if bar is not None:
+        bar.parallel = jobs
     try:
-        for number, (name, label, extra, params) in enumerate(plan, start=1):
-            start = time.perf_counter()
-            title = f"{name} [{label}]" if label else name
-            say(f"[hosekit.run] [{number}/{len(plan)}] {title} (profile={args.profile}) ...")
-            out = Path(args.build) / _executed_name(name, label, args.profile)
-            try:
-                out = execute(name, args.profile, figures_dir, data_dir, extra,
-                              build_dir=args.build, notebook_dir=args.notebook_dir, env=env,
-                              show_output=args.show_output, label=label)
-            except Exception as error:  # report and go on with the others
+        for number, title, out, error, seconds in _run_all(runs, args, env, figures_dir,
+                                                           data_dir, jobs, say):
+            if bar is not None:
+                bar.finished(seconds, number - 1)
+            if error is not None:
                 failures.append(title)
-                say(describe_failure(name, error, params, out), error=True)
-                continue
-            finally:
-                if bar is not None:
-                    bar.finished(time.perf_counter() - start)
-            say(f"[hosekit.run] {title} done in {time.perf_counter() - start:.0f} s -> {out}")
+                say(error, error=True)
+            else:
+                say(f"[hosekit.run] {title} done in {seconds:.0f} s -> {out}")
     finally:
         if bar is not None:
             bar.close()

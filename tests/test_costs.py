@@ -217,3 +217,13 @@ def test_run_bar_eta_holds_from_the_start_and_learns_the_start_up():
     blind.finished(5.0)
     assert blind.left() == pytest.approx(5.0)
     blind.close()
+
+
+def test_run_bar_shares_the_time_left_among_parallel_runs():
+    bar = RunBar([10.0, 30.0, 20.0], description="test", parallel=2)
+    assert bar.left() == pytest.approx(30.0)
+    bar.finished(30.0, 1)  # the long one ended first, on time
+    assert bar.left() == pytest.approx(15.0)
+    bar.finished(14.0, 0)  # 4 s late: the last run alone gets the excess
+    assert bar.left() == pytest.approx(20.0 + 2.0)
+    bar.close()

@@ -179,3 +179,32 @@ def test_wall_time_rows_of_an_older_file_move_to_timings(tmp_path):
     timings = pd.read_csv(tmp_path / "timings.csv")
     moved = timings[timings["row"] == "Table 5.3|training time per episode (ms)|quick"]
     assert dict(zip(moved["column"], moved["value"], strict=True))["ours"] == 1.7
+
+
+def _write_rows(folder: str, writer: int, count: int) -> None:
+    for k in range(count):
+        update_replication([replication_row(f"item {writer}-{k}", "x", 1, float(k)),
+                            replication_row(f"item {writer}-{k}", "run time (s)", "", 0.5)],
+                           folder)
+        write_table([{"name": f"{writer}-{k}", "wall_time_s": 1.0}], f"table_{writer}", folder)
+
+
+def test_two_processes_writing_one_data_folder_lose_no_row(tmp_path):
+    """Two notebooks run at once (``hosekit.run --jobs 2``) read, change and write the shared
+    ``replication.csv`` and ``timings.csv`` whole: the folder lock keeps every row of both."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    writers = [context.Process(target=_write_rows, args=(str(tmp_path), w, 25))
+               for w in range(2)]
+    for process in writers:
+        process.start()
+    for process in writers:
+        process.join(timeout=120)
+        assert process.exitcode == 0
+    frame = pd.read_csv(tmp_path / "replication.csv")
+    assert sorted(frame["item"]) == sorted(f"item {w}-{k}" for w in range(2) for k in range(25))
+    timings = pd.read_csv(tmp_path / "timings.csv")
+    assert (timings["table"] == "replication").sum() == 50 * 3
+    assert set(timings["table"]) == {"replication", "table_0", "table_1"}
+    assert not [p.name for p in tmp_path.iterdir() if p.suffix not in (".csv",)]

@@ -152,7 +152,7 @@ def test_declared_variants_run_once_each_unless_the_command_line_chooses(noteboo
     notebook = nbformat.read(path, as_version=4)
     notebook.metadata["hosekit"] = {"variants": [{"label": "thesis"}, {"label": "physical"}]}
     nbformat.write(notebook, path)
-    assert _run(tmp_path, "ch1_writes", "--profile", "smoke") == 0
+    assert _run(tmp_path, "ch1_writes", "--profile", "smoke", "--jobs", "1") == 0
     built = sorted(p.name for p in (tmp_path / "build").iterdir())
     assert built == ["ch1_writes.physical.smoke.ipynb", "ch1_writes.thesis.smoke.ipynb"]
     assert _seen(tmp_path)["label"] == "physical"  # the last variant wrote last
@@ -193,3 +193,34 @@ def test_batch_runs_turn_the_notebooks_progress_bars_off(notebooks, tmp_path, mo
               "os.environ.get('HOSEKIT_PROGRESS', 'unset'))")
     assert _run(tmp_path, "ch3_progress", "--profile", "smoke") == 0
     assert (tmp_path / "out" / "data" / "progress.txt").read_text() == "0"
+
+
+def test_two_runs_at_once_each_finish_and_a_failure_is_still_named(notebooks, tmp_path,
+                                                                  capsys):
+    """``--jobs 2``: the runs execute in worker processes at once; every executed copy is
+    written, the failing one is reported with its cell, and the exit status says so."""
+    assert _run(tmp_path, "ch0_broken", "ch1_writes", "ch2_minimal", "--profile", "smoke",
+                "--jobs", "2", "-p", "seed=4") == 1
+    captured = capsys.readouterr()
+    assert "3 notebook run(s), 2 at a time" in captured.out
+    assert "FAILED ch0_broken" in captured.err and "cell 3 of the executed copy" in captured.err
+    assert "ch1_writes done in" in captured.out and "ch2_minimal done in" in captured.out
+    assert _seen(tmp_path)["seed"] == "4"
+    built = sorted(p.name for p in (tmp_path / "build").iterdir())
+    assert built == ["ch0_broken.smoke.ipynb", "ch1_writes.smoke.ipynb",
+                     "ch2_minimal.smoke.ipynb"]
+
+
+@pytest.mark.parametrize("argv, message", [(["--jobs", "0"], "--jobs must be a positive")])
+def test_bad_jobs_stop_before_anything_runs(notebooks, tmp_path, capsys, argv, message):
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ch1_writes", "--profile", "smoke", *argv)
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "build").exists()
+
+
+def test_a_malformed_jobs_variable_is_named(notebooks, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("HOSEKIT_JOBS", "two")
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ch1_writes", "--profile", "smoke")
+    assert "$HOSEKIT_JOBS must be a positive integer, got 'two'" in capsys.readouterr().err
