@@ -7,7 +7,7 @@ import pytest
 
 from hosekit.ch5.single import lattice_reachable
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv, TaskConfig, TeamConfig
-from hosekit.deploy.planner import CeilingRun, ceiling, ceiling_job, plan
+from hosekit.deploy.planner import CeilingRun, ceiling, ceiling_job, plan, run_ceilings
 from hosekit.geds import HoseParams
 from hosekit.sweeps import jobs, run_sweep
 
@@ -176,6 +176,32 @@ def test_ceiling_job_is_a_cached_sweep_job(tmp_path):
     assert result["ceiling_low"] <= result["ceiling"] <= result["ceiling_high"]
     assert result["ceiling"] <= result["ceiling_at_most"] <= result["ceiling_at_most_high"]
     assert result["step_limit"] == 10
+
+
+def test_a_split_ceiling_plans_the_same_configurations_with_the_same_answers(tmp_path):
+    """:func:`run_ceilings` splits a run over several cached jobs; merged, they give what the
+    unsplit job gives (seeds, answers, rates), and the split is not part of the seed."""
+    run = CeilingRun(task=SINGLE, n_configurations=5, max_nodes=150)
+    whole = run_sweep(jobs(ceiling_job, [run]), root_seed=2, executor="serial",
+                      use_cache=False, progress=False).raise_if_failed()
+    split = run_ceilings([run], 2, parts=3, executor="serial", cache_dir=tmp_path,
+                         progress=False).raise_if_failed()
+    (job, merged), = split.done()
+    (_, expected), = whole.done()
+    assert job.config == run and split.computed == 3
+    for name in ("seeds", "answers", "nodes", "plan_lengths", "reachable", "unknown",
+                 "n_configurations", "ceiling", "ceiling_low", "ceiling_high",
+                 "ceiling_at_most", "nodes_total"):
+        assert merged[name] == expected[name], name
+    assert [len(p.indices) for p in run.split(3)] == [1, 2, 2]
+    assert len(run.split(9)) == 5  # never more parts than configurations
+    again = run_ceilings([run], 2, parts=3, executor="serial", cache_dir=tmp_path,
+                         progress=False)
+    assert again.cached == 3 and next(again.done())[1] == merged
+    for fields, name in [({"parts": 6}, "parts"), ({"parts": 2, "part": 2}, "part"),
+                         ({"part": -1}, "part")]:
+        with pytest.raises(ValueError, match=name):
+            CeilingRun(n_configurations=5, **fields)
 
 
 def test_ceiling_run_routes_task_and_hose_fields():

@@ -44,7 +44,7 @@ from hosekit.ch5 import single, team
 from hosekit.ch5.protocol import notebook_base
 from hosekit.costs import Probe, Sample, Work, timed
 from hosekit.deploy.env import HoseDeployEnv
-from hosekit.deploy.planner import DEFAULT_MAX_NODES
+from hosekit.deploy.planner import CEILING_PARTS, DEFAULT_MAX_NODES
 
 PROBE_BUDGET = 0.2
 """Seconds each probe times (at least a few episodes whatever the budget); our choice, so
@@ -276,14 +276,17 @@ def _probe_config(config, algorithm: str, reading: str):
 def _search_work(label: str, config, n_configurations: int, nodes: float | None,
                  sweep: str | None, reading: str) -> Work:
     """``n_configurations`` searches of ``nodes`` simulator steps each (a reset and the
-    steps), priced by the TRQ probe of ``config``'s task."""
+    steps), priced by the TRQ probe of ``config``'s task, in the jobs :func:`run_ceilings
+    <hosekit.deploy.planner.run_ceilings>` splits them into."""
     trq = _probe_config(config, "trq", reading)
     model = "" if nodes is not None else \
         "ceiling: no recorded run in data/, each search charged its whole node budget"
     nodes = nodes if nodes is not None else getattr(config, "max_nodes", DEFAULT_MAX_NODES)
-    return Work(label, ((Probe(trq_episode_sample, (trq,)), n_configurations),
-                        (Probe(trq_call_sample, (trq,)), n_configurations * nodes)),
-                1, sweep, sim_steps=n_configurations * nodes, model=model)
+    parts = min(CEILING_PARTS, n_configurations)  # run_ceilings' split
+    per_job = n_configurations / parts
+    return Work(label, ((Probe(trq_episode_sample, (trq,)), per_job),
+                        (Probe(trq_call_sample, (trq,)), per_job * nodes)),
+                parts, sweep, sim_steps=per_job * nodes, model=model)
 
 
 def _ceiling_nodes(data_dir, name: str, n_robots: int, cell: float, length: float):

@@ -13,7 +13,10 @@ learning runs).
   its cost;
 - :func:`ceiling`: :func:`plan` over fresh configurations, counted;
 - :class:`CeilingRun` and :func:`ceiling_job`: the same as a cached sweep job
-  (``run_sweep(jobs(ceiling_job, [CeilingRun(...)]), root_seed=seed)``), with a Wilson interval.
+  (``run_sweep(jobs(ceiling_job, [CeilingRun(...)]), root_seed=seed)``), with a Wilson interval;
+- :func:`run_ceilings`: the same sweep with each run's configurations split over several jobs
+  (:meth:`CeilingRun.split`, :func:`merge_ceiling`), so that the cores share one long search
+  list; the split changes no configuration and no answer.
 
 Run the planner on an environment of its own, not on a training one: it leaves the environment
 as it found it (configuration, step count, trajectory, TRQ bookkeeping, pool, generator), but it
@@ -23,6 +26,7 @@ training.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -271,7 +275,8 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
 
 def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
             max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
-            dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION) -> dict:
+            dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION,
+            only: range | None = None) -> dict:
     """:func:`plan` from ``n_configurations`` fresh Algorithm 5.1 configurations.
 
     Parameters
@@ -285,6 +290,10 @@ def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
         Draws the reset seeds.
     max_steps, max_nodes, dedupe_resolution
         As in :func:`plan`; ``max_steps`` defaults to the task's step limit.
+    only
+        Plan only these of the ``n_configurations`` (a ``range`` of indices): the seeds of
+        all are drawn as without it, so the configurations planned are the same ones (one
+        part of a split run, :meth:`CeilingRun.split`).
 
     Returns
     -------
@@ -303,7 +312,11 @@ def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
         raise ValueError("env must not use a state pool (state_pool=False): the ceiling plans "
                          "from fresh Algorithm 5.1 configurations")
     seeds = [int(s) for s in rng.integers(0, 2**63 - 1, size=n)]
-    result = {"n_configurations": n, **dict.fromkeys(ANSWERS, 0), "seeds": seeds,
+    if only is not None:
+        if not isinstance(only, range) or only.step != 1 or not 0 <= only.start <= only.stop <= n:
+            raise ValueError(f"only must be a range of indices within 0..{n}, got {only!r}")
+        seeds = seeds[only.start:only.stop]
+    result = {"n_configurations": len(seeds), **dict.fromkeys(ANSWERS, 0), "seeds": seeds,
               "answers": [], "nodes": [], "seconds": [], "plan_lengths": []}
     for seed in seeds:
         task.reset(seed=seed)
@@ -341,6 +354,11 @@ class CeilingRun(ComposedRun):
     that spends it counts as unknown."""
     dedupe_resolution: float | None = DEFAULT_DEDUPE_RESOLUTION
     """Grid on which configurations are merged, m (our choice: 1 cm); None = exact search."""
+    part: int = field(default=0, metadata={"seed": False})
+    """Which part of a split run this job plans (0-based; see :meth:`split`); not in the
+    seed, so every part draws the whole run's configurations."""
+    parts: int = field(default=1, metadata={"seed": False})
+    """Parts the run's configurations are split into (1: one job plans them all)."""
 
     def __post_init__(self):
         if self.task is None:
@@ -354,6 +372,29 @@ class CeilingRun(ComposedRun):
         validate.integer("max_nodes", self.max_nodes, 1)
         if self.dedupe_resolution is not None:
             validate.positive("dedupe_resolution", self.dedupe_resolution, "m")
+        validate.integer("parts", self.parts, 1)
+        if self.parts > self.n_configurations:
+            raise ValueError(f"parts must be at most n_configurations "
+                             f"({self.n_configurations}), got {self.parts}")
+        validate.integer("part", self.part, 0)
+        if self.part >= self.parts:
+            raise ValueError(f"part must be below parts ({self.parts}), got {self.part}")
+
+    @property
+    def indices(self) -> range:
+        """The configurations this job plans: part ``part`` of ``parts`` near-equal slices."""
+        n, k = self.n_configurations, self.parts
+        return range(self.part * n // k, (self.part + 1) * n // k)
+
+    def split(self, parts: int) -> list[CeilingRun]:
+        """The run as ``parts`` jobs (at most one per configuration) that together plan the
+        same configurations with the same answers (:func:`merge_ceiling` joins them)."""
+        parts = min(validate.integer("parts", parts, 1), self.n_configurations)
+        return [dataclasses.replace(self, part=k, parts=parts) for k in range(parts)]
+
+    def whole(self) -> CeilingRun:
+        """The unsplit run this part belongs to."""
+        return dataclasses.replace(self, part=0, parts=1)
 
     def make_env(self) -> HoseTaskEnv:
         """A fresh environment of the task (no state pool)."""
@@ -362,7 +403,8 @@ class CeilingRun(ComposedRun):
 
 
 def ceiling_job(config: CeilingRun, rng: np.random.Generator) -> dict:
-    """The sweep job of a :class:`CeilingRun`: :func:`ceiling` on a fresh environment.
+    """The sweep job of a :class:`CeilingRun`: :func:`ceiling` on a fresh environment (of
+    its part's configurations, for a split run).
 
     Returns the dict of :func:`ceiling` plus ``ceiling`` (reachable / n, the best success any
     policy can have, a lower bound while some configurations are unknown or dedupe merged
@@ -372,8 +414,14 @@ def ceiling_job(config: CeilingRun, rng: np.random.Generator) -> dict:
     """
     if not isinstance(config, CeilingRun):
         raise ValueError(f"config must be a CeilingRun, got {type(config).__name__}")
+    only = config.indices if config.parts > 1 else None
     result = ceiling(config.make_env(), config.n_configurations, rng,
-                     max_nodes=config.max_nodes, dedupe_resolution=config.dedupe_resolution)
+                     max_nodes=config.max_nodes, dedupe_resolution=config.dedupe_resolution,
+                     only=only)
+    return _with_rates(result, config)
+
+
+def _with_rates(result: dict, config: CeilingRun) -> dict:
     n = result["n_configurations"]
     low, high = wilson_interval(result["reachable"], n)
     at_most = result["reachable"] + result["unknown"]
@@ -384,4 +432,65 @@ def ceiling_job(config: CeilingRun, rng: np.random.Generator) -> dict:
     return result
 
 
-__all__ = ["ANSWERS", "CeilingRun", "PlanResult", "ceiling", "ceiling_job", "plan"]
+def merge_ceiling(parts: list[dict], config: CeilingRun) -> dict:
+    """The result of the whole run ``config`` from its parts' results, in part order: what
+    one unsplit :func:`ceiling_job` returns (counts summed, per-configuration lists joined,
+    rates and intervals recomputed)."""
+    if not parts:
+        raise ValueError("merge_ceiling needs the results of at least one part")
+    merged = {"n_configurations": sum(r["n_configurations"] for r in parts),
+              **{answer: sum(r[answer] for r in parts) for answer in ANSWERS}}
+    for name in ("seeds", "answers", "nodes", "seconds", "plan_lengths"):
+        merged[name] = [value for r in parts for value in r[name]]
+    merged["nodes_total"] = int(sum(merged["nodes"]))
+    merged["seconds_total"] = float(sum(merged["seconds"]))
+    whole = config.whole()
+    if merged["n_configurations"] != whole.n_configurations:
+        raise ValueError(f"the parts plan {merged['n_configurations']} configurations, the run "
+                         f"{whole.n_configurations}")
+    return _with_rates(merged, whole)
+
+
+CEILING_PARTS = 8
+"""Jobs each ceiling run is split into by :func:`run_ceilings` (our choice: a search list of a
+few hundred configurations in chunks of about 50, enough to keep two to eight cores busy)."""
+
+
+def run_ceilings(configs, root_seed: int, parts: int = CEILING_PARTS, **sweep_options):
+    """Run the ceiling of each of ``configs`` (:class:`CeilingRun`) as a sweep of
+    ``parts`` jobs per run (:meth:`CeilingRun.split`, cached one by one); return a
+    :class:`hosekit.sweeps.SweepResult` with one job per run, of :func:`ceiling_job` on the
+    whole run, and its merged result (:func:`merge_ceiling`): the same configurations,
+    answers and rates as an unsplit sweep, which one test checks. ``sweep_options`` go to
+    :func:`hosekit.sweeps.run_sweep`; a run with a failed part is failed."""
+    from hosekit.sweeps import Job, SweepResult, jobs, run_sweep
+
+    configs = list(configs)
+    for index, config in enumerate(configs):
+        if not isinstance(config, CeilingRun):
+            raise ValueError(f"configs[{index}] must be a CeilingRun, got "
+                             f"{type(config).__name__}")
+    pieces = [config.split(parts) for config in configs]
+    sweep = run_sweep(jobs(ceiling_job, [p for split in pieces for p in split]), root_seed,
+                      **sweep_options)
+    failed = {failure.key: failure for failure in sweep.failures}
+    wholes, results, failures, at = [], [], [], 0
+    for config, split in zip(configs, pieces, strict=True):
+        job = Job(ceiling_job, config.whole())
+        mine = sweep.jobs[at:at + len(split)]
+        outcomes = sweep.results[at:at + len(split)]
+        at += len(split)
+        lost = [failed[j.key(root_seed)] for j in mine if j.key(root_seed) in failed]
+        wholes.append(job)
+        if lost:
+            failures.append(dataclasses.replace(lost[0], job=job, key=job.key(root_seed)))
+            results.append(None)
+        else:
+            results.append(merge_ceiling(outcomes, config))
+    return SweepResult(jobs=wholes, results=results, failures=failures,
+                       root_seed=sweep.root_seed, computed=sweep.computed, cached=sweep.cached,
+                       backend=sweep.backend, seconds=sweep.seconds)
+
+
+__all__ = ["ANSWERS", "CEILING_PARTS", "CeilingRun", "PlanResult", "ceiling", "ceiling_job",
+           "merge_ceiling", "plan", "run_ceilings"]
