@@ -44,6 +44,11 @@ MAX_ITERATIONS = 20_000
 choice: a sub-step takes a handful, but FABRIK converges slowly when the chain is nearly
 taut; a whole move just short of full extension took 2,913 iterations, about 30 µs)."""
 
+UNFOLD = 1e-3
+"""Height of the arch, a fraction of its rest length, into which a sub-chain between two
+robots that lies straight on their line is bent before it is shortened (our choice: FABRIK
+cannot buckle a straight chain; 1 mm on a 1 m hose)."""
+
 _OK, _OUT_OF_REACH, _NOT_CONVERGED = 0, -1, -2
 
 
@@ -131,6 +136,113 @@ def _drag(points, rest, lengths, source, start, end, n_sub, max_stretch, tol, ma
     return iterations
 
 
+@numba.njit(cache=True)
+def _segment_step(points, rest, lengths, total_rest, source, tip, final, max_stretch, tol,
+                  max_iterations, strain):
+    """One sub-step of :func:`_drag` on one sub-chain (views of the arrays): its first point
+    held at ``source``, its last at ``tip``; the FABRIK sweeps used, or a negative status;
+    ``strain[0]`` becomes the larger of itself and the sub-chain's uniform stretch."""
+    dx = tip[0] - source[0]
+    dy = tip[1] - source[1]
+    distance = math.sqrt(dx * dx + dy * dy)
+    if distance > total_rest * (1.0 + max_stretch) + tol:
+        return _OUT_OF_REACH
+    scale = max(1.0, distance / total_rest)
+    strain[0] = max(strain[0], scale - 1.0)
+    for i in range(rest.shape[0]):
+        lengths[i] = rest[i] * scale
+    if distance >= total_rest * scale * (1.0 - 1e-12):
+        position = 0.0
+        for i in range(rest.shape[0]):
+            position += lengths[i]
+            points[i + 1, 0] = source[0] + dx * position / distance
+            points[i + 1, 1] = source[1] + dy * position / distance
+        points[0, 0] = source[0]
+        points[0, 1] = source[1]
+        return 0
+    _unfold(points, rest, total_rest, source, dx, dy, distance)
+    if not final:
+        return _project(points, lengths, source, tip, 0.0, 1) + 1
+    used = _project(points, lengths, source, tip, tol, max_iterations)
+    if used < 0:
+        return _NOT_CONVERGED
+    return used
+
+
+@numba.njit(cache=True)
+def _unfold(points, rest, total_rest, source, dx, dy, distance):
+    """Bend a sub-chain lying on the line of its anchors, which FABRIK cannot shorten (its
+    passes keep the points on the line): an arch of :data:`UNFOLD` of its rest length
+    towards the left of ``source`` -> tip (the way it then buckles is our choice)."""
+    if distance < 1e-15 or points.shape[0] < 3:
+        return
+    ux, uy = dx / distance, dy / distance
+    for i in range(1, points.shape[0] - 1):
+        offset = (points[i, 0] - source[0]) * uy - (points[i, 1] - source[1]) * ux
+        if abs(offset) > 1e-9 * total_rest:
+            return
+    position = 0.0
+    for i in range(1, points.shape[0] - 1):
+        position += rest[i - 1]
+        bump = UNFOLD * total_rest * math.sin(math.pi * position / total_rest)
+        points[i, 0] -= bump * uy
+        points[i, 1] += bump * ux
+
+
+@numba.njit(cache=True)
+def _follow(points, rest, first):
+    """Follow the leader: the points after ``first`` (a free end) take their rest lengths
+    along the directions they had."""
+    for i in range(first, points.shape[0] - 1):
+        dx = points[i + 1, 0] - points[i, 0]
+        dy = points[i + 1, 1] - points[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        if d < 1e-15:
+            dx, dy, d = 1.0, 0.0, 1.0
+        points[i + 1, 0] = points[i, 0] + rest[i] * dx / d
+        points[i + 1, 1] = points[i, 1] + rest[i] * dy / d
+
+
+@numba.njit(cache=True)
+def _drag_anchors(points, rest, lengths, anchors, totals, start, end, n_sub, max_stretch, tol,
+                  max_iterations, anchor, strain, failed):
+    """Drag the anchors (indices ``anchors``, ascending, ``anchors[0] = 0`` the source) from
+    ``start`` to ``end`` (rows per anchor) in ``n_sub`` equal sub-steps; after each, every
+    sub-chain between consecutive anchors is projected with both ends held (one sweep on the
+    way, the full projection at the end, as :func:`_drag`) and the points beyond the last
+    anchor follow it. ``totals`` are the sub-chains' rest lengths, ``lengths`` and ``anchor``
+    scratch; ``strain[0]`` the largest stretch, ``failed[0]`` the sub-chain that failed.
+    Returns the total sweeps, or a negative status (the points are then partly moved)."""
+    m = anchors.shape[0]
+    iterations = 0
+    for k in range(1, n_sub + 1):
+        f = k / n_sub
+        for j in range(m):
+            anchor[j, 0] = start[j, 0] + f * (end[j, 0] - start[j, 0])
+            anchor[j, 1] = start[j, 1] + f * (end[j, 1] - start[j, 1])
+        for j in range(m - 1):  # refuse the sub-step before moving anything
+            dx = anchor[j + 1, 0] - anchor[j, 0]
+            dy = anchor[j + 1, 1] - anchor[j, 1]
+            if math.sqrt(dx * dx + dy * dy) > totals[j] * (1.0 + max_stretch) + tol:
+                failed[0] = j
+                return _OUT_OF_REACH
+        for j in range(m - 1):
+            a, b = anchors[j], anchors[j + 1]
+            used = _segment_step(points[a:b + 1], rest[a:b], lengths[a:b], totals[j],
+                                 anchor[j], anchor[j + 1], k == n_sub, max_stretch, tol,
+                                 max_iterations, strain)
+            if used < 0:
+                failed[0] = j
+                return used
+            iterations += used
+        last = anchors[m - 1]
+        if last < points.shape[0] - 1:  # a free end beyond the last robot
+            points[last, 0] = anchor[m - 1, 0]
+            points[last, 1] = anchor[m - 1, 1]
+            _follow(points, rest, last)
+    return iterations
+
+
 class ChainHose:
     """An inextensible chain of control points with the task's interface of a GEDS hose.
 
@@ -143,7 +255,11 @@ class ChainHose:
     solver : SolverParams
         Only ``n_control`` (through :meth:`straight`) is used.
     robot_knots : sequence of float
-        Where robots hold the hose; the chain supports one robot at the tip (``[L]``) or none.
+        Where robots hold the hose, the GEDS knots in (0, L] (robot order, as in
+        ``Hose``): each robot holds the control point whose Greville abscissa (its rest arc
+        length on the straight chain) is nearest its knot, ties going to the source's side;
+        the tip's knot ``L`` is the last point. Two robots may not share a point, nor hold the
+        source.
     rest_lengths : array (n - 1,), optional
         Link lengths, m; default the distances between ``control_points``.
     max_stretch : float
@@ -172,9 +288,8 @@ class ChainHose:
             raise ValueError("control_points must be finite")
         length = self.params.length
         knots_r = np.atleast_1d(np.asarray(robot_knots, dtype=float))
-        if knots_r.size > 1 or (knots_r.size and abs(knots_r[0] - length) > 1e-12 * length):
-            raise ValueError(f"robot_knots must be [{length:g}] (one robot, at the tip) or "
-                             f"empty for the chain model, got {knots_r.tolist()}")
+        if knots_r.ndim != 1 or not np.all((knots_r > 0) & (knots_r <= length * (1 + 1e-12))):
+            raise ValueError(f"robot_knots must lie in (0, {length:g}], got {knots_r.tolist()}")
         if rest_lengths is None:
             rest_lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
         rest = np.array(rest_lengths, dtype=float)
@@ -188,6 +303,32 @@ class ChainHose:
         self.max_stretch = float(max_stretch)
         self.robot_knots = np.minimum(knots_r, length)
         self.knots = bspline.clamped_knots(points.shape[0], length)
+        n = points.shape[0]
+        greville = bspline.greville_abscissae(self.knots)
+        indices = []
+        for u in self.robot_knots:
+            if abs(u - length) <= 1e-12 * length:
+                indices.append(n - 1)
+                continue
+            distance = np.abs(greville - u)
+            indices.append(int(np.flatnonzero(distance <= distance.min() + 1e-9 * length)[0]))
+        self.robot_indices = np.array(indices, dtype=np.int64)
+        """The control point each robot holds (robot order)."""
+        if np.any(self.robot_indices == 0) or \
+                np.unique(self.robot_indices).size != self.robot_indices.size:
+            raise ValueError(f"robot_knots {self.robot_knots.tolist()} put robots on the control "
+                             f"points {self.robot_indices.tolist()}: each robot needs a point of "
+                             "its own, not the source's (0)")
+        self.attachment_knots = np.where(self.robot_indices == n - 1, length,
+                                         greville[self.robot_indices])
+        """Rest arc length of each robot's control point (``L`` at the tip), m."""
+        self._single = self.robot_indices.tolist() == [n - 1]
+        order = np.argsort(self.robot_indices, kind="stable")
+        self._order = order
+        self._anchors = np.concatenate([[0], self.robot_indices[order]]).astype(np.int64)
+        self._totals = np.array([rest[a:b].sum() for a, b in
+                                 zip(self._anchors[:-1], self._anchors[1:], strict=True)])
+        self._anchor = np.zeros((self._anchors.size, 2))
         self.time = 0.0
         self._lengths = np.zeros_like(rest)
         self._attach()
@@ -208,8 +349,7 @@ class ChainHose:
     def _attach(self) -> None:
         """Targets as GEDS lays them out: the source's two rows, then two per robot."""
         rows = [self.control_points[0]]
-        if self.robot_knots.size:
-            rows.append(self.control_points[-1])
+        rows += [self.control_points[i] for i in self.robot_indices]
         self.targets = np.concatenate(rows).astype(float)
 
     @property
@@ -219,13 +359,23 @@ class ChainHose:
 
     @property
     def n_robots(self) -> int:
-        """Robots attached (0 or 1)."""
+        """Robots attached."""
         return int(self.robot_knots.size)
 
     @property
     def reach(self) -> float:
         """Farthest the tip can be from the source, m."""
         return float(self.rest_lengths.sum()) * (1.0 + self.max_stretch)
+
+    @property
+    def reaches(self) -> np.ndarray:
+        """Farthest apart the two anchors of each sub-chain can be, m: source to the nearest
+        robot, then between robots consecutive along the chain."""
+        return self._totals * (1.0 + self.max_stretch)
+
+    def robot_positions(self) -> np.ndarray:
+        """Positions of the robots' control points, m, shape ``(n_robots, 2)``."""
+        return self.control_points[self.robot_indices].copy()
 
     # ----------------------------------------------------------------- state
     def reset_shape(self, control_points, velocities=None) -> None:
@@ -259,15 +409,21 @@ class ChainHose:
         (GEDS relaxes the laying pre-strain here); ``duration`` only advances the clock."""
         if not self.n_robots:
             return self._result(1, duration, 0)
-        tip = self.targets[2:4].reshape(1, 2)
-        return self.move_robots(tip, duration, 1)
+        held = self.targets[2:].reshape(self.n_robots, 2)
+        return self.move_robots(held, duration, 1)
 
     def move_robots(self, robot_positions, duration: float, n_steps: int | None = None,
                     **kwargs) -> MoveResult:
-        """Drag the robot (the tip) in a straight line to ``robot_positions`` (shape (1, 2)).
+        """Drag the robots in straight lines to ``robot_positions`` (shape (n_robots, 2)).
 
-        Sub-steps: at least ``n_steps`` and at most :data:`SUBSTEP` long. Raises
-        :class:`OutOfReachError` if a sub-step's tip lies beyond :attr:`reach`, or
+        Sub-steps: at least ``n_steps`` and at most :data:`SUBSTEP` long (for the robot that
+        moves farthest). One robot at the tip: the whole chain is projected from the source.
+        Otherwise each sub-chain between consecutive anchors (the source, then the robots in
+        their order along the chain) is projected with both anchors held where they are at
+        that sub-step (a robot that does not move stays put), and the points beyond the last
+        robot, if it is not at the tip, follow it. Raises
+        :class:`OutOfReachError` if a sub-step's tip lies beyond :attr:`reach` (a sub-chain's
+        anchors farther apart than its entry of :attr:`reaches`), or
         :class:`~hosekit.geds.NotConvergedError` if the projection does not converge; the chain
         is then left as it was. ``duration`` only advances the clock; ``kwargs`` of GEDS's
         ``move_robots`` (``smooth``, ``record``, ...) are accepted and ignored.
@@ -284,6 +440,8 @@ class ChainHose:
                              f"got {positions.shape}")
         if not self.n_robots:
             raise ValueError("a chain without a robot has nothing to move")
+        if not self._single:
+            return self._move_anchors(positions, duration, int(n_steps))
         start, end = self.targets[2:4].copy(), positions[0]
         n_sub = max(int(n_steps), math.ceil(float(np.linalg.norm(end - start)) / SUBSTEP))
         strains = np.zeros(n_sub)
@@ -300,6 +458,34 @@ class ChainHose:
         self.targets[2:4] = end
         self.time += duration
         return self._result(n_steps, duration, status, float(strains.max()))
+
+    def _move_anchors(self, positions: np.ndarray, duration: float, n_steps: int) -> MoveResult:
+        """:meth:`move_robots` for robots elsewhere than (only) at the tip."""
+        held = self.targets[2:].reshape(self.n_robots, 2)
+        source = self.targets[:2].reshape(1, 2)
+        start = np.concatenate([source, held[self._order]])
+        end = np.concatenate([source, positions[self._order]])
+        farthest = float(np.linalg.norm(end - start, axis=1).max())
+        n_sub = max(n_steps, math.ceil(farthest / SUBSTEP))
+        strain = np.zeros(1)
+        failed = np.zeros(1, dtype=np.int64)
+        before = self.control_points.copy()
+        status = _drag_anchors(self.control_points, self.rest_lengths, self._lengths,
+                               self._anchors, self._totals, start, end, n_sub, self.max_stretch,
+                               TOLERANCE, MAX_ITERATIONS, self._anchor, strain, failed)
+        if status < 0:
+            self.control_points[:] = before
+            a, b = self._anchors[failed[0]], self._anchors[failed[0] + 1]
+            if status == _OUT_OF_REACH:
+                raise OutOfReachError(f"the targets {positions.tolist()} pull the sub-chain of "
+                                      f"points {a}..{b} beyond its reach "
+                                      f"({self.reaches[failed[0]]:.4g} m)", time=self.time)
+            raise NotConvergedError(f"the projection of the sub-chain of points {a}..{b} did "
+                                    f"not converge in {MAX_ITERATIONS} iterations",
+                                    time=self.time)
+        self.targets[2:] = positions.ravel()
+        self.time += duration
+        return self._result(n_steps, duration, status, float(strain[0]))
 
     def _result(self, n_steps: int, duration: float, iterations: int,
                 strain: float = 0.0) -> MoveResult:

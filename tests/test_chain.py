@@ -54,11 +54,14 @@ def test_a_target_beyond_reach_is_refused_and_leaves_the_chain_as_it_was():
     assert _links(stretchy.control_points).sum() == pytest.approx(1.1, rel=1e-6)
 
 
-def test_the_chain_holds_one_robot_at_the_tip_only():
+def test_the_chain_refuses_robots_off_its_own_points():
     with pytest.raises(ValueError, match="robot_knots"):
-        ChainHose.straight(robot_knots=[0.5, 1.0])
-    with pytest.raises(ValueError, match="hose_model"):
-        TeamConfig(hose_model="simple")
+        ChainHose.straight(robot_knots=[0.5, 0.45])  # both on p_4
+    with pytest.raises(ValueError, match="robot_knots"):
+        ChainHose.straight(robot_knots=[0.01])  # the source's point
+    with pytest.raises(ValueError, match="robot_knots"):
+        ChainHose.straight(robot_knots=[1.5])
+    assert TeamConfig(hose_model="simple").hose_model == "simple"
     with pytest.raises(ValueError, match="hose_model"):
         TaskConfig(hose_model="spring")
 

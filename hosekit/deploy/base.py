@@ -96,6 +96,8 @@ class HoseTaskEnv(gym.Env):
         if config.hose_model == "simple":
             self.hose = ChainHose.straight(self.hose_params, solver, robot_knots=self.robot_knots,
                                            max_stretch=config.chain_max_stretch)
+            # the chain's robots hold control points: their clearances centre on those
+            self.robot_knots = self.hose.attachment_knots.copy()
         else:
             self.hose = Hose.straight(self.hose_params, solver, robot_knots=self.robot_knots)
         self._n_source_rows = self.hose.targets.size - 2 * self.n_robots

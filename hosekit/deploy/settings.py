@@ -130,9 +130,10 @@ class TaskSettings:
     position", in both readings); False makes it a sensitivity row."""
     hose_model: str = field(default="geds", metadata=SEED_NEUTRAL)
     """The hose simulated, one of :data:`HOSE_MODELS`: "geds" (chapter 2, the thesis's) or
-    "simple" (our choice for chapter 6: the chain of :mod:`hosekit.chain`, one robot only; it
-    has no forces, so ``robot_max_force`` never refuses a move on it, see
-    :attr:`chain_max_stretch`)."""
+    "simple" (our choice for chapter 6: the chain of :mod:`hosekit.chain`, for one robot and
+    for the team, each robot holding the control point nearest its knot, the same state space
+    and actions as on GEDS; it has no forces, so ``robot_max_force`` never refuses a move on
+    it, see :attr:`chain_max_stretch`)."""
     dt: float = 0.2
     """GEDS time step during a move, s (our choice: benchmarks/bench_geds.py shows shape
     errors near 2 mm against a 0.002 s reference)."""
@@ -295,7 +296,9 @@ class TeamConfig(TaskSettings):
 
     Robot ``r`` (0-based, 0 the lead) holds the hose at the rest arc length
     ``u = (n - r) L / n``: two robots sit at ``L`` and ``L/2`` (the thesis), ``n`` robots at
-    ``j L / n`` (our choice for ``n > 2``).
+    ``j L / n`` (our choice for ``n > 2``). With ``hose_model="simple"`` robot ``r`` holds
+    the chain's control point nearest ``u`` (:class:`hosekit.chain.ChainHose`; at 10 control
+    points the middle robot holds p_4, rest arc length 3 L / 7), a Q-table of the same states.
     """
 
     reward_code: int = 210
@@ -312,9 +315,6 @@ class TeamConfig(TaskSettings):
     def __post_init__(self):
         validate.integer("n_robots", self.n_robots, 1)
         super().__post_init__()
-        if self.hose_model != "geds":
-            raise ValueError(f"hose_model must be 'geds' for the team task (the simple chain "
-                             f"holds one robot, at the tip), got {self.hose_model!r}")
         limit = 0.5 / self.n_robots
         if not 0 <= self.attach_clearance < limit:
             raise ValueError(f"attach_clearance must lie in [0, {limit:g}) m (half the spacing "
