@@ -17,11 +17,23 @@ source to tip from the fixed source); at the move's end the sweeps are repeated 
 is within :data:`TOLERANCE` of where the robot holds it. No mass, no friction, no bending
 stiffness and therefore no forces: the robot forces it reports are zeros.
 
+Several robots (the team task, :class:`~hosekit.deploy.team.HoseTeamEnv`): each robot holds
+the control point whose rest arc length (Greville abscissa) is nearest its GEDS knot (at 10
+points, the middle robot of two at L/2 holds ``p_4``, at 3 L / 7; the tip's knot L is
+``p_{n-1}``), so the task's states and actions, hence its Q-tables, are those of the GEDS team.
+The anchors are the source and the robots in their order along the chain; a move drags the
+robots' points in sub-steps and after each every sub-chain between consecutive anchors is
+projected by FABRIK with both anchors held (a robot that does not move stays put); points
+beyond the last robot, if it is not at the tip, follow it. A sub-chain lying straight on its
+anchors' line is first bent into a slight arch (:data:`UNFOLD`), as FABRIK cannot buckle it.
+The one-robot-at-the-tip chain keeps its own kernel, bit for bit.
+
 A target farther from the source than the chain's reach is an infeasible move
 (:class:`OutOfReachError`, kind ``"out_of_reach"``), refused like GEDS's failed moves: the
 chain stays as it was. The reach is the hose's length times ``1 + max_stretch``; beyond its
 rest length the chain is stretched uniformly (links scaled together), as a hose pulled taut.
-"""
+With several robots the test is per sub-chain: its anchors may be at most its rest length
+times ``1 + max_stretch`` apart (:attr:`ChainHose.reaches`)."""
 
 from __future__ import annotations
 

@@ -99,7 +99,8 @@ class HoseTeamEnv(HoseTaskEnv):
     ``n_robots`` robots (thesis §5.8: two, at the tip and at the middle; robot r holds the
     hose at u = (n - r) L / n). The team must bring the tip (held by the lead robot, r1) to
     the goal's cell. The hose is the GEDS model of chapter 2, simulated during every move
-    with every robot an attachment constraint.
+    with every robot an attachment constraint, or with ``hose_model="simple"`` the chain of
+    :mod:`hosekit.chain`, each robot on a control point (same states and actions).
 
     ## Action Space
 
