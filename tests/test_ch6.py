@@ -64,3 +64,77 @@ def test_outcome_classes_group_every_refused_move():
         layered.outcome_class("failure", "simulator error (not_converged)") == layered.INFEASIBLE
     assert layered.outcome_class("goal", "tip in the goal cell") == "goal"
     assert layered.outcome_class("failure", "hose crosses itself") == "hose crosses itself"
+
+
+# --- the transfer protocols on the two-robot team task -----------------------------------------
+
+def test_the_single_robot_transfer_seed_is_unchanged():
+    from hosekit.sweeps import job_seed
+
+    seed = job_seed(0, layered.TransferRun())  # computed on main before TeamTransferRun
+    assert seed.entropy == 0
+    assert seed.spawn_key == (2127987876, 2720766242, 1048559888, 164127612, 0)
+    quick = layered.transfer_configs(layered.LAYERED_SIZES["quick"])[6]
+    assert (quick.protocol, quick.cell_size, quick.task.reading) == \
+        ("simple_then_trq", 0.2, "thesis")
+    assert job_seed(0, quick).spawn_key == (1425057834, 3103409900, 675876706, 1530480048, 0)
+    team = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"])[0]
+    assert job_seed(0, team).spawn_key != seed.spawn_key
+
+
+def test_a_transfer_run_refuses_the_other_task():
+    from hosekit.deploy.settings import TeamConfig
+
+    with pytest.raises(ValueError, match="task must be a TeamConfig"):
+        layered.TeamTransferRun(task=TaskConfig())
+    with pytest.raises(ValueError, match="task must be a TaskConfig"):
+        layered.TransferRun(task=TeamConfig())
+    with pytest.raises(ValueError, match="hose_model"):
+        layered.TeamTransferRun(task=TeamConfig(hose_model="simple"))
+    with pytest.raises(ValueError, match="state_capacity"):
+        layered.TeamTransferRun(state_capacity=0)
+
+
+def test_the_team_protocols_are_the_two_robot_runs():
+    configs = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"], cell_size=0.2)
+    assert [c.protocol for c in configs] == list(layered.PROTOCOLS)
+    assert all(isinstance(c, layered.TeamTransferRun) and c.task.n_robots == 2
+               and c.reward_code == 210 and c.cell_size == 0.2 and c.task.hose_model == "geds"
+               and c.task.reading == "thesis" for c in configs)
+
+
+@pytest.mark.parametrize("protocol", layered.PROTOCOLS)
+def test_every_protocol_runs_on_the_team_task(protocol):
+    size = layered.LAYERED_SIZES["smoke"]
+    config = next(c for c in layered.team_transfer_configs(size) if c.protocol == protocol)
+    result = layered.transfer_job(config, np.random.default_rng(0))
+    rates = [result[r] for r in ("success", "failure", "inconclusive")]
+    assert all(0 <= r <= 1 for r in rates) and sum(rates) == pytest.approx(1)
+    assert result["n_validation"] == size.team_n_validation
+    assert result["geds_episodes"] == config.n_episodes
+    assert result["simple_episodes"] == config.pretrain_episodes
+    assert (result["simple_steps"] > 0) == (protocol != "geds")
+    assert (result["geds_steps"] > 0) == (protocol != "simple_only")
+    assert 0 < result["states_numbered"] <= config.state_capacity
+
+
+def test_the_pretrained_team_q_table_fits_the_geds_team_env(monkeypatch):
+    config = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"])[2]
+    assert config.protocol == "simple_then_trq"
+    made = []
+    original = layered.make_agent
+
+    def spy(algorithm, env, settings=None, *, rng, q=None):
+        agent = original(algorithm, env, settings, rng=rng, q=q)
+        made.append((env, q, agent))
+        return agent
+
+    monkeypatch.setattr(layered, "make_agent", spy)
+    layered.transfer_job(config, np.random.default_rng(1))
+    (simple_env, _, simple), (geds_env, q, _) = made
+    assert simple_env.unwrapped.config.hose_model == "simple"
+    assert geds_env.unwrapped.config.hose_model == "geds"
+    assert simple_env.index is geds_env.index  # one state numbering for both models
+    assert q is not None and np.array_equal(q, simple.q)
+    assert q.shape == (geds_env.observation_space.n, geds_env.action_space.n) == \
+        (config.state_capacity, geds_env.action_space.n)

@@ -34,7 +34,8 @@ from hosekit import validate
 from hosekit.agents import make_agent
 from hosekit.ch5.protocol import OUTCOMES, RATES, LearningRun, greedy_outcomes, summarise
 from hosekit.deploy import HoseDeployEnv, TaskConfig
-from hosekit.deploy.settings import ComposedRun
+from hosekit.deploy.settings import ComposedRun, TeamConfig
+from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.geds import HoseParams
 from hosekit.report import replication_row
 from hosekit.stats import mean_ci, wilson_interval
@@ -123,13 +124,57 @@ class TransferRun(LearningRun):
         return self.task.replace(hose_model="simple")
 
 
-def _train_in_blocks(agent, env, n_episodes: int, block: int, point) -> None:
+@dataclass(frozen=True)
+class TeamTransferRun(TransferRun):
+    """One transfer run on the two-robot team task of §5.8–5.9 (:class:`TeamConfig`): the
+    protocols of :class:`TransferRun`, the team's agents trained as
+    :func:`hosekit.ch5.team.train_and_test` trains them (states numbered on first visit in a
+    Q-table of ``state_capacity`` rows, TRQ restoring a state from its row). The simple model,
+    the GEDS training and the GEDS tests share one state numbering, so a row of the
+    pre-trained Q-table is the same state on GEDS."""
+
+    seed_name: ClassVar[str] = "ch6.TeamTransferRun"
+    task_class: ClassVar[type] = TeamConfig
+
+    task: TeamConfig = None
+    """The team task on GEDS (:class:`~hosekit.deploy.settings.TeamConfig`; its
+    ``hose_model`` must be "geds"); None = its defaults."""
+    state_capacity: int = 200_000
+    """Rows of the Q-table (distinct states numbered on first visit, both models and the
+    tests together); our choice, as :class:`hosekit.ch5.team.TeamRun`."""
+
+    def __post_init__(self):
+        super().__post_init__()
+        validate.integer("state_capacity", self.state_capacity, 1)
+
+
+def _train_in_blocks(agent, env, n_episodes: int, block: int, point,
+                     restore_state=None) -> None:
     done = 0
     while done < n_episodes:
         step = min(block, n_episodes - done)
-        agent.train(env, step, deterministic=True, progress=False, keep_history=False)
+        agent.train(env, step, deterministic=True, progress=False, keep_history=False,
+                    restore_state=restore_state)
         done += step
         point()
+
+
+def _environments(config: TransferRun):
+    """``(make(task, state_pool), restore_state, index)``: the environment builder of a run,
+    the ``restore_state=`` its agents train with and the shared :class:`StateIndex` (None
+    for the single-robot task). The team's are those of :func:`hosekit.ch5.team.learning_envs`
+    and :func:`hosekit.ch5.team._trained_agent`, with one index for both models."""
+    if isinstance(config, TeamTransferRun):
+        index = StateIndex(config.state_capacity)
+
+        def make(task, state_pool=False):
+            return TabularIndex(HoseTeamEnv(task, hose_params=config.hose,
+                                            state_pool=state_pool), index)
+        return make, restore_row, index
+
+    def make(task, state_pool=False):
+        return HoseDeployEnv(task, hose_params=config.hose, state_pool=state_pool)
+    return make, None, None
 
 
 def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
@@ -140,7 +185,9 @@ def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
     rates (``success``, ``failure``, ``inconclusive``, ``n_validation``), the training cost
     (``geds_steps``, ``geds_resets``, ``geds_train_time_s``, ``simple_steps``,
     ``simple_train_time_s``, ``train_time_s``: both phases), ``job_time_s``, the failure
-    reasons and the learning curve (``curve``: a dict of lists, one entry per point).
+    reasons and the learning curve (``curve``: a dict of lists, one entry per point); for a
+    :class:`TeamTransferRun` also ``states_numbered`` (distinct states of the shared
+    numbering at the end).
     """
     if not isinstance(config, TransferRun):
         raise ValueError(f"config must be a TransferRun, got {type(config).__name__}")
@@ -148,7 +195,8 @@ def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
     pretrain_seed, train_seed, curve_seed, validation_seed = np.random.SeedSequence(
         rng.integers(0, 2**63 - 1, size=4)).spawn(4)
     settings = config.settings()
-    test_env = HoseDeployEnv(config.task, hose_params=config.hose)
+    make_env, restore_state, index = _environments(config)
+    test_env = make_env(config.task)
     curve_rng = np.random.default_rng(curve_seed)
     curve = {name: [] for name in ("phase", "simple_episodes", "geds_episodes", "geds_steps",
                                    "simple_steps", "train_time_s", *RATES)}
@@ -170,23 +218,23 @@ def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
 
     q = None
     if config.pretrain_episodes:
-        simple_env = HoseDeployEnv(config.simple_task, hose_params=config.hose, state_pool=True)
+        simple_env = make_env(config.simple_task, state_pool=True)
         phases["simple"] = make_agent(config.pretrain_algorithm, simple_env, settings,
                                       rng=np.random.default_rng(pretrain_seed))
         point("simple")
         _train_in_blocks(phases["simple"], simple_env, config.pretrain_episodes,
-                         config.pretrain_test_every, lambda: point("simple"))
+                         config.pretrain_test_every, lambda: point("simple"), restore_state)
         q = phases["simple"].q
     final = phases["simple"]
     if config.protocol != "simple_only":
-        train_env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
+        train_env = make_env(config.task, state_pool=True)
         # the Q-values carry over; the simple model's cached transitions do not
         phases["geds"] = make_agent(config.algorithm, train_env, settings,
                                     rng=np.random.default_rng(train_seed), q=q)
         if q is None:
             point("geds")
         _train_in_blocks(phases["geds"], train_env, config.n_episodes, config.test_every,
-                         lambda: point("geds"))
+                         lambda: point("geds"), restore_state)
         final = phases["geds"]
     counts = greedy_outcomes(test_env, final.greedy_policy(), config.n_validation,
                              validation_seed)
@@ -208,6 +256,8 @@ def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
         failure_reasons={reason: k / config.n_validation
                          for reason, k in sorted(counts["reasons"].items())},
         curve=curve)
+    if index is not None:
+        result["states_numbered"] = len(index)
     return result
 
 
@@ -312,18 +362,44 @@ class LayeredSize:
     """Fresh configurations planned from by each ceiling job."""
     ceiling_nodes: int
     """Node budget of each configuration's ceiling search, simulated steps."""
+    team_pretrain_episodes: int = 0
+    """Simple-model training episodes of the two-robot protocols (b)–(d)."""
+    team_geds_episodes: int = 0
+    """GEDS training episodes of the two-robot protocols (a), (c), (d)."""
+    team_test_every: int = 1
+    """Two-robot GEDS training episodes between learning-curve points."""
+    team_pretrain_test_every: int = 1
+    """Two-robot simple-model training episodes between learning-curve points."""
+    team_n_curve_tests: int = 1
+    """Greedy GEDS test episodes per two-robot learning-curve point."""
+    team_n_validation: int = 1
+    """Fresh greedy GEDS validation episodes per two-robot run."""
+    team_n_seeds: int = 1
+    """Independent runs (seeds) of every two-robot protocol."""
+    team_capacity: int = 1
+    """Q-table rows of a two-robot run (states numbered on first visit)."""
 
 
 LAYERED_SIZES = {
     "smoke": LayeredSize(pretrain_episodes=30, geds_episodes=20, test_every=10,
                          pretrain_test_every=15, n_curve_tests=3, n_validation=10, n_seeds=2,
-                         n_agreement=3, n_ceiling=2, ceiling_nodes=200),
+                         n_agreement=3, n_ceiling=2, ceiling_nodes=200,
+                         team_pretrain_episodes=8, team_geds_episodes=6, team_test_every=3,
+                         team_pretrain_test_every=4, team_n_curve_tests=2,
+                         team_n_validation=4, team_n_seeds=1, team_capacity=20_000),
     "quick": LayeredSize(pretrain_episodes=3000, geds_episodes=3000, test_every=300,
                          pretrain_test_every=1500, n_curve_tests=20, n_validation=400,
-                         n_seeds=3, n_agreement=30, n_ceiling=40, ceiling_nodes=1000),
+                         n_seeds=3, n_agreement=30, n_ceiling=40, ceiling_nodes=1000,
+                         team_pretrain_episodes=400, team_geds_episodes=200, team_test_every=100,
+                         team_pretrain_test_every=200, team_n_curve_tests=5,
+                         team_n_validation=40, team_n_seeds=1, team_capacity=200_000),
     "full": LayeredSize(pretrain_episodes=200_000, geds_episodes=50_000, test_every=5000,
                         pretrain_test_every=20_000, n_curve_tests=100, n_validation=1000,
-                        n_seeds=5, n_agreement=400, n_ceiling=400, ceiling_nodes=20_000),
+                        n_seeds=5, n_agreement=400, n_ceiling=400, ceiling_nodes=20_000,
+                        team_pretrain_episodes=200_000, team_geds_episodes=50_000,
+                        team_test_every=5000, team_pretrain_test_every=20_000,
+                        team_n_curve_tests=100, team_n_validation=1000, team_n_seeds=5,
+                        team_capacity=2_000_000),
 }
 """Run sizes of the chapter 6 notebook per profile."""
 
@@ -346,6 +422,24 @@ def transfer_configs(size: LayeredSize, readings=READINGS, cell_sizes=CELL_SIZES
                     pretrain_episodes=0 if protocol == "geds" else size.pretrain_episodes,
                     n_episodes=0 if protocol == "simple_only" else size.geds_episodes))
     return configs
+
+
+def team_transfer_configs(size: LayeredSize, reading: str = "thesis", cell_size: float = 0.5
+                          ) -> list[TeamTransferRun]:
+    """The four protocols on the two-robot team task (reward system 210, as the thesis's
+    two-robot runs and :func:`hosekit.ch5.team.sweep_configs`'s TRQ runs) under ``reading``
+    at ``cell_size``, sized by the ``team_*`` fields of ``size``."""
+    base = TeamTransferRun.for_reading(reading, cell_size=cell_size, n_robots=2,
+                                       reward_code=210, test_every=size.team_test_every,
+                                       pretrain_test_every=size.team_pretrain_test_every,
+                                       n_curve_tests=size.team_n_curve_tests,
+                                       n_validation=size.team_n_validation,
+                                       state_capacity=size.team_capacity)
+    return [base.replace(protocol=protocol, algorithm=GEDS_ALGORITHM[protocol],
+                         pretrain_episodes=0 if protocol == "geds"
+                         else size.team_pretrain_episodes,
+                         n_episodes=0 if protocol == "simple_only" else size.team_geds_episodes)
+            for protocol in PROTOCOLS]
 
 
 def agreement_configs(size: LayeredSize, readings=READINGS, cell_sizes=CELL_SIZES
