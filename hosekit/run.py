@@ -594,6 +594,34 @@ def _execute_run(name, label, extra, params, profile, figures_dir, data_dir, bui
     return out, None, time.perf_counter() - start
 
 
+def _start_warm_up(pool, say):
+    """Submit :func:`hosekit.warmup.warm` to ``pool`` ahead of the notebook runs when this
+    version's numba cache is empty (a fresh clone, an edit); the future, or None."""
+    from hosekit import warmup
+
+    if os.environ.get(warmup.WARMUP_ENV, "").strip().lower() in ("0", "false", "no", "off"):
+        return None
+    try:
+        if not warmup.cache_is_cold():
+            return None
+    except Exception:  # a warm-up must never stop a run
+        return None
+    say("[hosekit.run] numba's cache is empty: compiling the chapter 5-6 kernels once, beside "
+        "the first notebook run (hosekit.warmup)")
+    return pool.submit(warmup.warm)
+
+
+def _report_warm_up(future, say):
+    try:
+        done = future.result()
+    except Exception as error:  # the notebooks compile what they need themselves
+        say(f"[hosekit.run] warm-up failed ({type(error).__name__}: {error}); the notebooks "
+            f"compile their kernels themselves")
+        return
+    say(f"[hosekit.run] kernels compiled in {sum(s for _, s in done):.0f} s "
+        f"({len(done)} warm-up jobs)")
+
+
 def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
     """Execute ``runs`` (``(number, name, label, extra, params)``), ``jobs`` at a time; yield
     ``(number, title, executed copy, failure report or None, seconds)`` as each ends.
@@ -622,14 +650,18 @@ def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
     pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
     try:
         futures = {}
+        warming = _start_warm_up(pool, say)
         for number, name, label, extra, params in runs:
             futures[pool.submit(_execute_run, *call(number, name, label, extra, params,
                                                     False))] = (number, name, label, params)
         say(f"[hosekit.run] {total} notebook run(s), {jobs} at a time "
             f"(profile={args.profile}; --jobs 1 runs one after another)")
-        pending = set(futures)
+        pending = set(futures) | ({warming} if warming is not None else set())
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            if warming in finished:
+                finished.discard(warming)
+                _report_warm_up(warming, say)
             for future in sorted(finished, key=lambda f: futures[f][0]):
                 number, name, label, params = futures[future]
                 try:

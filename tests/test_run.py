@@ -45,6 +45,7 @@ def notebooks(tmp_path, monkeypatch):
               'figures_dir = "../figures"\ndata_dir = "../data"\nseed = 0')
     monkeypatch.setenv("HOSEKIT_NOTEBOOK_DIR", str(folder))
     monkeypatch.delenv("HOSEKIT_SCHEDULER", raising=False)
+    monkeypatch.setenv("HOSEKIT_WARMUP", "0")  # these notebooks need no kernel
     return folder
 
 
