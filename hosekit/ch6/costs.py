@@ -78,6 +78,37 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
         items.append(Work(label, tuple(parts), seeds, "transfer", episodes, tests,
                           model="; ".join(dict.fromkeys(notes))))
 
+    team_seeds = n_seeds if n_seeds > 0 else size.team_n_seeds
+    for config in layered.team_transfer_configs(size):
+        reading = config.task.reading
+        proxy = DeployRun.for_reading(reading, cell_size=config.task.cell_size,
+                                      state_model="X1", reward_code=10)
+        label = (f"two-robot transfer {layered.PROTOCOL_LABELS[config.protocol]}, "
+                 f"{config.task.cell_size:g} m ({reading} reading)")
+        parts, episodes, tests = [], 0, 0
+        for algorithm, n_episodes, test_every, n_validation in (
+                (config.pretrain_algorithm, config.pretrain_episodes,
+                 config.pretrain_test_every, 1 if config.n_episodes else config.n_validation),
+                (config.algorithm, config.n_episodes, config.test_every, config.n_validation)):
+            if not n_episodes:
+                continue
+            view = proxy.replace(algorithm=algorithm, n_episodes=n_episodes,
+                                 test_every=test_every, n_curve_tests=config.n_curve_tests,
+                                 n_validation=n_validation, mismatch_samples=0)
+            points, tail, note = models[reading]
+
+            def calls_model(run, points=points, tail=tail, note=note):
+                return ch5_costs.trq_calls(run.n_episodes, points.get("X1", []),
+                                           run.task.step_limit, tail), note
+            work = ch5_costs._run_work(label, view, team_seeds, "two-robot transfer",
+                                       calls_model, reading)
+            parts += list(work.parts)
+            episodes += work.episodes
+            tests += work.tests
+        items.append(Work(label, tuple(parts), team_seeds, "two-robot transfer", episodes,
+                          tests, model="two-robot transfer priced as single-robot X1 runs of "
+                          "the same lengths on each model's phase (our approximation)"))
+
     for config in layered.agreement_configs(size):
         reading = config.task.reading
         probe_run = DeployRun(task=config.task, algorithm="q_learning")

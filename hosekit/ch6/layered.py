@@ -390,9 +390,10 @@ LAYERED_SIZES = {
     "quick": LayeredSize(pretrain_episodes=3000, geds_episodes=3000, test_every=300,
                          pretrain_test_every=1500, n_curve_tests=20, n_validation=400,
                          n_seeds=3, n_agreement=30, n_ceiling=40, ceiling_nodes=1000,
-                         team_pretrain_episodes=400, team_geds_episodes=200, team_test_every=100,
-                         team_pretrain_test_every=200, team_n_curve_tests=5,
-                         team_n_validation=40, team_n_seeds=1, team_capacity=200_000),
+                         team_pretrain_episodes=20_000, team_geds_episodes=3000,
+                         team_test_every=1000, team_pretrain_test_every=5000,
+                         team_n_curve_tests=20, team_n_validation=400, team_n_seeds=3,
+                         team_capacity=200_000),
     "full": LayeredSize(pretrain_episodes=200_000, geds_episodes=50_000, test_every=5000,
                         pretrain_test_every=20_000, n_curve_tests=100, n_validation=1000,
                         n_seeds=5, n_agreement=400, n_ceiling=400, ceiling_nodes=20_000,
@@ -578,15 +579,17 @@ ITEM = "ch6 layered learning"
 """The replication item of the chapter 6 notebook."""
 
 
-def replication_rows(summary: pd.DataFrame, reach: pd.DataFrame, profile: str) -> list[dict]:
+def replication_rows(summary: pd.DataFrame, reach: pd.DataFrame, profile: str,
+                     task: str = "") -> list[dict]:
     """Replication rows: per reading and cell size, the GEDS success of the baseline (a) and
     of the layered protocol (c) at the end of training, and the GEDS steps each took to reach
     the level of :func:`reach_table` (the thesis gives no number: "much faster than the brute
-    force approach", ch. 6)."""
+    force approach", ch. 6). ``task`` names a task other than the single robot's in every
+    quantity (``"two robots"``)."""
     claim = "much faster than brute force (no number)"
     rows = []
     for (reading, cell), group in summary.groupby(["reading", "cell_size"]):
-        where = f"[{reading} reading, {cell:g} m]"
+        where = f"[{reading} reading, {cell:g} m{', ' + task if task else ''}]"
         for protocol in ("geds", "simple_only", "simple_then_trq"):
             part = group[group.protocol == protocol]
             if part.empty:
