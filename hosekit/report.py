@@ -26,6 +26,7 @@ import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from hosekit import REPO_ROOT  # re-exported: the runner and notebooks import it from here
@@ -157,8 +158,36 @@ def savefig(fig, name: str, figures_dir, wall_time: bool = False) -> Path:
     return path
 
 
-def write_table(table, name: str, data_dir, key=None) -> Path:
+def significant(value, digits: int | None):
+    """``value`` rounded to ``digits`` significant digits if it is a float (``None``: as is).
+
+    For results that agree to the last digits only on one CPU: chapter 2's simulated
+    deflections differ by about 1e-11 relative between processors (the compiled kernels' floating
+    point), and relative errors computed from them by about 1e-7, so a re-run on another
+    machine would rewrite every digit after the sixth; written at 6 digits, it leaves the file
+    as it was."""
+    if digits is None or isinstance(value, bool) or not isinstance(value, float | np.floating):
+        return value
+    if not math.isfinite(value) or value == 0.0:
+        return float(value)
+    return float(f"{float(value):.{int(digits)}g}")
+
+
+def _rounded(frame: pd.DataFrame, digits: int | None) -> pd.DataFrame:
+    if digits is None:
+        return frame
+    frame = frame.copy()
+    for column in frame.columns:
+        if pd.api.types.is_float_dtype(frame[column]) or frame[column].dtype == object:
+            frame[column] = frame[column].map(lambda v: significant(v, digits))
+    return frame
+
+
+def write_table(table, name: str, data_dir, key=None, digits: int | None = None) -> Path:
     """Write a DataFrame (or a list of dict rows) as ``<data_dir>/<name>.csv``; return the path.
+
+    ``digits``: write floats at that many significant digits (see :func:`significant`);
+    ``None`` writes them exactly.
 
     Wall-time columns (:func:`is_wall_time`) are not written there but to
     ``<data_dir>/timings.csv``, each value under ``(name, row key, column)``; the row key joins
@@ -172,7 +201,7 @@ def write_table(table, name: str, data_dir, key=None) -> Path:
     timed = [c for c in frame.columns if is_wall_time(c)]
     folder = output_dir(data_dir)
     path = folder / f"{name}.csv"
-    frame.drop(columns=timed).to_csv(path, index=False)
+    _rounded(frame.drop(columns=timed), digits).to_csv(path, index=False)
     if timed:
         keys = _row_keys(frame.drop(columns=timed), key)
         records = [{"table": name, "row": row, "column": column, "value": value}
@@ -218,8 +247,12 @@ def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.
             "ci_low": ci_low, "ci_high": ci_high, "n_seeds": int(n_seeds), "profile": profile}
 
 
-def update_replication(rows, data_dir, drop_stale: bool = False) -> Path:
+def update_replication(rows, data_dir, drop_stale: bool = False,
+                       digits: int | None = None) -> Path:
     """Insert or replace ``rows`` in ``data_dir/replication.csv``; return its path.
+
+    ``digits``: store the rows' ``ours``, ``ci_low`` and ``ci_high`` at that many significant
+    digits (see :func:`significant`); ``None`` stores them exactly.
 
     Rows are keyed by ``(item, quantity, profile)``: a run of one profile never replaces
     another profile's rows. ``drop_stale=True`` also removes, for every ``(item, profile)`` in
@@ -229,6 +262,8 @@ def update_replication(rows, data_dir, drop_stale: bool = False) -> Path:
     instead.
     """
     folder = output_dir(data_dir)
+    rows = [{k: significant(v, digits) if k in ("ours", "ci_low", "ci_high") else v
+             for k, v in row.items()} for row in rows]
     with folder_lock(folder):
         return _update_replication(rows, folder, drop_stale)
 

@@ -208,3 +208,25 @@ def test_two_processes_writing_one_data_folder_lose_no_row(tmp_path):
     assert (timings["table"] == "replication").sum() == 50 * 3
     assert set(timings["table"]) == {"replication", "table_0", "table_1"}
     assert not [p.name for p in tmp_path.iterdir() if p.suffix not in (".csv",)]
+
+
+def test_tables_written_at_six_digits_do_not_change_with_the_last_digits(tmp_path):
+    """Chapter 2 writes at 6 significant digits: results that differ between CPUs by 1e-11
+    relative (compiled floating point) give the same file; ints, text and flags stay."""
+    from hosekit.report import significant
+
+    first = [{"case": "cantilever", "n": 10, "simulated": 0.009751186486101585,
+              "rel_error": 9.788975708100761e-05, "passed": True}]
+    second = [{**first[0], "simulated": 0.009751186486037743, "rel_error": 9.788976362739497e-05}]
+    write_table(first, "a", tmp_path, digits=6)
+    write_table(second, "b", tmp_path, digits=6)
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    assert "0.00975119" in (tmp_path / "a.csv").read_text()
+    assert "10,0.00975119,9.78898e-05,True" in (tmp_path / "a.csv").read_text()
+    write_table(first, "exact", tmp_path)
+    assert "0.009751186486101585" in (tmp_path / "exact.csv").read_text()
+    assert significant(12, 3) == 12 and significant(True, 3) is True
+    assert significant(float("nan"), 3) != significant(float("nan"), 3)  # NaN stays NaN
+    update_replication([replication_row("fig_2_12", "max_err_m", "", 1.23456789e-3, 1e-3,
+                                        1.5e-3)], tmp_path, digits=3)
+    assert pd.read_csv(tmp_path / "replication.csv")["ours"].item() == 1.23e-3
