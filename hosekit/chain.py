@@ -119,41 +119,25 @@ def _drag(points, rest, lengths, source, start, end, n_sub, max_stretch, tol, ma
         f = k / n_sub
         tip[0] = start[0] + f * (end[0] - start[0])
         tip[1] = start[1] + f * (end[1] - start[1])
-        dx = tip[0] - source[0]
-        dy = tip[1] - source[1]
-        distance = math.sqrt(dx * dx + dy * dy)
-        if distance > total_rest * (1.0 + max_stretch) + tol:
-            return _OUT_OF_REACH
-        scale = max(1.0, distance / total_rest)
-        strains[k - 1] = scale - 1.0
-        for i in range(rest.shape[0]):
-            lengths[i] = rest[i] * scale
-        if distance >= total_rest * scale * (1.0 - 1e-12):
-            # taut: the only configuration is the straight chain towards the tip
-            position = 0.0
-            for i in range(rest.shape[0]):
-                position += lengths[i]
-                points[i + 1, 0] = source[0] + dx * position / distance
-                points[i + 1, 1] = source[1] + dy * position / distance
-            points[0, 0] = source[0]
-            points[0, 1] = source[1]
-            continue
-        if k < n_sub:  # on the way, one two-pass sweep drags the chain along
-            iterations += _project(points, lengths, source, tip, 0.0, 1) + 1
-            continue
-        used = _project(points, lengths, source, tip, tol, max_iterations)
+        strains[k - 1] = 0.0
+        used = _segment_step(points, rest, lengths, total_rest, source, tip, k == n_sub,
+                             max_stretch, tol, max_iterations, strains[k - 1:k], False)
         if used < 0:
-            return _NOT_CONVERGED
+            return used
         iterations += used
     return iterations
 
 
 @numba.njit(cache=True)
 def _segment_step(points, rest, lengths, total_rest, source, tip, final, max_stretch, tol,
-                  max_iterations, strain):
-    """One sub-step of :func:`_drag` on one sub-chain (views of the arrays): its first point
-    held at ``source``, its last at ``tip``; the FABRIK sweeps used, or a negative status;
-    ``strain[0]`` becomes the larger of itself and the sub-chain's uniform stretch."""
+                  max_iterations, strain, unfold):
+    """One sub-step on one sub-chain (views of the arrays): its first point held at
+    ``source``, its last at ``tip``; the FABRIK sweeps used (one sweep on the way, the full
+    projection when ``final``), or a negative status; ``strain[0]`` becomes the larger of
+    itself and the sub-chain's uniform stretch. A taut sub-chain is laid straight. With
+    ``unfold`` a sub-chain lying on its anchors' line is first bent (:func:`_unfold`): the
+    team's sub-chains between robots; the one-robot chain of :func:`_drag` does without, as
+    it always has (its episodes are pinned bit for bit by ``tests/data``)."""
     dx = tip[0] - source[0]
     dy = tip[1] - source[1]
     distance = math.sqrt(dx * dx + dy * dy)
@@ -172,7 +156,8 @@ def _segment_step(points, rest, lengths, total_rest, source, tip, final, max_str
         points[0, 0] = source[0]
         points[0, 1] = source[1]
         return 0
-    _unfold(points, rest, total_rest, source, dx, dy, distance)
+    if unfold:
+        _unfold(points, rest, total_rest, source, dx, dy, distance)
     if not final:
         return _project(points, lengths, source, tip, 0.0, 1) + 1
     used = _project(points, lengths, source, tip, tol, max_iterations)
@@ -242,7 +227,7 @@ def _drag_anchors(points, rest, lengths, anchors, totals, start, end, n_sub, max
             a, b = anchors[j], anchors[j + 1]
             used = _segment_step(points[a:b + 1], rest[a:b], lengths[a:b], totals[j],
                                  anchor[j], anchor[j + 1], k == n_sub, max_stretch, tol,
-                                 max_iterations, strain)
+                                 max_iterations, strain, True)
             if used < 0:
                 failed[0] = j
                 return used
