@@ -30,10 +30,6 @@ def cache_is_cold() -> bool:
     return not folder.is_dir() or not any(folder.rglob("*.nbi"))
 
 
-def _tiny(run, **sizes):
-    return run.replace(**sizes)
-
-
 def workloads():
     """``[(name, function, config)]``: the tiny jobs :func:`warm` runs, in order (each
     reuses what the ones before it compiled)."""
@@ -43,7 +39,7 @@ def workloads():
 
     base = single.DeployRun.for_reading("thesis")
     runs = [(f"{run.state_model} {run.algorithm}", single.train_and_test,
-             _tiny(run, n_episodes=3, test_every=3, n_curve_tests=1, n_validation=2))
+             run.replace(n_episodes=3, test_every=3, n_curve_tests=1, n_validation=2))
             for run in single.table_5_3_configs(single.STUDY_SIZES["smoke"], base)[:3]]
     runs.append(("ceiling", ceiling_job,
                  CeilingRun(task=base.task, hose=base.hose, n_configurations=1, max_nodes=30)))

@@ -26,12 +26,45 @@ from hosekit.costs import Probe, Work
 
 
 def _deploy_view(config: layered.TransferRun, *, algorithm: str, n_episodes: int,
-                 test_every: int, n_validation: int) -> DeployRun:
-    """The chapter 5 run with the same task, hose and test protocol (what the probes price)."""
-    return DeployRun(task=config.task, hose=config.hose, algorithm=algorithm,
+                 test_every: int, n_validation: int, task=None, hose=None) -> DeployRun:
+    """The chapter 5 run with the same task, hose and test protocol (what the probes price);
+    ``task`` and ``hose`` stand in for the run's own (a single-robot task pricing a team's)."""
+    return DeployRun(task=config.task if task is None else task,
+                     hose=config.hose if hose is None else hose, algorithm=algorithm,
                      n_episodes=n_episodes, test_every=test_every,
                      n_curve_tests=config.n_curve_tests, n_validation=n_validation,
                      mismatch_samples=0)
+
+
+def _transfer_work(label: str, config: layered.TransferRun, seeds: int, sweep: str,
+                   calls_model, reading: str, task=None, hose=None, model: str = "") -> Work:
+    """One transfer protocol's jobs: its simple-model phase, then its GEDS phase, each priced
+    as a chapter 5 run of its algorithm and length (:func:`_deploy_view`); the last phase
+    carries the GEDS validation episodes. ``model`` replaces the notes of what is modeled."""
+    phases = []
+    if config.pretrain_episodes:
+        phases.append(_deploy_view(config, algorithm=config.pretrain_algorithm,
+                                   n_episodes=config.pretrain_episodes,
+                                   test_every=config.pretrain_test_every, n_validation=1,
+                                   task=task, hose=hose))
+    if config.n_episodes:
+        phases.append(_deploy_view(config, algorithm=config.algorithm,
+                                   n_episodes=config.n_episodes, test_every=config.test_every,
+                                   n_validation=config.n_validation, task=task, hose=hose))
+    else:
+        phases[-1] = phases[-1].replace(n_validation=config.n_validation)
+    parts, episodes, tests, notes = [], 0, 0, []
+    for phase in phases:
+        work = ch5_costs._run_work(label, phase, seeds, sweep, calls_model, reading)
+        parts += list(work.parts)
+        episodes += work.episodes
+        tests += work.tests
+        if work.model:
+            notes.append(work.model)
+    if config.pretrain_episodes:
+        notes.append("simple-model episodes charged at GEDS prices (an upper bound)")
+    return Work(label, tuple(parts), seeds, sweep, episodes, tests,
+                model=model or "; ".join(dict.fromkeys(notes)))
 
 
 def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list[Work]:
@@ -43,40 +76,20 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
     models = {reading: ch5_costs._single_trq_model(reading, data_dir)
               for reading in layered.READINGS}
 
-    for config in layered.transfer_configs(size):
-        reading = config.task.reading
+    def calls_model_of(reading):
         points, tail, note = models[reading]
 
-        def calls_model(run, points=points, tail=tail, note=note):
+        def calls_model(run):
             return ch5_costs.trq_calls(run.n_episodes, points.get(run.state_model, []),
                                        run.task.step_limit, tail), note
+        return calls_model
 
+    for config in layered.transfer_configs(size):
+        reading = config.task.reading
         label = (f"transfer {layered.PROTOCOL_LABELS[config.protocol]}, "
                  f"{config.task.cell_size:g} m ({reading} reading)")
-        phases = []  # the last phase carries the GEDS validation episodes
-        if config.pretrain_episodes:
-            phases.append(_deploy_view(config, algorithm=config.pretrain_algorithm,
-                                       n_episodes=config.pretrain_episodes,
-                                       test_every=config.pretrain_test_every, n_validation=1))
-        if config.n_episodes:
-            phases.append(_deploy_view(config, algorithm=config.algorithm,
-                                       n_episodes=config.n_episodes,
-                                       test_every=config.test_every,
-                                       n_validation=config.n_validation))
-        else:
-            phases[-1] = phases[-1].replace(n_validation=config.n_validation)
-        parts, episodes, tests, notes = [], 0, 0, []
-        for phase in phases:
-            work = ch5_costs._run_work(label, phase, seeds, "transfer", calls_model, reading)
-            parts += list(work.parts)
-            episodes += work.episodes
-            tests += work.tests
-            if work.model:
-                notes.append(work.model)
-        if config.pretrain_episodes:
-            notes.append("simple-model episodes charged at GEDS prices (an upper bound)")
-        items.append(Work(label, tuple(parts), seeds, "transfer", episodes, tests,
-                          model="; ".join(dict.fromkeys(notes))))
+        items.append(_transfer_work(label, config, seeds, "transfer", calls_model_of(reading),
+                                    reading))
 
     team_seeds = n_seeds if n_seeds > 0 else size.team_n_seeds
     for config in layered.team_transfer_configs(size):
@@ -85,29 +98,11 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
                                       state_model="X1", reward_code=10)
         label = (f"two-robot transfer {layered.PROTOCOL_LABELS[config.protocol]}, "
                  f"{config.task.cell_size:g} m ({reading} reading)")
-        parts, episodes, tests = [], 0, 0
-        for algorithm, n_episodes, test_every, n_validation in (
-                (config.pretrain_algorithm, config.pretrain_episodes,
-                 config.pretrain_test_every, 1 if config.n_episodes else config.n_validation),
-                (config.algorithm, config.n_episodes, config.test_every, config.n_validation)):
-            if not n_episodes:
-                continue
-            view = proxy.replace(algorithm=algorithm, n_episodes=n_episodes,
-                                 test_every=test_every, n_curve_tests=config.n_curve_tests,
-                                 n_validation=n_validation, mismatch_samples=0)
-            points, tail, note = models[reading]
-
-            def calls_model(run, points=points, tail=tail, note=note):
-                return ch5_costs.trq_calls(run.n_episodes, points.get("X1", []),
-                                           run.task.step_limit, tail), note
-            work = ch5_costs._run_work(label, view, team_seeds, "two-robot transfer",
-                                       calls_model, reading)
-            parts += list(work.parts)
-            episodes += work.episodes
-            tests += work.tests
-        items.append(Work(label, tuple(parts), team_seeds, "two-robot transfer", episodes,
-                          tests, model="two-robot transfer priced as single-robot X1 runs of "
-                          "the same lengths on each model's phase (our approximation)"))
+        items.append(_transfer_work(
+            label, config, team_seeds, "two-robot transfer", calls_model_of(reading), reading,
+            task=proxy.task, hose=proxy.hose,
+            model="two-robot transfer priced as single-robot X1 runs of the same lengths on "
+                  "each model's phase (our approximation)"))
 
     for config in layered.agreement_configs(size):
         reading = config.task.reading
