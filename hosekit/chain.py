@@ -456,6 +456,18 @@ class ChainHose:
         self.time += duration
         return self._result(n_steps, duration, status, float(strains.max()))
 
+    def drive(self, robot_positions: np.ndarray, duration: float, n_steps: int) -> np.ndarray:
+        """``Hose.drive``'s interface: :meth:`move_robots`, returning the robots' forces (zero:
+        the chain has none); :meth:`undo_drive` restores the state before it."""
+        before = self.get_state()
+        forces = self.move_robots(robot_positions, duration, n_steps).robot_forces
+        self._drive_undo = before
+        return forces
+
+    def undo_drive(self) -> None:
+        """Put the chain back into its state before the last successful :meth:`drive`."""
+        self.set_state(self._drive_undo)
+
     def _move_anchors(self, positions: np.ndarray, duration: float, n_steps: int) -> MoveResult:
         """:meth:`move_robots` for robots elsewhere than (only) at the tip."""
         held = self.targets[2:].reshape(self.n_robots, 2)

@@ -19,6 +19,7 @@ import math
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from hosekit import bspline
 from hosekit.chain import ChainHose
@@ -55,6 +56,19 @@ SIMULATOR_ERROR = "simulator error"
 SELF_CROSSING = "hose crosses itself"
 HOSE_OUT = "hose leaves the workspace"
 GOAL = "tip in the goal cell"
+
+
+@njit(cache=True)
+def _largest_force(forces):
+    """Largest robot force of a move, N: ``sqrt(max |f|^2)`` over its steps and robots (the
+    arithmetic of ``np.sqrt(np.max(np.sum(f**2, axis=-1)))``)."""
+    largest = 0.0
+    for k in range(forces.shape[0]):
+        for r in range(forces.shape[1]):
+            value = forces[k, r, 0] * forces[k, r, 0] + forces[k, r, 1] * forces[k, r, 1]
+            if value > largest:
+                largest = value
+    return np.sqrt(largest)
 
 
 class HoseTaskEnv(gym.Env):
@@ -287,20 +301,17 @@ class HoseTaskEnv(gym.Env):
             return "failure", f"{collides} runs into the hose", None
         if _any_beyond(targets[robot], half):
             return "failure", f"{leaves} leaves the workspace", None
-        before = self.hose.get_state()
         try:
-            move = self.hose.move_robots(targets, cfg.move_duration, self._n_move_steps)
-        except SimulationError as error:
-            self.hose.set_state(before)
+            forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
+        except SimulationError as error:  # the hose is left as it was
             if error.kind == "strain_limit":
                 return "failure", STRAIN_CAP, None
             if error.kind == "out_of_reach":
                 return "failure", OUT_OF_REACH, None
             return "failure", f"{SIMULATOR_ERROR} ({error.kind})", None
         if cfg.robot_max_force < math.inf:
-            force = float(np.sqrt(np.max(np.sum(move.robot_forces**2, axis=-1))))
-            if force > cfg.robot_max_force:  # the robots stall: the hose stays as it was
-                self.hose.set_state(before)
+            if _largest_force(forces) > cfg.robot_max_force:  # the robots stall: the hose
+                self.hose.undo_drive()                          # stays as it was
                 return "failure", FORCE_LIMIT, None
         self.robots = targets
         poly = self.polyline()

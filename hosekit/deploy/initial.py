@@ -28,31 +28,41 @@ def random_polyline(rng: np.random.Generator, length: float, corners: int,
         raise ValueError(f"corners must be a positive integer, got {corners!r}")
     radius = length / corners
     max_turn = math.radians(max_turn_deg)
+    points = np.zeros((corners + 1, 2))
+    two_pi = 2.0 * math.pi
     for _ in range(MAX_ATTEMPTS):
-        points = [np.zeros(2)]
+        count = 1  # points[0] is the source
         heading = None
+        px = py = 0.0
         for _ in range(MAX_ATTEMPTS):
-            if len(points) == corners + 1:
+            if count == corners + 1:
                 break
-            angle = rng.uniform(0.0, 2.0 * math.pi)
-            candidate = points[-1] + radius * np.array([math.cos(angle), math.sin(angle)])
+            angle = rng.uniform(0.0, two_pi)
+            # the same arithmetic as points[-1] + radius * [cos, sin], in Python floats
+            cx = px + radius * math.cos(angle)
+            cy = py + radius * math.sin(angle)
             if heading is not None:
-                turn = (angle - heading + math.pi) % (2.0 * math.pi) - math.pi
-                if abs(turn) > max_turn or _crosses(points, candidate):
+                turn = (angle - heading + math.pi) % two_pi - math.pi
+                if abs(turn) > max_turn or _crosses_points(points, count, cx, cy):
                     continue
-            points.append(candidate)
+            points[count, 0] = px = cx
+            points[count, 1] = py = cy
+            count += 1
             heading = angle
-        if len(points) == corners + 1:
-            return np.array(points)
+        if count == corners + 1:
+            return points
     raise RuntimeError("Algorithm 5.1 found no polyline: is max_turn_deg too small?")
 
 
-def _crosses(points, candidate) -> bool:
-    """IsCross: the new segment meets a non-adjacent earlier segment."""
-    a = points[-1]
-    for k in range(len(points) - 2):
-        p, q = points[k], points[k + 1]
-        if _segments_intersect(a[0], a[1], candidate[0], candidate[1], p[0], p[1], q[0], q[1]):
+@njit(cache=True)
+def _crosses_points(points, count, cx, cy):
+    """IsCross: the segment from ``points[count - 1]`` to the candidate (cx, cy) meets a
+    non-adjacent earlier segment of the first ``count`` points."""
+    ax = points[count - 1, 0]
+    ay = points[count - 1, 1]
+    for k in range(count - 2):
+        if _segments_intersect(ax, ay, cx, cy, points[k, 0], points[k, 1], points[k + 1, 0],
+                               points[k + 1, 1]):
             return True
     return False
 

@@ -272,35 +272,54 @@ class Hose:
         """Mass of the hose and the point masses it carries, kg."""
         return self.params.linear_density * self.params.length + float(self.point_masses.sum())
 
+    def _constraint_layout(self):
+        """The constraint rows that depend on the layout alone (the knots, ``robot_knots`` and
+        the source's kind), built once: the source's rows, the clamp's row left zero (it
+        follows the shape), the robots' rows; and the robots' basis rows."""
+        key = (self.robot_knots.tobytes(), self.source)
+        if getattr(self, "_layout_key", None) != key:
+            n = self.control_points.shape[0]
+            rows = []
+            source_rows = bspline.basis_matrix(self.knots, [0.0])[0]
+            for c in range(2 if self.source != "free" else 0):
+                row = np.zeros(2 * n)
+                row[c::2] = source_rows
+                rows.append(row)
+            if self.source == "clamped":
+                rows.append(np.zeros(2 * n))
+            n_source = len(rows)
+            basis = bspline.basis_matrix(self.knots, self.robot_knots) if self.robot_knots.size \
+                else np.zeros((0, n))
+            for r in range(self.robot_knots.size):
+                for c in range(2):
+                    row = np.zeros(2 * n)
+                    row[c::2] = basis[r]
+                    rows.append(row)
+            self._layout = (np.array(rows, dtype=float).reshape(-1, 2 * n), n_source, basis)
+            self._layout_key = key
+        return self._layout
+
     def _build_constraints(self):
-        n = self.control_points.shape[0]
-        rows, targets = [], []
-        source_rows = bspline.basis_matrix(self.knots, [0.0])[0]
-        for c in range(2 if self.source != "free" else 0):
-            row = np.zeros(2 * n)
-            row[c::2] = source_rows
-            rows.append(row)
-            targets.append(self.control_points[0, c])
+        """The constraints ``C p = b`` of the current shape: the source held where it is (and
+        clamped along its tangent), every robot's knot where it lies."""
+        template, n_source, basis = self._constraint_layout()
+        constraints = template.copy()
+        targets = np.zeros(template.shape[0])
+        if self.source != "free":
+            targets[0] = self.control_points[0, 0]
+            targets[1] = self.control_points[0, 1]
         if self.source == "clamped":
             tangent = self.control_points[1] - self.control_points[0]
             normal = np.array([-tangent[1], tangent[0]]) / np.linalg.norm(tangent)
-            row = np.zeros(2 * n)
-            row[0:2] = -normal
-            row[2:4] = normal
-            rows.append(row)
-            targets.append(0.0)
-        self._n_source_rows = len(rows)
-        basis = bspline.basis_matrix(self.knots, self.robot_knots) if self.robot_knots.size \
-            else np.zeros((0, n))
+            constraints[2, 0:2] = -normal
+            constraints[2, 2:4] = normal
+        self._n_source_rows = n_source
         for r in range(self.robot_knots.size):
             position = basis[r] @ self.control_points
-            for c in range(2):
-                row = np.zeros(2 * n)
-                row[c::2] = basis[r]
-                rows.append(row)
-                targets.append(position[c])
-        self.constraints = np.array(rows, dtype=float).reshape(-1, 2 * n)
-        self.targets = np.array(targets)
+            targets[n_source + 2 * r] = position[0]
+            targets[n_source + 2 * r + 1] = position[1]
+        self.constraints = constraints
+        self.targets = targets
 
     def _allocate(self):
         n = self.control_points.shape[0]
@@ -324,6 +343,8 @@ class Hose:
         self._lam = np.zeros(self.constraints.shape[0])
         self._no_force = np.zeros(2 * n)
         self._no_snapshots = np.zeros((0, n, 2))
+        self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._drive_start = (np.zeros((n, 2)), np.zeros((n, 2)))
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -478,6 +499,44 @@ class Hose:
                                         else np.zeros((n_steps, 2))),
                           snapshots=snapshots if record else None,
                           newton_iterations=iterations, strain=strains)
+
+    def drive(self, robot_positions: np.ndarray, duration: float, n_steps: int) -> np.ndarray:
+        """:meth:`move_robots` for a caller's inner loop (the deployment task's step): the same
+        move, bit for bit, without the argument checks and the :class:`MoveResult`.
+
+        ``robot_positions`` must be a finite float array of shape ``(n_robots, 2)`` and
+        ``n_steps`` a positive int (the caller checks them once). Returns the robots' forces,
+        N, ``(n_steps, n_robots, 2)`` as :attr:`MoveResult.robot_forces`, in a buffer the next
+        drive overwrites. Raises :class:`SimulationError` as :meth:`move_robots`, leaving the
+        hose as it was; :meth:`undo_drive` puts back the state before the last drive.
+        """
+        targets = self.targets.copy()
+        targets[self._n_source_rows:] = robot_positions.ravel()
+        buffers = self._drive_buffers.get(n_steps)
+        if buffers is None:
+            buffers = (np.zeros((n_steps, self.constraints.shape[0])), np.zeros(n_steps))
+            self._drive_buffers[n_steps] = buffers
+        forces, strains = buffers
+        np.copyto(self._drive_start[0], self.control_points)
+        np.copyto(self._drive_start[1], self.velocities)
+        before = self.targets
+        status, _, failed = self._run_move(before.copy(), targets, self._no_force, duration,
+                                           n_steps, True, forces, strains, self._no_snapshots)
+        if status != dynamics.OK:
+            self.control_points[:] = self._drive_start[0]
+            self.velocities[:] = self._drive_start[1]
+            self._raise(status, duration, self.time + failed * duration / n_steps)
+        self._drive_undo = (before, self.time)
+        self.targets = targets
+        self.time += duration
+        k = self._n_source_rows
+        return forces[:, k:].reshape(n_steps, self.n_robots, 2)
+
+    def undo_drive(self) -> None:
+        """Put the hose back into its state before the last successful :meth:`drive`."""
+        self.control_points[:] = self._drive_start[0]
+        self.velocities[:] = self._drive_start[1]
+        self.targets, self.time = self._drive_undo
 
     def _external_forces(self, external_forces) -> np.ndarray:
         if external_forces is None:
