@@ -25,12 +25,13 @@ from hosekit import bspline
 from hosekit.chain import ChainHose
 from hosekit.deploy.initial import (
     _arc_length_samples,
+    _rounded_centerline,
     random_goal,
     random_polyline,
     rounded_centerline,
 )
 from hosekit.deploy.settings import TaskSettings
-from hosekit.deploy.states import Perception
+from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 from hosekit.geometry import _all_within, _any_beyond, _self_intersects
 
@@ -38,6 +39,8 @@ N_POLYLINE = 51
 """Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
 BOUNDARY_TOLERANCE = 1e-9
 """A point this close outside the workspace's edge still counts as inside, m."""
+CENTERLINE_POINTS = 400
+"""Points of the rounded centerline a new hose is laid through (``rounded_centerline``'s)."""
 SETTLE_TIME = 0.4
 """Seconds a new configuration is left to relax its interpolation pre-strain (our choice)."""
 
@@ -69,6 +72,26 @@ def _largest_force(forces):
             if value > largest:
                 largest = value
     return np.sqrt(largest)
+
+
+@njit(cache=True)
+def _after_move(poly, half, crossing_fails, robot, goal, grid_half, size, n):
+    """The terminal tests of a move the hose made, in their order, as one compiled call: 1 if
+    the hose leaves the workspace (``half``, tolerance included), 2 if it crosses itself
+    (when ``crossing_fails``), 3 if the lead robot is in the goal's cell, else 0."""
+    if _any_beyond(poly, half):
+        return 1
+    if crossing_fails and _self_intersects(poly):
+        return 2
+    if _cell(robot[0], robot[1], grid_half, size, n) == _cell(goal[0], goal[1], grid_half, size,
+                                                              n):
+        return 3
+    return 0
+
+
+_VERDICTS = (("inconclusive", ""), ("failure", HOSE_OUT), ("failure", SELF_CROSSING),
+             ("goal", GOAL))
+"""(outcome, reason) of each code of :func:`_after_move`."""
 
 
 class HoseTaskEnv(gym.Env):
@@ -124,6 +147,9 @@ class HoseTaskEnv(gym.Env):
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
         self._steps_array = np.array(self.action_steps)
+        self._offsets = config.cell_size * self._steps_array
+        self._centerline = np.empty((CENTERLINE_POINTS, 2))
+        """Each action's displacement of the robot it moves, m (one cell)."""
         self.pool: list[dict] = []
         self.representatives: dict[int, dict] = {}
         """The first configuration observed in each state (TRQ's restore point)."""
@@ -201,7 +227,11 @@ class HoseTaskEnv(gym.Env):
         length = self.hose_params.length
         for _ in range(1000):
             polyline = random_polyline(rng, length, cfg.hose_corners, cfg.max_turn_deg)
-            if not self._lay(rounded_centerline(polyline, cfg.corner_radius)):
+            # rounded_centerline(polyline, cfg.corner_radius) without its checks (the polyline
+            # is Algorithm 5.1's own), into a buffer
+            if not _rounded_centerline(polyline, float(cfg.corner_radius), self._centerline):
+                raise ValueError("polyline must span a positive length")
+            if not self._lay(self._centerline):
                 continue
             for _ in range(20):
                 goal = random_goal(rng, length)
@@ -315,13 +345,9 @@ class HoseTaskEnv(gym.Env):
                 return "failure", FORCE_LIMIT, None
         self.robots = targets
         poly = self.polyline()
-        if _any_beyond(poly, half):
-            return "failure", HOSE_OUT, poly
-        if cfg.self_crossing_fails and _self_intersects(poly):
-            return "failure", SELF_CROSSING, poly
-        if self.cell(self.robots[0]) == self.cell(self.goal):
-            return "goal", GOAL, poly
-        return "inconclusive", "", poly
+        verdict = _after_move(poly, half, cfg.self_crossing_fails, self.robots[0], self.goal,
+                              self.perception.half, cfg.cell_size, self.perception.n)
+        return _VERDICTS[verdict] + (poly,)
 
     def _add_to_pool(self, snapshot: dict) -> None:
         if len(self.pool) < self.config.pool_size:

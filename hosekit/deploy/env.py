@@ -5,9 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from hosekit.deploy.base import HoseTaskEnv
-from hosekit.deploy.rewards import reward
+from hosekit.deploy.rewards import DISTANCE_FREE, reward
 from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, TaskConfig
-from hosekit.deploy.states import decode, encode
+from hosekit.deploy.states import decode
+
+_PERCEIVED = ("i", "c", "V", "Pr", "Pd", "P1", "P2")
+"""The variables of :meth:`Perception.perceive`'s values for one robot, in their order."""
 
 
 class HoseDeployEnv(HoseTaskEnv):
@@ -74,6 +77,7 @@ class HoseDeployEnv(HoseTaskEnv):
     """
 
     settings_class = TaskConfig
+    _code: tuple[tuple[int, int], ...] | None = None
     actions = ACTIONS
     action_steps = ACTION_STEPS
 
@@ -83,19 +87,26 @@ class HoseDeployEnv(HoseTaskEnv):
         return self.robots[0]
 
     def _encode(self, poly: np.ndarray) -> int:
-        i, c, v, robot, goal, p1, p2 = self.perception.perceive(poly, self.robots,
-                                                                self.goal).tolist()
+        values = self.perception.perceive(poly, self.robots, self.goal).tolist()
+        i, c, v, robot, goal, p1, p2 = values
         self.variables = {"Pr": robot, "Pd": goal, "i": i, "c": c, "P1": p1, "P2": p2, "V": v}
         self._flags = (v,)
-        return encode([self.variables[name] for name in self.config.variables],
-                      self.config.radices)
+        code = self._code
+        if code is None:  # the model's variables as (position in values, radix), once
+            code = self._code = tuple(
+                (_PERCEIVED.index(name), radix)
+                for name, radix in zip(self.config.variables, self.config.radices, strict=True))
+        index = 0  # encode() of the model's variables, mixed radix, most significant first
+        for position, radix in code:
+            index = index * radix + values[position]
+        return index
 
     def decode(self, state: int) -> dict:
         """The state model's variables of an observation (inverse of the encoding)."""
         return dict(zip(self.config.variables, decode(state, self.config.radices), strict=True))
 
     def _targets(self, action: int):
-        return 0, self.robots + self.config.cell_size * self._steps_array[action]
+        return 0, self.robots + self._offsets[action]
 
     def _label(self, robot: int) -> tuple[str, str]:
         return "robot", "tip"
@@ -103,6 +114,9 @@ class HoseDeployEnv(HoseTaskEnv):
     def reward(self, outcome: str) -> float:
         """Table 5.1's reward (``reward_code``) for reaching the current configuration."""
         cfg = self.config
-        distance = float(np.linalg.norm(self.robots[0] - self.goal)) / cfg.distance_unit
+        if outcome != "inconclusive" or cfg.reward_code in DISTANCE_FREE:
+            distance = 0.0  # unused: terminal rewards and systems 10, 20, 50 are constants
+        else:
+            distance = float(np.linalg.norm(self.robots[0] - self.goal)) / cfg.distance_unit
         return reward(cfg.reward_code, outcome, distance, self.variables["i"],
                       self.variables["c"])

@@ -55,9 +55,13 @@ def f90(d, i):
     return d + 100.0 * i
 
 
+DISTANCE_FREE = frozenset({10, 20, 50})
+"""Systems whose reward on S_I is a constant (0): they need no distance."""
+
+
 def inconclusive_reward(code: int, distance: float, i: int, c: int) -> float:
     """Reward of an inconclusive state under system ``code``."""
-    if code in (10, 20, 50):
+    if code in DISTANCE_FREE:
         return 0.0
     if code == 30:
         return f30(distance, i, c)

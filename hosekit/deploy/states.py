@@ -100,6 +100,8 @@ class Perception:
     def __init__(self, config: TaskSettings, n_points: int, knots, hose_length: float, steps):
         self.config = config
         self.half = 0.5 * config.workspace
+        self.n = config.cells_per_side
+        """Cells along each side of the workspace."""
         self.steps = np.ascontiguousarray(steps, dtype=np.float64)
         m = n_points - 1
         spacing = hose_length / m
@@ -125,13 +127,13 @@ class Perception:
         """
         cfg = self.config
         _perceive(polyline, robots, np.asarray(goal, dtype=np.float64), self._ranges,
-                  self.half, cfg.cell_size, cfg.cells_per_side, self.steps, self.third,
+                  self.half, cfg.cell_size, self.n, self.steps, self.third,
                   self._values)
         return self._values
 
     def cell(self, point) -> int:
         """Cell index ``row * n + col`` of a point (clipped to the workspace)."""
-        n, size = self.config.cells_per_side, self.config.cell_size
+        n, size = self.n, self.config.cell_size
         col = min(n - 1, max(0, int(math.floor((point[0] + self.half) / size))))
         row = min(n - 1, max(0, int(math.floor((point[1] + self.half) / size))))
         return row * n + col

@@ -211,7 +211,7 @@ class HoseTeamEnv(HoseTaskEnv):
 
     def _targets(self, action: int):
         targets = self.robots.copy()
-        targets[self.turn] += self.config.cell_size * self._steps_array[action]
+        targets[self.turn] += self._offsets[action]
         return self.turn, targets
 
     def _label(self, robot: int) -> tuple[str, str]:
