@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
 
 
 def _check_confidence(confidence):
@@ -25,6 +24,8 @@ def mean_ci(values, confidence: float = 0.95) -> tuple[float, float, float]:
     mean = float(values.mean())
     if values.size < 2:
         return mean, math.nan, math.nan
+    from scipy import stats  # here, not at import: scipy.stats takes 0.7 s to import
+
     half = float(stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1)
                  / math.sqrt(values.size))
     return mean, mean - half, mean + half
@@ -35,6 +36,8 @@ def wilson_interval(successes, n, confidence: float = 0.95) -> tuple[float, floa
     _check_confidence(confidence)
     if n <= 0 or not 0 <= successes <= n:
         raise ValueError(f"need 0 <= successes <= n and n > 0, got {successes!r}, {n!r}")
+    from scipy import stats  # here, not at import: scipy.stats takes 0.7 s to import
+
     z = stats.norm.ppf(0.5 + confidence / 2)
     p = successes / n
     denominator = 1 + z**2 / n
