@@ -7,8 +7,14 @@ import numpy as np
 import pytest
 
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
-from hosekit.deploy.base import _VERDICTS, GOAL, HOSE_OUT, SELF_CROSSING, _after_move, \
-    _largest_force
+from hosekit.deploy.base import (
+    _VERDICTS,
+    GOAL,
+    HOSE_OUT,
+    SELF_CROSSING,
+    _after_move,
+    _largest_force,
+)
 from hosekit.deploy.initial import random_polyline
 from hosekit.deploy.states import encode
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
