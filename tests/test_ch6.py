@@ -77,7 +77,10 @@ def test_the_single_robot_transfer_seed_is_unchanged():
     quick = layered.transfer_configs(layered.LAYERED_SIZES["quick"])[6]
     assert (quick.protocol, quick.cell_size, quick.task.reading) == \
         ("simple_then_trq", 0.2, "thesis")
-    assert job_seed(0, quick).spawn_key == (1425057834, 3103409900, 675876706, 1530480048, 0)
+    # quick's own seed: it moved once on purpose, when quick's validation went from 400 to the
+    # issue's 1,000 episodes (n_validation is in the seed)
+    assert quick.n_validation == 1000
+    assert job_seed(0, quick).spawn_key == (2155967731, 4007223421, 2415362157, 187960483, 0)
     team = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"])[0]
     assert job_seed(0, team).spawn_key != seed.spawn_key
 

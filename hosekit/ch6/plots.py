@@ -13,17 +13,18 @@ PROTOCOL_COLOURS = {"geds": "#1f3b73", "simple_only": "#868e96", "simple_then_tr
 """Colour of each protocol's curve."""
 
 
-def learning_curves_figure(curves, x: str = "geds_steps", level=None):
+def learning_curves_figure(curves, x: str = "geds_steps", level=None, task: str = ""):
     """GEDS greedy test success (mean over seeds at each curve point) against ``x``
     (``"geds_steps"``: GEDS simulator steps spent training, symmetric-log axis so the
     simple-model phase, at 0, shows; ``"train_time_s"``: wall time of both phases), one panel
     per reading and cell size; ``level`` (a frame of :func:`~hosekit.ch6.layered.reach_table`)
-    draws the compared success level as a dotted line."""
+    draws the compared success level as a dotted line; ``task`` (e.g. ``"two robots"``) is
+    named in the title."""
     panels = sorted({(r, c) for r, c in zip(curves["reading"], curves["cell_size"],
                                             strict=True)}, key=lambda k: (k[0], -k[1]))
-    n_cols = 2
+    n_cols = max(1, min(2, len(panels)))
     n_rows = (len(panels) + n_cols - 1) // n_cols
-    fig, axes = plt.subplots(n_rows, n_cols, figsize=(10, 3.4 * n_rows), squeeze=False,
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(5 * n_cols, 3.4 * n_rows), squeeze=False,
                              sharey=True)
     for ax, (reading, cell) in zip(axes.flat, panels, strict=False):
         part = curves[(curves.reading == reading) & (curves.cell_size == cell)]
@@ -52,7 +53,7 @@ def learning_curves_figure(curves, x: str = "geds_steps", level=None):
         ax.set_visible(False)
     n_seeds = curves["replicate"].nunique()
     axes.flat[0].legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"Learning on the simple model, refining on GEDS (mean of {n_seeds} seeds)",
-                 fontsize=11)
+    fig.suptitle(f"Learning on the simple model, refining on GEDS{f', {task}' if task else ''} "
+                 f"(mean of {n_seeds} seeds)", fontsize=11)
     fig.tight_layout()
     return fig, axes
