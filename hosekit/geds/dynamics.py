@@ -275,14 +275,15 @@ def _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general, is_
 
 
 @njit(cache=True)
-def _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext, theta, h,
-              static, grad, hess, shift, kkt, rhs, dense):
+def _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b, f_ext,
+              theta, h, static, grad, hess, shift, kkt, rhs, dense):
     """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system.
 
     ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20 linearised), plus ``shift`` on the
     diagonal when Newton's matrix has to be made positive definite. Only the band of K is written
     unless ``dense``, which also fills the rest of the dense KKT matrix (zeros outside the band
-    and the constraint blocks) for the LU solve.
+    and the constraint blocks) for the LU solve. ``inertia`` holds ``M / (theta h^2)`` on the
+    band (:func:`_step` divides once per step, not once per Newton iteration: the same bits).
     """
     n = 2 * p.shape[0]
     nc = cons.shape[0]
@@ -302,7 +303,7 @@ def _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f
             res = grad[r] - f_ext[r] + friction_force[i, c]
             for s in range(low, high):
                 res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
-                kkt[r, s] = mass[r, s] / (theta * h * h) + theta * hess[r, s]
+                kkt[r, s] = inertia[r, s] + theta * hess[r, s]
             kkt[r, 2 * i] += friction_jac[i, c, 0]
             kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
         if shift > 0.0:
@@ -536,6 +537,12 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     friction_jac = np.zeros((n_ctrl, 2, 2))
     p_base = np.empty((n_ctrl, 2))
     residual = np.empty(n)
+    inertia = np.zeros((n, n))
+    if not static:
+        denominator = theta * h * h
+        for r in range(n):
+            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                inertia[r, s] = mass[r, s] / denominator
     for i in range(n_ctrl):
         for c in range(2):
             if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
@@ -576,8 +583,8 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         largest = 0.0
         found = False
         if chord > 0 and factor_state[0] == 1:  # the reused matrix, if it still contracts
-            _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext,
-                      theta, h, static, grad, hess, 0.0, kkt, rhs, False)
+            _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
+                      f_ext, theta, h, static, grad, hess, 0.0, kkt, rhs, False)
             residual[:] = rhs[:n]
             if _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general,
                               is_fixed, target, schur, mu):
@@ -611,8 +618,8 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
                           parts, friction_force, friction_jac, 2)
             elif attempt > 1:
                 shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
-            _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b, f_ext,
-                      theta, h, static, grad, hess, shift, kkt, rhs, False)
+            _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
+                      f_ext, theta, h, static, grad, hess, shift, kkt, rhs, False)
             if attempt == 0:
                 for r in range(n):
                     scale = max(scale, abs(kkt[r, r]))
@@ -621,7 +628,7 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
                 solved = _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general,
                                       is_fixed, target, schur, mu)
             else:
-                _assemble(p, v, p_new, v_new, mass, friction_force, friction_jac, cons, b,
+                _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
                           f_ext, theta, h, static, grad, hess, shift, kkt, rhs, True)
                 solved = _solve_dense(kkt, rhs, size)
             if not solved:
