@@ -466,7 +466,10 @@ class ChainHose:
 
     def undo_drive(self) -> None:
         """Put the chain back into its state before the last successful :meth:`drive`."""
-        self.set_state(self._drive_undo)
+        before = getattr(self, "_drive_undo", None)
+        if before is None:
+            raise RuntimeError("undo_drive needs a successful drive before it")
+        self.set_state(before)
 
     def _move_anchors(self, positions: np.ndarray, duration: float, n_steps: int) -> MoveResult:
         """:meth:`move_robots` for robots elsewhere than (only) at the tip."""

@@ -57,6 +57,11 @@ def test_undo_drive_restores_the_state_before_the_move():
     _assert_same_state(_state(hose), before)
 
 
+def test_undo_drive_without_a_drive_is_an_error():
+    with pytest.raises(RuntimeError, match="successful drive"):
+        _task_hose().undo_drive()
+
+
 def test_a_refused_drive_raises_and_leaves_the_hose_as_it_was():
     """Pulling the tip 0.5 m beyond the hose's length passes the 20 % strain cap."""
     hose = _task_hose(max_strain=0.2)

@@ -148,8 +148,8 @@ class HoseTaskEnv(gym.Env):
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
         self._steps_array = np.array(self.action_steps)
         self._offsets = config.cell_size * self._steps_array
-        self._centerline = np.empty((CENTERLINE_POINTS, 2))
         """Each action's displacement of the robot it moves, m (one cell)."""
+        self._centerline = np.empty((CENTERLINE_POINTS, 2))
         self.pool: list[dict] = []
         self.representatives: dict[int, dict] = {}
         """The first configuration observed in each state (TRQ's restore point)."""

@@ -345,6 +345,7 @@ class Hose:
         self._no_snapshots = np.zeros((0, n, 2))
         self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._drive_start = (np.zeros((n, 2)), np.zeros((n, 2)))
+        self._drive_undo = None
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -534,6 +535,8 @@ class Hose:
 
     def undo_drive(self) -> None:
         """Put the hose back into its state before the last successful :meth:`drive`."""
+        if self._drive_undo is None:
+            raise RuntimeError("undo_drive needs a successful drive before it")
         self.control_points[:] = self._drive_start[0]
         self.velocities[:] = self._drive_start[1]
         self.targets, self.time = self._drive_undo
