@@ -141,3 +141,20 @@ def test_the_pretrained_team_q_table_fits_the_geds_team_env(monkeypatch):
     assert q is not None and np.array_equal(q, simple.q)
     assert q.shape == (geds_env.observation_space.n, geds_env.action_space.n) == \
         (config.state_capacity, geds_env.action_space.n)
+
+
+def test_reach_table_never_gives_negative_steps():
+    """Two seeds reaching the level at 0 and 4,000 GEDS steps: the t-interval's lower end
+    (about -25,000) is clipped at 0, the upper end is kept."""
+    import pandas as pd
+
+    curves = pd.DataFrame({
+        "reading": ["thesis"] * 4, "cell_size": [0.5] * 4, "protocol": ["geds"] * 4,
+        "replicate": [0, 0, 1, 1], "success": [0.9, 0.9, 0.1, 0.9],
+        "geds_steps": [0.0, 100.0, 0.0, 4000.0], "train_time_s": [0.0, 0.1, 0.0, 3.0]})
+    summary = pd.DataFrame({"reading": ["thesis"], "cell_size": [0.5], "protocol": ["geds"],
+                            "success": [0.9]})
+    row = layered.reach_table(curves, summary).iloc[0]
+    assert row["seeds_reaching"] == 2 and row["geds_steps"] == 2000.0
+    assert row["geds_steps_low"] == 0.0 and row["train_time_s_low"] == 0.0
+    assert row["geds_steps_high"] > 4000.0

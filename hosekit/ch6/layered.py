@@ -570,7 +570,10 @@ def reach_table(curves: pd.DataFrame, summary: pd.DataFrame,
         row = {"reading": reading, "cell_size": cell, "protocol": protocol, "level": level,
                "n_seeds": group["replicate"].nunique(), "seeds_reaching": len(steps)}
         for name, values in (("geds_steps", steps), ("train_time_s", seconds)):
-            row[name], row[f"{name}_low"], row[f"{name}_high"] = mean_ci(values)
+            mean, low, high = mean_ci(values)
+            # steps and seconds are never negative: the t-interval's lower end is clipped at 0
+            row[name], row[f"{name}_low"], row[f"{name}_high"] = mean, \
+                (max(0.0, low) if np.isfinite(low) else low), high
         rows.append(row)
     return pd.DataFrame(rows)
 

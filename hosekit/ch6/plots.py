@@ -34,7 +34,7 @@ def learning_curves_figure(curves, x: str = "geds_steps", level=None, task: str 
                 continue
             runs["point"] = runs.groupby("replicate").cumcount()
             mean = runs.groupby("point")[[x, "success"]].mean()
-            ax.plot(mean[x], 100 * mean["success"], "o-", ms=3, lw=1.5,
+            ax.plot(mean[x], 100 * mean["success"], "o-", ms=3, lw=1.5, clip_on=False,
                     color=PROTOCOL_COLOURS[protocol], label=PROTOCOL_LABELS[protocol])
         if level is not None:
             value = level[(level.reading == reading) & (level.cell_size == cell)]["level"]
@@ -45,6 +45,7 @@ def learning_curves_figure(curves, x: str = "geds_steps", level=None, task: str 
             ax.set_xlabel("GEDS simulator steps spent training")
         else:
             ax.set_xlabel("training wall time, both models (s)")
+        ax.set_xlim(left=0)  # steps and seconds start at 0 (no empty negative decade)
         ax.set_title(f"{reading} reading, {cell:g} m cells", fontsize=10)
         ax.set_ylim(0, 100)
     for ax in axes[:, 0]:
