@@ -225,7 +225,7 @@ def test_self_crossing_is_a_failure_unless_switched_off():
     """A hook whose tip is dragged south across its own first leg: with the robot's collision
     flag out of the way (the leg lies beyond the tip clearance only for the hose, not for the
     robot's path), the only rule that can end the move is the self-crossing one."""
-    hook = [(0, 0), (0.5, 0), (0.5, 0.2), (0.25, 0.2), (0.25, 0.15)]
+    hook = [(0, 0), (0.45, 0), (0.45, 0.2), (0.25, 0.2), (0.25, 0.05)]
     results = {}
     for crossing_fails in (True, False):
         env = HoseDeployEnv(TaskConfig.for_reading("thesis", cell_size=0.25,

@@ -4,7 +4,8 @@ Random-action episodes of :class:`~hosekit.deploy.HoseDeployEnv` (every state mo
 readings, 0.5 and 0.2 m cells, the pool of initial states on), of
 :class:`~hosekit.deploy.HoseTeamEnv` (2 robots) and of the simple hose model, compared with a
 reference recorded from the Python code before the kernels (``tests/data/deploy_episodes.npz``,
-written by ``python tests/test_deploy_compiled.py``): observations, rewards, outcomes and
+written by ``python tests/test_deploy_compiled.py``; the GEDS solver of that time,
+:data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, rewards, outcomes and
 reasons exactly, robot positions and final hose control points within ``TOLERANCE``.
 """
 
@@ -19,7 +20,7 @@ from hosekit.ch5.protocol import notebook_base
 from hosekit.ch5.single import DeployRun
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
 from hosekit.deploy.initial import random_polyline, rounded_centerline
-from hosekit.deploy.settings import TeamConfig
+from hosekit.deploy.settings import EARLIER_SOLVER, TeamConfig
 
 REFERENCE = Path(__file__).parent / "data" / "deploy_episodes.npz"
 TOLERANCE = 1e-12
@@ -32,12 +33,14 @@ OUTCOMES = ("inconclusive", "goal", "failure")
 def _single(reading: str, state_model: str, cell_size: float, **fields):
     run, _ = notebook_base(DeployRun, reading, robot_max_force=0.0, youngs_modulus=0.0,
                            hose_length=0.0, max_strain=0.0, max_turn_deg=0.0)
-    task = run.task.replace(state_model=state_model, cell_size=cell_size, **fields)
+    task = run.task.replace(state_model=state_model, cell_size=cell_size, **EARLIER_SOLVER,
+                            **fields)
     return lambda: HoseDeployEnv(task, hose_params=run.hose, state_pool=True)
 
 
 def _team(reading: str):
-    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2), state_pool=True)
+    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2, **EARLIER_SOLVER),
+                               state_pool=True)
 
 
 CASES = {

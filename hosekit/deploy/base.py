@@ -127,7 +127,9 @@ class HoseTaskEnv(gym.Env):
         self.observation_space = spaces.Discrete(config.n_states)
         self.action_space = spaces.Discrete(len(self.actions))
         solver = SolverParams(n_control=config.n_control, dt=config.dt,
-                              max_strain=config.max_strain)
+                              max_strain=config.max_strain, friction=config.friction,
+                              newton_tol=config.newton_tol, n_quad=config.n_quad,
+                              newton_stop=config.newton_stop)
         length = self.hose_params.length
         self.robot_knots = np.array(config.robot_knots(length))
         if config.hose_model == "simple":

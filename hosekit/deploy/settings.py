@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from hosekit import validate
+from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS
 
 STATE_MODELS = {
     "X0": ("Pr", "Pd", "i"),
@@ -93,6 +94,12 @@ HOSE_MODELS = ("geds", "simple")
 or the simple inextensible chain of its control points (:class:`hosekit.chain.ChainHose`,
 thesis ch. 6's future work)."""
 
+EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+                  "newton_stop": "update"}
+"""The GEDS solver fields of :class:`TaskSettings` behind the results committed before
+2026-12-19 (``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them): a 0.2 s step, the
+lagged friction law, SolverParams' own tolerance and quadrature; 2.0x slower per action."""
+
 SEED_NEUTRAL = {"seed": False}
 """Field metadata of rules added after results were committed: they enter the sweep cache key
 but not the seed (:func:`hosekit.sweeps.canonical`), so earlier configurations keep their
@@ -134,9 +141,24 @@ class TaskSettings:
     for the team, each robot holding the control point nearest its knot, the same state space
     and actions as on GEDS; it has no forces, so ``robot_max_force`` never refuses a move on
     it, see :attr:`chain_max_stretch`)."""
-    dt: float = 0.2
-    """GEDS time step during a move, s (our choice: benchmarks/bench_geds.py shows shape
-    errors near 2 mm against a 0.002 s reference)."""
+    dt: float = 0.5
+    """GEDS time step during a move, s (our choice: two steps per 0.5 m action; with the
+    solver fields below, benchmarks/bench_geds.py measures 2.0x the speed of the 0.2 s step of
+    earlier results at a median shape error of 10.4 mm against a 0.002 s reference, 11.3 mm
+    before, and 10 N force verdicts equal to the reference's on 100 of 100 moves, 93 before)."""
+    friction: str = "implicit"
+    """Ground friction law of the GEDS step (``SolverParams.friction``): "implicit" takes the
+    Coulomb law at the step's own velocity (our choice: the "lagged" law of earlier results
+    overstates the first step of a move from rest, and with it the robot's force)."""
+    newton_tol: float = 1e-4
+    """Newton tolerance of the GEDS step on the control-point update, m
+    (``SolverParams.newton_tol``; our choice: shapes equal to those at 1e-8 m within 0.01 mm)."""
+    n_quad: int = 2
+    """Gauss points per knot span of the GEDS energy integrals (``SolverParams.n_quad``; our
+    choice: the shape error against the fine reference is no larger than at 4)."""
+    newton_stop: str = "predicted"
+    """When Newton ends a GEDS move step (``SolverParams.newton_stop``; our choice: one
+    confirming iteration fewer once the contraction predicts convergence)."""
     n_control: int = 10
     """Control points of the GEDS hose (thesis §2.3.6 and §5.3: 10)."""
     hose_corners: int = 3
@@ -179,6 +201,10 @@ class TaskSettings:
                              f"{self.self_crossing_fails!r}")
         validate.choice("hose_model", self.hose_model, HOSE_MODELS)
         validate.positive("dt", self.dt, "s")
+        validate.choice("friction", self.friction, FRICTION_LAWS)
+        validate.positive("newton_tol", self.newton_tol, "m")
+        validate.integer("n_quad", self.n_quad, 1, 10)
+        validate.choice("newton_stop", self.newton_stop, NEWTON_STOPS)
         validate.integer("n_control", self.n_control, 4)
         validate.integer("hose_corners", self.hose_corners, 1)
         validate.number("max_turn_deg", self.max_turn_deg, 0, 180, low_open=True, unit="degrees")
