@@ -15,7 +15,7 @@ each opt-in ``SolverParams`` field alone and in combination, timed interleaved (
 each lever on the same start and action, in a rotating order) over chapter-5 actions on
 Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
 both accept, and the arc above after four actions) and how many 10 N force verdicts
-(``ok``, ``force``, or the refusal's kind) agree with today's solver and with the fine
+(``ok``, ``force``, or the refusal's kind) agree with the earlier solver and with the fine
 reference. ``--levers`` prints that table alone. The machine is shared: read the ratios, not
 the microseconds, and run it twice before trusting a difference of 10 %.
 """
@@ -97,9 +97,11 @@ FORCE_LIMIT = 10.0
 """The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
 is whether its peak robot force exceeds it (or the simulator refuses the move)."""
 TODAY = {"dt": 0.2}
-"""Today's chapter-5 solver: SolverParams defaults at the task's dt (TaskSettings.dt)."""
+"""The chapter-5 solver before 2026-12-19 (``hosekit.deploy.settings.EARLIER_SOLVER``):
+SolverParams defaults at dt 0.2 s; every lever is timed against it. The task's solver now is
+the row marked ``(task)``."""
 LEVERS = {
-    "today (dt 0.2)": {},
+    "earlier (dt 0.2)": {},
     "newton_tol 1e-6": {"newton_tol": 1e-6},
     "newton_tol 1e-5": {"newton_tol": 1e-5},
     "newton_tol 1e-4": {"newton_tol": 1e-4},
@@ -119,7 +121,7 @@ LEVERS = {
                                              "newton_tol": 1e-4, "n_quad": 3},
     "implicit, dt 0.5, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 0.5,
                                              "newton_tol": 1e-4, "n_quad": 2},
-    "implicit, dt 0.5, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 0.5,
+    "(task) implicit, dt 0.5, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 0.5,
                                                         "newton_tol": 1e-4, "n_quad": 2,
                                                         "newton_stop": "predicted"},
     "implicit, dt 1, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 1.0,
@@ -219,7 +221,7 @@ def report_levers(n_configurations=25, repeats=2000):
     time_levers(starts, 2 * len(LEVERS))  # compile every variant before timing
     accuracy = lever_accuracy(starts)
     times = time_levers(starts, repeats)
-    base = "today (dt 0.2)"
+    base = "earlier (dt 0.2)"
     today_verdicts = accuracy[base]["verdicts"]
     reference_verdicts = accuracy["reference"]["verdicts"]
     n_moves = len(today_verdicts)
@@ -227,11 +229,11 @@ def report_levers(n_configurations=25, repeats=2000):
     print(f"\nspeed levers (issue 15): one chapter-5 action, {repeats} interleaved timings over "
           f"{n_configurations} Algorithm 5.1 hoses x 4 moves; shape error (mm) against "
           f"dt = 0.002 s: largest and median over the {n_moves} moves, and the bench arc after "
-          f"4 actions; 10 N verdicts (reference: {counts}) agreeing with today's and with the "
-          f"reference")
-    print(f"{'lever':>48} {'median (us)':>11} {'IQR (us)':>12} {'today/this':>10} "
+          f"4 actions; 10 N verdicts (reference: {counts}) agreeing with the earlier "
+          f"solver's and with the reference")
+    print(f"{'lever':>55} {'median (us)':>11} {'IQR (us)':>12} {'earlier/this':>12} "
           f"{'this/60us':>9} {'max err':>8} {'med err':>8} {'arc err':>8} "
-          f"{'=today':>7} {'=ref':>7}")
+          f"{'=earlier':>8} {'=ref':>7}")
     t0 = np.median(times[base])
     for name in LEVERS:
         t = times[name]
@@ -239,10 +241,10 @@ def report_levers(n_configurations=25, repeats=2000):
         same_today = sum(x == y for x, y in zip(a["verdicts"], today_verdicts, strict=True))
         same_ref = sum(x == y for x, y in zip(a["verdicts"], reference_verdicts, strict=True))
         q1, q3 = np.percentile(t, [25, 75]) * 1e6
-        print(f"{name:>48} {np.median(t) * 1e6:>11.1f} {q1:>5.0f}-{q3:<6.0f} "
-              f"{t0 / np.median(t):>10.2f} {np.median(t) * 1e6 / LEVER_TARGET_US:>9.2f} "
+        print(f"{name:>55} {np.median(t) * 1e6:>11.1f} {q1:>5.0f}-{q3:<6.0f} "
+              f"{t0 / np.median(t):>12.2f} {np.median(t) * 1e6 / LEVER_TARGET_US:>9.2f} "
               f"{a['max_error'] * 1e3:>8.2f} {a['median_error'] * 1e3:>8.2f} "
-              f"{a['arc_error'] * 1e3:>8.2f} {same_today:>3}/{n_moves:<3} "
+              f"{a['arc_error'] * 1e3:>8.2f} {same_today:>4}/{n_moves:<3} "
               f"{same_ref:>3}/{n_moves:<3}")
 
 
