@@ -320,5 +320,6 @@ def thesis_scale_table(data_dir) -> pd.DataFrame | None:
     frame = pd.read_csv(path)
     columns = ["reading", "state_model", "algorithm", "seed", "status", "episodes",
                "thesis_episodes", "thesis_success", "success", "success_low", "success_high",
-               "failure", "inconclusive", "train_time_s", "thesis_time_s", "n_validation"]
+               "failure", "inconclusive", "train_time_s", "thesis_time_s", "n_validation",
+               "solver"]
     return frame[[c for c in columns if c in frame.columns]]

@@ -20,6 +20,7 @@ Results are appended to ``data/ch5_thesis_scale.csv`` and ``data/ch5_thesis_scal
 from __future__ import annotations
 
 import argparse
+import hashlib
 import pickle
 import sys
 import time
@@ -65,7 +66,10 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
     validate.integer("n_curve_tests", n_curve_tests, 1)
     folder = Path(checkpoint_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    name = name or f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}"
+    # the solver is in the name: a run never resumes from a checkpoint another solver made
+    solver_tag = hashlib.sha1(config.task.solver_label.encode()).hexdigest()[:8]
+    name = name or (f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}_"
+                    f"{solver_tag}")
     agent_path, env_path = _paths(folder, name)
     train_seed, curve_seed, validation_seed = np.random.SeedSequence(seed).spawn(3)
     train_env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
@@ -121,7 +125,10 @@ def partial_result(config: DeployRun, seed: int, *, checkpoint_dir=CHECKPOINT_DI
     the learning curve so far, and the last curve point's rates (over its ``n_curve_tests``
     test episodes, reported as ``n_validation``) as the result, with ``status`` ``"partial"``.
     """
-    name = name or f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}"
+    # the solver is in the name: a run never resumes from a checkpoint another solver made
+    solver_tag = hashlib.sha1(config.task.solver_label.encode()).hexdigest()[:8]
+    name = name or (f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}_"
+                    f"{solver_tag}")
     agent_path, env_path = _paths(Path(checkpoint_dir), name)
     if not (agent_path.exists() and env_path.exists()):
         raise ValueError(f"no checkpoint {name!r} in {checkpoint_dir}")
@@ -213,7 +220,7 @@ def main(argv=None) -> int:
            "train_time_s": result["train_time_s"], "thesis_time_s": 1000 * thesis["time_ks"],
            "env_steps": result["env_steps"], "cache_fraction": result["cache_fraction"],
            "states_visited": result["states_visited"], "n_validation": result["n_validation"],
-           "status": result["status"], "profile": "full"}
+           "status": result["status"], "profile": "full", "solver": config.task.solver_label}
     for rate in ("success", "failure", "inconclusive"):
         row[rate] = result[rate]
         row[f"{rate}_low"], row[f"{rate}_high"] = result["ci"][rate]

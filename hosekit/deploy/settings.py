@@ -238,6 +238,12 @@ class TaskSettings:
         target beyond its length is an infeasible move)."""
         return self.max_strain if self.robot_max_force == math.inf else 0.0
 
+    @property
+    def solver_label(self) -> str:
+        """The GEDS solver fields in words (results tables say which solver made them)."""
+        return (f"dt {self.dt:g} s, {self.friction} friction, Newton tol {self.newton_tol:g} m, "
+                f"{self.n_quad} Gauss points, {self.newton_stop} stop")
+
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
