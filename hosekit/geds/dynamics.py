@@ -520,6 +520,17 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     11.3 mm), 10 N verdicts equal to the fine reference's on 100 of 100 moves (today's: 93,
     the lagged law's overstated first step) and to today's on 93. A one-iteration move still
     costs 19.6 us (about 8 us of Python in ``Hose.move_robots``, 5 us of dispatch).
+
+    Since 2026-12-19 the chapter-5 task runs that best combination (``TaskSettings``): 144 us
+    against 287 us per action on a quiet core, 16 Newton iterations per action (median) against
+    36. What keeps it above the issue's 60 us is Newton's path, not its start: the updates of a
+    move step shrink non-monotonically (1.0, 1.2, 0.4, 0.9, 0.13, 0.21 cm ... on a 0.5 m
+    move), the linearised stretching letting each iterate rotate a segment that the next must
+    pull back, with the lagged friction law as with the implicit one. A follow-the-leader start
+    (the tip at its target, the control polygon dragged after it at its edge lengths) cut the
+    first update from 25 to 4 cm but not the iterations (16 per action, median over the
+    benchmark's 100 moves, as from ``p + h v``); the scaled predictor and chord Newton did not
+    either. A mixed formulation (the axial force as an unknown of its own) is the lever left.
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
