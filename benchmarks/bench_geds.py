@@ -14,7 +14,8 @@ The last table (issue 15, item 1: one action in at most 60 us) puts the speed le
 each opt-in ``SolverParams`` field alone and in combination, timed interleaved (every round runs
 each lever on the same start and action, in a rotating order) over chapter-5 actions on
 Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
-both accept, and the arc above after four actions) and how many 10 N force verdicts
+both accept, the median against the implicit friction law's dt = 0.002 s too, and the arc above
+after four actions) and how many 10 N force verdicts
 (``ok``, ``force``, or the refusal's kind) agree with the earlier solver and with the fine
 reference. ``--levers`` prints that table alone. The machine is shared: read the ratios, not
 the microseconds, and run it twice before trusting a difference of 10 %.
@@ -126,6 +127,9 @@ LEVERS = {
                                                         "newton_stop": "predicted"},
     "implicit, dt 1, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 1.0,
                                            "newton_tol": 1e-4, "n_quad": 2},
+    "implicit, dt 1, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 1.0,
+                                                      "newton_tol": 1e-4, "n_quad": 2,
+                                                      "newton_stop": "predicted"},
     "implicit, dt 1/3, tol 1e-4, n_quad 3": {"friction": "implicit", "dt": 1 / 3,
                                              "newton_tol": 1e-4, "n_quad": 3},
     "chord, scaled, tol 1e-4": {"newton_matrix": "chord", "predictor": "scaled",
@@ -195,21 +199,30 @@ def lever_accuracy(starts):
     moves = [(start, step) for start in starts for step in ACTIONS]
     reference = [_verdict(_hose_from(start, _lever_solver({"dt": 0.002})), step)
                  for start, step in moves]
+    # the same fine step with the implicit friction law: at dt = 0.002 s the lagged law is not
+    # converged yet (its coefficient jumps on the 2.5 ms scale v_reg / (mu_c g) of a move from
+    # rest), and the two references differ by about 8 mm (median)
+    implicit_reference = [_verdict(_hose_from(start, _lever_solver(
+        {"dt": 0.002, "friction": "implicit"})), step) for start, step in moves]
     arc_reference = shape_after_actions(10, 0.002)[0]
     results = {}
     for name, fields in LEVERS.items():
-        verdicts, errors = [], []
-        for (start, step), (_, ref_points) in zip(moves, reference, strict=True):
+        verdicts, errors, implicit_errors = [], [], []
+        for (start, step), (_, ref_points), (_, implicit_points) in zip(
+                moves, reference, implicit_reference, strict=True):
             verdict, points = _verdict(_hose_from(start, _lever_solver(fields)), step)
             verdicts.append(verdict)
             if points is not None and ref_points is not None:
                 errors.append(np.abs(points - ref_points).max())
+            if points is not None and implicit_points is not None:
+                implicit_errors.append(np.abs(points - implicit_points).max())
         arc = _start_hose(10, 0.2)
         arc = _hose_from(arc, _lever_solver(fields))
         for step in ACTIONS:
             arc.move_robots(arc.robot_positions() + np.array(step), 1.0)
         results[name] = {"verdicts": verdicts, "max_error": float(np.max(errors)),
                          "median_error": float(np.median(errors)),
+                         "implicit_error": float(np.median(implicit_errors)),
                          "arc_error": float(np.abs(arc.points(201) - arc_reference).max())}
     results["reference"] = {"verdicts": [v for v, _ in reference]}
     return results
@@ -228,11 +241,12 @@ def report_levers(n_configurations=25, repeats=2000):
     counts = {v: reference_verdicts.count(v) for v in sorted(set(reference_verdicts))}
     print(f"\nspeed levers (issue 15): one chapter-5 action, {repeats} interleaved timings over "
           f"{n_configurations} Algorithm 5.1 hoses x 4 moves; shape error (mm) against "
-          f"dt = 0.002 s: largest and median over the {n_moves} moves, and the bench arc after "
+          f"dt = 0.002 s: largest and median over the {n_moves} moves ('med err i': median "
+          f"against the implicit law's dt = 0.002 s), and the bench arc after "
           f"4 actions; 10 N verdicts (reference: {counts}) agreeing with the earlier "
           f"solver's and with the reference")
     print(f"{'lever':>55} {'median (us)':>11} {'IQR (us)':>12} {'earlier/this':>12} "
-          f"{'this/60us':>9} {'max err':>8} {'med err':>8} {'arc err':>8} "
+          f"{'this/60us':>9} {'max err':>8} {'med err':>8} {'med err i':>9} {'arc err':>8} "
           f"{'=earlier':>8} {'=ref':>7}")
     t0 = np.median(times[base])
     for name in LEVERS:
@@ -244,6 +258,7 @@ def report_levers(n_configurations=25, repeats=2000):
         print(f"{name:>55} {np.median(t) * 1e6:>11.1f} {q1:>5.0f}-{q3:<6.0f} "
               f"{t0 / np.median(t):>12.2f} {np.median(t) * 1e6 / LEVER_TARGET_US:>9.2f} "
               f"{a['max_error'] * 1e3:>8.2f} {a['median_error'] * 1e3:>8.2f} "
+              f"{a['implicit_error'] * 1e3:>9.2f} "
               f"{a['arc_error'] * 1e3:>8.2f} {same_today:>4}/{n_moves:<3} "
               f"{same_ref:>3}/{n_moves:<3}")
 

@@ -47,6 +47,13 @@ def thesis_episodes(state_model: str) -> int:
     return int(round(1000 * THESIS_TABLE_5_3[state_model]["episodes_k"]))
 
 
+def checkpoint_name(config: DeployRun, seed: int) -> str:
+    """The default checkpoint name of a run: reading, state model, algorithm, seed and a tag of
+    the GEDS solver (a run never resumes from a checkpoint another solver made)."""
+    solver_tag = hashlib.sha1(config.task.solver_label.encode()).hexdigest()[:8]
+    return f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}_{solver_tag}"
+
+
 def _paths(folder: Path, name: str) -> tuple[Path, Path]:
     return folder / f"{name}.agent.npz", folder / f"{name}.env.pkl"
 
@@ -66,10 +73,7 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
     validate.integer("n_curve_tests", n_curve_tests, 1)
     folder = Path(checkpoint_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    # the solver is in the name: a run never resumes from a checkpoint another solver made
-    solver_tag = hashlib.sha1(config.task.solver_label.encode()).hexdigest()[:8]
-    name = name or (f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}_"
-                    f"{solver_tag}")
+    name = name or checkpoint_name(config, seed)
     agent_path, env_path = _paths(folder, name)
     train_seed, curve_seed, validation_seed = np.random.SeedSequence(seed).spawn(3)
     train_env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
@@ -125,10 +129,7 @@ def partial_result(config: DeployRun, seed: int, *, checkpoint_dir=CHECKPOINT_DI
     the learning curve so far, and the last curve point's rates (over its ``n_curve_tests``
     test episodes, reported as ``n_validation``) as the result, with ``status`` ``"partial"``.
     """
-    # the solver is in the name: a run never resumes from a checkpoint another solver made
-    solver_tag = hashlib.sha1(config.task.solver_label.encode()).hexdigest()[:8]
-    name = name or (f"{config.task.reading}_{config.state_model}_{config.algorithm}_{seed}_"
-                    f"{solver_tag}")
+    name = name or checkpoint_name(config, seed)
     agent_path, env_path = _paths(Path(checkpoint_dir), name)
     if not (agent_path.exists() and env_path.exists()):
         raise ValueError(f"no checkpoint {name!r} in {checkpoint_dir}")

@@ -39,7 +39,8 @@ def learning_curves_figure(curves, x: str = "geds_steps", level=None, task: str 
         if level is not None:
             value = level[(level.reading == reading) & (level.cell_size == cell)]["level"]
             if len(value):
-                ax.axhline(100 * float(value.iloc[0]), color="0.4", ls=":", lw=1)
+                ax.axhline(100 * float(value.iloc[0]), color="0.4", ls=":", lw=1,
+                           label="90 % of (a)'s final success (the level of the reach table)")
         if x == "geds_steps":
             ax.set_xscale("symlog", linthresh=100)
             ax.set_xlabel("GEDS simulator steps spent training")

@@ -530,7 +530,12 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     (the tip at its target, the control polygon dragged after it at its edge lengths) cut the
     first update from 25 to 4 cm but not the iterations (16 per action, median over the
     benchmark's 100 moves, as from ``p + h v``); the scaled predictor and chord Newton did not
-    either. A mixed formulation (the axial force as an unknown of its own) is the lever left.
+    either. Nor, much, a mixed Newton matrix (the Hellinger-Reissner form, the axial force an
+    unknown of its own: geometric stiffness at the linearised axial force, the same residual):
+    12.5 -> 11.0 iterations per action under the thesis reading's cap (median over the same
+    moves), at most 1.14x, not kept. A larger step is the other lever: one 1 s step per action
+    takes 7-8 iterations, at a median shape error of 14.8 mm against a 0.002 s reference of the
+    same friction law (2.1 mm at dt 0.5 s).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
