@@ -534,8 +534,10 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     unknown of its own: geometric stiffness at the linearised axial force, the same residual):
     12.5 -> 11.0 iterations per action under the thesis reading's cap (median over the same
     moves), at most 1.14x, not kept. A larger step is the other lever: one 1 s step per action
-    takes 7-8 iterations, at a median shape error of 14.8 mm against a 0.002 s reference of the
-    same friction law (2.1 mm at dt 0.5 s).
+    takes 7 iterations on the moves the thesis cap accepts (12.5 at dt 0.5 s), but in the
+    benchmark's mix it is no faster (150 against 147 us: moves near the 0.2 strain cap split)
+    and its median shape error is 14.1 mm against the implicit law's 0.002 s reference (10.3 mm
+    at dt 0.5 s).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
