@@ -6,7 +6,14 @@ readings, 0.5 and 0.2 m cells, the pool of initial states on), of
 reference recorded from the Python code before the kernels (``tests/data/deploy_episodes.npz``,
 written by ``python tests/test_deploy_compiled.py``; the GEDS solver of that time,
 :data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, rewards, outcomes and
-reasons exactly, robot positions and final hose control points within ``TOLERANCE``.
+reasons exactly, rewards to ``REWARD_RTOL``, robot positions and final hose control points within
+``TOLERANCE``.
+
+Where NumPy dispatches its own SIMD ``exp``, ``log``, ``hypot`` and ``arctan2`` (found on an
+AVX-512 host, 2026-12-19: up to 7,826 of 100,000 values one bit off the C library's, which the
+compiled kernels call), the last bit of a float computed by NumPy is the machine's, so the
+comparisons of floats with NumPy and with the recorded reference allow a few ulps there
+(:func:`_numpy_math_is_libm`); the discrete fields stay exact.
 """
 
 import math
@@ -26,6 +33,12 @@ REFERENCE = Path(__file__).parent / "data" / "deploy_episodes.npz"
 TOLERANCE = 1e-12
 """Largest difference of a robot position or control point (m) that still counts as the same
 episode (the GEDS integrator itself is untouched; the laying may round differently)."""
+REWARD_RTOL = 1e-13
+"""Relative difference of a reward that still counts as the same (a few ulps: the reference was
+recorded on a host whose NumPy gave the C library's bits)."""
+CENTERLINE_ATOL = 1e-13
+"""Largest difference (m) of a compiled centerline point from the NumPy version's where NumPy's
+``hypot`` is not the C library's (seen: 1.5e-15 m)."""
 N_EPISODES = 40
 OUTCOMES = ("inconclusive", "goal", "failure")
 
@@ -97,7 +110,8 @@ def test_episodes_unchanged(case, reference):
     got = _episodes(CASES[case], seed)
     for field in ("obs", "outcomes", "reasons"):
         np.testing.assert_array_equal(got[field], reference[_key(case, field)], err_msg=field)
-    np.testing.assert_array_equal(got["rewards"], reference[_key(case, "rewards")])
+    np.testing.assert_allclose(got["rewards"], reference[_key(case, "rewards")], rtol=REWARD_RTOL,
+                               atol=0, err_msg="rewards")
     for field in ("robots", "control"):
         np.testing.assert_allclose(got[field], reference[_key(case, field)], rtol=0,
                                    atol=TOLERANCE, err_msg=field)
@@ -139,21 +153,37 @@ def _numpy_rounded_centerline(polyline: np.ndarray, corner_radius: float,
     return uniform_samples(rounded, n_points)
 
 
+def _numpy_math_is_libm() -> bool:
+    """Whether this NumPy's ``hypot`` gives the C library's bits (``math.hypot``) on a probe of
+    10,000 pairs; NumPy's SIMD versions (AVX-512 hosts) differ in the last bit of some."""
+    x, y = np.random.default_rng(0).uniform(-7.0, 7.0, (2, 10_000))
+    return all(float(h) == math.hypot(a, b) for h, a, b in zip(np.hypot(x, y), x, y, strict=True))
+
+
+def _assert_same_centerline(got: np.ndarray, want: np.ndarray, exact: bool) -> None:
+    if exact:
+        np.testing.assert_array_equal(got, want)
+    else:
+        np.testing.assert_allclose(got, want, rtol=0, atol=CENTERLINE_ATOL)
+
+
 @pytest.mark.parametrize("corners", [1, 2, 4, 7, 12])
 def test_rounded_centerline_same_bits_as_numpy(corners):
     """The compiled fillet and resampling give NumPy's bits (pairwise sums past 8 and 128
-    points, corners down to straight, radii clipped by short segments)."""
+    points, corners down to straight, radii clipped by short segments), where NumPy's ``hypot``
+    is the C library's; within ``CENTERLINE_ATOL`` where it is not."""
+    exact = _numpy_math_is_libm()
     rng = np.random.default_rng(corners)
     for _ in range(300):
         polyline = random_polyline(rng, float(rng.uniform(0.3, 3.0)), corners,
                                    float(rng.uniform(10.0, 180.0)))
         radius = float(rng.choice([0.0001, 0.05, 0.2, 1.0]))
         n_points = int(rng.choice([2, 7, 50, 400, 1000]))
-        np.testing.assert_array_equal(rounded_centerline(polyline, radius, n_points),
-                                      _numpy_rounded_centerline(polyline, radius, n_points))
+        _assert_same_centerline(rounded_centerline(polyline, radius, n_points),
+                                _numpy_rounded_centerline(polyline, radius, n_points), exact)
     straight = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]])
-    np.testing.assert_array_equal(rounded_centerline(straight, 0.1),
-                                  _numpy_rounded_centerline(straight, 0.1))
+    _assert_same_centerline(rounded_centerline(straight, 0.1),
+                            _numpy_rounded_centerline(straight, 0.1), exact)
 
 
 if __name__ == "__main__":
