@@ -67,9 +67,6 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
     u_stretch = 0.0
     u_bend = 0.0
     max_strain = 0.0
-    gz = np.empty(4)
-    hz = np.empty((4, 4))
-    ta = np.empty((4, 2, 4))
     for j in range(first.shape[0]):
         f = first[j]
         ax = 0.0
@@ -101,13 +98,13 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
         k1 = -bx / s2 - 2.0 * c * ay / (s2 * s2)
         k2 = -ay / s2
         k3 = ax / s2
-        gz[0] = stretch_k * e * tx + bend_k * r * k0
-        gz[1] = stretch_k * e * ty + bend_k * r * k1
-        gz[2] = bend_k * r * k2
-        gz[3] = bend_k * r * k3
+        g0 = stretch_k * e * tx + bend_k * r * k0
+        g1 = stretch_k * e * ty + bend_k * r * k1
+        g2 = bend_k * r * k2
+        g3 = bend_k * r * k3
         for a in range(4):
-            grad[2 * (f + a)] += w * (gz[0] * d1[j, a] + gz[2] * d2[j, a])
-            grad[2 * (f + a) + 1] += w * (gz[1] * d1[j, a] + gz[3] * d2[j, a])
+            grad[2 * (f + a)] += w * (g0 * d1[j, a] + g2 * d2[j, a])
+            grad[2 * (f + a) + 1] += w * (g1 * d1[j, a] + g3 * d2[j, a])
         if mode == 1:
             continue
         # Hessian of the density in z = (a, b), symmetric 4 x 4, weighted by w. kappa is
@@ -134,37 +131,39 @@ def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
         h22 = bend_k * k2 * k2
         h23 = bend_k * k2 * k3
         h33 = bend_k * k3 * k3
-        hz[0, 0] = w * h00
-        hz[0, 1] = w * h01
-        hz[0, 2] = w * h02
-        hz[0, 3] = w * h03
-        hz[1, 0] = w * h01
-        hz[1, 1] = w * h11
-        hz[1, 2] = w * h12
-        hz[1, 3] = w * h13
-        hz[2, 0] = w * h02
-        hz[2, 1] = w * h12
-        hz[2, 2] = w * h22
-        hz[2, 3] = w * h23
-        hz[3, 0] = w * h03
-        hz[3, 1] = w * h13
-        hz[3, 2] = w * h23
-        hz[3, 3] = w * h33
-        # H_p = B^T hz B with B = [d1_a I, d2_a I]: first T_a = B_a^T hz (2 x 4) per point a
+        # the weighted z-Hessian as scalars (symmetric: z01 stands for hz[0, 1] and hz[1, 0]),
+        # and T_a = B_a^T hz (2 x 4) per point a below: no arrays, no heap allocation per call
+        z00 = w * h00
+        z01 = w * h01
+        z02 = w * h02
+        z03 = w * h03
+        z11 = w * h11
+        z12 = w * h12
+        z13 = w * h13
+        z22 = w * h22
+        z23 = w * h23
+        z33 = w * h33
+        # H_p = B^T hz B with B = [d1_a I, d2_a I]: the upper blocks b >= a, mirrored
         for a in range(4):
-            for m in range(4):
-                ta[a, 0, m] = d1[j, a] * hz[0, m] + d2[j, a] * hz[2, m]
-                ta[a, 1, m] = d1[j, a] * hz[1, m] + d2[j, a] * hz[3, m]
-        for a in range(4):  # upper blocks b >= a, mirrored
+            c1 = d1[j, a]
+            c2 = d2[j, a]
+            t00 = c1 * z00 + c2 * z02
+            t01 = c1 * z01 + c2 * z12
+            t02 = c1 * z02 + c2 * z22
+            t03 = c1 * z03 + c2 * z23
+            t10 = c1 * z01 + c2 * z03
+            t11 = c1 * z11 + c2 * z13
+            t12 = c1 * z12 + c2 * z23
+            t13 = c1 * z13 + c2 * z33
             row = 2 * (f + a)
             for b in range(a, 4):
                 col = 2 * (f + b)
                 e1 = d1[j, b]
                 e2 = d2[j, b]
-                v00 = e1 * ta[a, 0, 0] + e2 * ta[a, 0, 2]
-                v01 = e1 * ta[a, 0, 1] + e2 * ta[a, 0, 3]
-                v10 = e1 * ta[a, 1, 0] + e2 * ta[a, 1, 2]
-                v11 = e1 * ta[a, 1, 1] + e2 * ta[a, 1, 3]
+                v00 = e1 * t00 + e2 * t02
+                v01 = e1 * t01 + e2 * t03
+                v10 = e1 * t10 + e2 * t12
+                v11 = e1 * t11 + e2 * t13
                 hess[row, col] += v00
                 hess[row, col + 1] += v01
                 hess[row + 1, col] += v10
