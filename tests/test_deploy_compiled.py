@@ -5,15 +5,14 @@ readings, 0.5 and 0.2 m cells, the pool of initial states on), of
 :class:`~hosekit.deploy.HoseTeamEnv` (2 robots) and of the simple hose model, compared with a
 reference recorded from the Python code before the kernels (``tests/data/deploy_episodes.npz``,
 written by ``python tests/test_deploy_compiled.py``; the GEDS solver of that time,
-:data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, rewards, outcomes and
-reasons exactly, rewards to ``REWARD_RTOL``, robot positions and final hose control points within
-``TOLERANCE``.
+:data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, outcomes and reasons exactly,
+rewards to ``REWARD_RTOL``, robot positions and final hose control points within ``TOLERANCE``.
 
-Where NumPy dispatches its own SIMD ``exp``, ``log``, ``hypot`` and ``arctan2`` (found on an
-AVX-512 host, 2026-12-19: up to 7,826 of 100,000 values one bit off the C library's, which the
-compiled kernels call), the last bit of a float computed by NumPy is the machine's, so the
-comparisons of floats with NumPy and with the recorded reference allow a few ulps there
-(:func:`_numpy_math_is_libm`); the discrete fields stay exact.
+The last bit of a float computed by NumPy depends on the host. On an AVX-512 host (2026-12-19),
+NumPy's own SIMD ``exp``, ``log``, ``hypot`` and ``arctan2`` put up to 7,826 of 100,000 values one
+bit off the C library's, which the compiled kernels call. OpenBLAS also picks kernels by CPU. So
+the float comparisons with NumPy (:func:`_numpy_math_is_libm`) and with the recorded reference
+allow a few ulps; the discrete fields stay exact.
 """
 
 import math
