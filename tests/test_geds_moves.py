@@ -185,3 +185,27 @@ def test_the_strain_cap_may_be_any_positive_number_or_off(value):
 def test_invalid_solver_fields_name_themselves(field, value):
     with pytest.raises(ValueError, match=field):
         SolverParams(**{field: value})
+
+
+def test_a_move_follows_parameters_replaced_after_the_first():
+    """A hose keeps its kernel's arguments from move to move (``Hose._move_arguments``) and
+    builds them again when its parameters, its solver or its shape's arrays are replaced: after
+    ``hose.params`` and ``hose.solver`` are swapped, a move equals, bit for bit, that of a fresh
+    hose built with them and differs from one with the old ones, and a strain cap swapped in
+    refuses the move it would refuse."""
+    hose = _task_hose(0.5, friction="implicit")
+    hose.move_robots([[0.8, 0.4]], 1.0)
+    before = hose.copy()
+    hose.params = PARAMS.replace(youngs_modulus=5e5)
+    hose.solver = hose.solver.replace(newton_tol=1e-10)
+    fresh = hose.copy()
+    for h in (hose, fresh, before):
+        h.move_robots([[0.6, 0.6]], 1.0)
+    np.testing.assert_array_equal(hose.control_points, fresh.control_points)
+    assert np.abs(hose.control_points - before.control_points).max() > 1e-6
+    hose.reset_shape(before.control_points)  # new constraint arrays
+    hose.move_robots([[0.5, 0.7]], 1.0)
+    np.testing.assert_allclose(hose.robot_positions(), [[0.5, 0.7]], atol=1e-9)
+    hose.solver = hose.solver.replace(max_strain=1e-4)
+    with pytest.raises(StrainLimitError):
+        hose.move_robots([[0.4, 0.6]], 1.0)

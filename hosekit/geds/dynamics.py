@@ -460,15 +460,32 @@ def _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights, s
 
 
 @njit(cache=True)
+def _step_scratch(n_ctrl, nc):
+    """Work arrays of :func:`_step` for a hose of ``n_ctrl`` control points and ``nc``
+    constraint rows, allocated once per move (:func:`_move`) rather than once per step:
+    the Schur solve's index and value arrays, the friction force and Jacobian, the line
+    search's base point, the residual, and ``M / (theta h^2)`` on the band with the
+    ``theta h^2`` it was computed for (0: not yet)."""
+    n = 2 * n_ctrl
+    return (np.empty(nc, dtype=np.int64), np.empty(nc, dtype=np.int64), np.empty(nc),
+            np.empty(nc), np.empty(nc), np.empty(nc), np.empty((nc, nc)),
+            np.empty(n, dtype=np.bool_), np.zeros((n_ctrl, 2)), np.zeros((n_ctrl, 2, 2)),
+            np.empty((n_ctrl, 2)), np.empty(n), np.zeros((n, n)), np.zeros(1))
+
+
+@njit(cache=True)
 def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta, h, static,
           first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
           implicit_friction, tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
-          parts, chord, chord_ratio, factor, factor_state, guess, use_guess, predicted_stop):
+          parts, chord, chord_ratio, factor, factor_state, guess, use_guess, predicted_stop,
+          scratch):
     """One implicit step from ``(p, v)`` to ``(p_new, v_new)`` with ``cons @ p_new = b``.
 
     ``lam`` receives the constraint forces on the hose, ``damping`` the lagged friction
     coefficients of the control points (N s/m). ``static=True`` solves the equilibrium
     ``P = F_e`` instead. Returns the number of Newton iterations, or a negative status code.
+    ``scratch`` holds the work arrays of :func:`_step_scratch` (a move reuses them across its
+    steps).
 
     Opt-in speed levers (all off: today's Newton bit for bit): ``use_guess`` starts Newton from
     ``guess`` instead of the predictor ``p + h v``; ``chord`` 1 reuses the factorised Newton
@@ -543,24 +560,17 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     n = 2 * n_ctrl
     nc = cons.shape[0]
     size = n + nc
-    fixed = np.empty(nc, dtype=np.int64)
-    general = np.empty(nc, dtype=np.int64)
-    value = np.empty(nc)
-    saved_r = np.empty(nc)
-    target = np.empty(nc)
-    mu = np.empty(nc)
-    schur = np.empty((nc, nc))
-    is_fixed = np.empty(n, dtype=np.bool_)
-    friction_force = np.zeros((n_ctrl, 2))
-    friction_jac = np.zeros((n_ctrl, 2, 2))
-    p_base = np.empty((n_ctrl, 2))
-    residual = np.empty(n)
-    inertia = np.zeros((n, n))
+    (fixed, general, value, saved_r, target, mu, schur, is_fixed, friction_force, friction_jac,
+     p_base, residual, inertia, inertia_of) = scratch
+    friction_force[:, :] = 0.0
+    friction_jac[:, :, :] = 0.0
     if not static:
         denominator = theta * h * h
-        for r in range(n):
-            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-                inertia[r, s] = mass[r, s] / denominator
+        if inertia_of[0] != denominator:  # M / (theta h^2) again only when h has changed
+            for r in range(n):
+                for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                    inertia[r, s] = mass[r, s] / denominator
+            inertia_of[0] = denominator
     for i in range(n_ctrl):
         for c in range(2):
             if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
@@ -738,6 +748,7 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
     """
     nc = cons.shape[0]
     h = duration / n_steps
+    scratch = _step_scratch(p.shape[0], nc)
     record = snapshots.shape[0] == n_steps + 1
     if record:
         snapshots[0] = p
@@ -775,7 +786,7 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
                                kappa0, coulomb_g, viscous_per_mass, v_reg, implicit_friction,
                                tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
                                parts, chord, chord_ratio, factor, factor_state, guess,
-                               use_guess, predicted_stop)
+                               use_guess, predicted_stop, scratch)
                 if status < 0:
                     break
                 total_iter += status

@@ -132,6 +132,9 @@ class Hose:
     mass: a point mass stands on its own wheels and brings no hose friction with it.
     """
 
+    _move_cache = None
+    """(key, arguments) of :meth:`_move_arguments`; None until the first move."""
+
     def __init__(self, control_points, params: HoseParams | None = None,
                  solver: SolverParams | None = None, robot_knots=(), source: str = "pinned",
                  velocities=None, point_masses=()):
@@ -346,6 +349,7 @@ class Hose:
         self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._drive_start = (np.zeros((n, 2)), np.zeros((n, 2)))
         self._drive_undo = None
+        self._move_cache = None
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -557,20 +561,39 @@ class Hose:
 
     def _run_move(self, b_start, b_end, f_ext, duration, n_steps, smooth, forces, strains,
                   snapshots):
+        head, theta, middle, tail = self._move_arguments()
+        return _move(*head, b_start, b_end, f_ext, theta, float(duration), n_steps, smooth,
+                     *middle, forces, strains, snapshots, *tail)
+
+    def _move_arguments(self):
+        """The arguments of :func:`dynamics._move` that do not change from move to move, in
+        its order (before ``b_start``; ``theta``; from ``first`` to ``max_split``; after
+        ``snapshots``), built once and again only when an array or a parameter set they come
+        from has been replaced (a drive's Python part: 3.7 -> 0.5 us)."""
+        cache = self._move_cache
+        if cache is not None:
+            key = cache[0]
+            if key[0] is self.params and key[1] is self.solver and key[2] is self.quadrature \
+                    and key[3] is self.control_points and key[4] is self.velocities \
+                    and key[5] is self.mass and key[6] is self.constraints:
+                return cache[1]
         s, p, q = self.solver, self.params, self.quadrature
         theta = 1.0 if s.scheme == "backward_euler" else 0.5
-        return _move(self.control_points, self.velocities, self._lam, self.mass,
-                     self.lumped_mass, self.constraints, b_start, b_end, f_ext, theta,
-                     float(duration), n_steps, smooth, q.first, q.d1, q.d2, q.weights,
-                     p.stretching_stiffness, p.bending_stiffness, 0.0,
-                     p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
-                     p.friction_regularisation, s.friction == "implicit", s.newton_tol,
-                     s.max_newton, s.max_strain, s.linear_solver == "banded", s.max_split,
-                     forces, strains, snapshots, self._kkt, self._rhs, self._grad, self._hess,
-                     self._p_theta, self._parts, self._p_new, self._v_new, self._damping,
-                     self._b, self._p_save, self._v_save, _CHORD[s.newton_matrix],
-                     s.chord_ratio, self._factor, self._factor_state, s.predictor == "scaled",
-                     self._guess, self._displacement, s.newton_stop == "predicted")
+        head = (self.control_points, self.velocities, self._lam, self.mass, self.lumped_mass,
+                self.constraints)
+        middle = (q.first, q.d1, q.d2, q.weights, p.stretching_stiffness, p.bending_stiffness,
+                  0.0, p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
+                  p.friction_regularisation, s.friction == "implicit", s.newton_tol,
+                  s.max_newton, s.max_strain, s.linear_solver == "banded", s.max_split)
+        tail = (self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts,
+                self._p_new, self._v_new, self._damping, self._b, self._p_save, self._v_save,
+                _CHORD[s.newton_matrix], s.chord_ratio, self._factor, self._factor_state,
+                s.predictor == "scaled", self._guess, self._displacement,
+                s.newton_stop == "predicted")
+        key = (self.params, self.solver, self.quadrature, self.control_points, self.velocities,
+               self.mass, self.constraints)
+        self._move_cache = (key, (head, theta, middle, tail))
+        return self._move_cache[1]
 
     def _raise(self, status, duration, time):
         strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
@@ -607,7 +630,7 @@ class Hose:
                        s.newton_tol, 200, s.max_strain, s.linear_solver == "banded",
                        self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts,
                        0, s.chord_ratio, self._factor, self._factor_state, self._guess, False,
-                       False)
+                       False, dynamics._step_scratch(self.n_control, self.constraints.shape[0]))
         if status < 0:
             strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
             reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge; is the "
