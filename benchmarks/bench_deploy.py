@@ -16,7 +16,9 @@ Before → after (issue 15, item 2): ``--baseline REV`` (default ``main``) check
 temporary ``git worktree`` and times its code in a subprocess, alternating with the current
 tree's, ``--repeats`` times each; medians are printed side by side, with the issue's targets
 (a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least 10,000 episodes/s)
-and the load average. ``--baseline none`` times the current tree only.
+and the load average. ``--baseline none`` times the current tree only. A last line times the
+GEDS move kernel alone inside Q-learning X(0) episodes (its share of an episode, its Newton
+iterations): the floor under the 0.4 ms target that no cut in the Python around it can lower.
 
 Run: ``python benchmarks/bench_deploy.py [--episodes 3000] [--warmup 3000] [--seed 0]
 [--repeats 3] [--baseline main]``
@@ -66,6 +68,38 @@ TARGETS = {"Q-learning, X0": 2500.0, "TRQ-learning, X1": 10_000.0}
 """Issue 15 item 2's targets, episodes/s: Q-learning X(0) at most 0.4 ms per training episode,
 TRQ X(1) at least 10,000 episodes per second."""
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def kernel_share(warmup: int, episodes: int, seed: int) -> dict:
+    """Q-learning X(0) once more, the GEDS move kernel (``dynamics._move``, with its numba
+    dispatch) timed call by call over the timed episodes: how much of an episode the kernel
+    alone takes, a floor no cut in the Python around it can lower."""
+    from hosekit.geds import hose as hose_module
+
+    kernel = hose_module._move
+    spent = {"seconds": 0.0, "calls": 0, "iterations": 0}
+
+    def timed(*args):
+        tic = time.perf_counter()
+        result = kernel(*args)
+        spent["seconds"] += time.perf_counter() - tic
+        spent["calls"] += 1
+        spent["iterations"] += result[1]
+        return result
+
+    config = DeployRun.of(**RUNS["Q-learning, X0"])
+    env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
+    agent = make_agent(config.algorithm, env, config.settings(),
+                       rng=np.random.default_rng(seed))
+    agent.train(env, warmup, deterministic=True, progress=False)
+    hose_module._move = timed
+    try:
+        tic = time.perf_counter()
+        agent.train(env, episodes, deterministic=True, progress=False)
+        seconds = time.perf_counter() - tic
+    finally:
+        hose_module._move = kernel
+    return {"episode_s": seconds / episodes, **spent}
 
 
 def measure(warmup: int, episodes: int, seed: int) -> dict:
@@ -159,6 +193,16 @@ def main(argv=None) -> None:
           f"{thesis_speedup:.2f}")
     print(f"TRQ (X0) / Q-learning (X0), same task: ours "
           f"{rates['TRQ-learning, X0'] / rates['Q-learning, X0']:.2f}")
+    share = kernel_share(args.warmup, args.episodes, args.seed)
+    per_episode = share["seconds"] / args.episodes
+    calls = share["calls"] / args.episodes
+    print(f"the GEDS move kernel alone in a Q-learning X0 episode (this tree, timed call by "
+          f"call): {1e3 * per_episode:.3f} ms of {1e3 * share['episode_s']:.3f} "
+          f"({100 * per_episode / share['episode_s']:.0f} %), {calls:.2f} moves of "
+          f"{1e6 * per_episode / calls:.0f} us, {share['iterations'] / share['calls']:.1f} "
+          f"Newton iterations each ({1e6 * share['seconds'] / share['iterations']:.1f} us per "
+          f"iteration with the move's fixed costs): {per_episode / 0.4e-3:.2f}x the 0.4 ms "
+          f"target by itself")
     thesis_hours = THESIS["q_learning"][0] / rates["Q-learning, X0"] / 3600
     print(f"the thesis's 76,000,000 Q-learning episodes would take us {thesis_hours:.1f} h "
           f"on one core (the thesis: {THESIS['q_learning'][1] / 3600:.0f} h)")
