@@ -287,7 +287,9 @@ class HoseTaskEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         rng = self.np_random
-        use_pool = self.state_pool and self.pool and rng.uniform() >= \
+        # rng.random() is rng.uniform()'s draw (0 + 1 x: the same double), without its
+        # argument handling
+        use_pool = self.state_pool and self.pool and rng.random() >= \
             self.config.new_configuration_rate
         if use_pool:
             self._load(self.pool[int(rng.integers(len(self.pool)))])
@@ -328,11 +330,10 @@ class HoseTaskEnv(gym.Env):
         """Execute one action (§5.3, §5.8): ``(outcome, reason, polyline or None)``."""
         cfg = self.config
         half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
-        collides, leaves = self._label(robot)
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
-            return "failure", f"{collides} runs into the hose", None
+            return "failure", f"{self._label(robot)[0]} runs into the hose", None
         if _any_beyond(targets[robot], half):
-            return "failure", f"{leaves} leaves the workspace", None
+            return "failure", f"{self._label(robot)[1]} leaves the workspace", None
         try:
             forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
         except SimulationError as error:  # the hose is left as it was

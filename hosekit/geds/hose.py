@@ -346,7 +346,7 @@ class Hose:
         self._lam = np.zeros(self.constraints.shape[0])
         self._no_force = np.zeros(2 * n)
         self._no_snapshots = np.zeros((0, n, 2))
-        self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._drive_start = (np.zeros((n, 2)), np.zeros((n, 2)))
         self._drive_undo = None
         self._move_cache = None
@@ -519,13 +519,15 @@ class Hose:
         targets[self._n_source_rows:] = robot_positions.ravel()
         buffers = self._drive_buffers.get(n_steps)
         if buffers is None:
-            buffers = (np.zeros((n_steps, self.constraints.shape[0])), np.zeros(n_steps))
+            forces = np.zeros((n_steps, self.constraints.shape[0]))
+            robot_forces = forces[:, self._n_source_rows:].reshape(n_steps, self.n_robots, 2)
+            buffers = (forces, np.zeros(n_steps), robot_forces)
             self._drive_buffers[n_steps] = buffers
-        forces, strains = buffers
+        forces, strains, robot_forces = buffers
         np.copyto(self._drive_start[0], self.control_points)
         np.copyto(self._drive_start[1], self.velocities)
-        before = self.targets
-        status, _, failed = self._run_move(before.copy(), targets, self._no_force, duration,
+        before = self.targets  # the kernel only reads its start targets: no copy
+        status, _, failed = self._run_move(before, targets, self._no_force, duration,
                                            n_steps, True, forces, strains, self._no_snapshots)
         if status != dynamics.OK:
             self.control_points[:] = self._drive_start[0]
@@ -534,8 +536,7 @@ class Hose:
         self._drive_undo = (before, self.time)
         self.targets = targets
         self.time += duration
-        k = self._n_source_rows
-        return forces[:, k:].reshape(n_steps, self.n_robots, 2)
+        return robot_forces
 
     def undo_drive(self) -> None:
         """Put the hose back into its state before the last successful :meth:`drive`."""
