@@ -15,7 +15,7 @@ from hosekit.deploy.base import (
     _after_move,
     _largest_force,
 )
-from hosekit.deploy.initial import random_polyline
+from hosekit.deploy.initial import random_goal, random_polyline
 from hosekit.deploy.states import encode
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 from hosekit.geometry import _segments_intersect
@@ -165,3 +165,21 @@ def test_team_steps_use_each_actions_displacement():
     expected = before.copy()
     expected[robot] += env.config.cell_size * np.array(env.action_steps[0])
     np.testing.assert_array_equal(targets, expected)
+
+
+def test_algorithm_5_1_draws_uniform_s_doubles_with_random():
+    """``random_polyline`` and ``random_goal`` draw ``2 pi rng.random()`` and
+    ``rng.random()`` where Algorithm 5.1 draws uniformly: the doubles of ``rng.uniform(0, 2 pi)``
+    and ``rng.uniform()`` (NumPy draws ``low + (high - low) x``; with ``low`` 0 that is the
+    product alone), so the configurations are those of the uniform calls."""
+    two_pi = 2.0 * math.pi
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    for _ in range(20_000):
+        assert two_pi * a.random() == b.uniform(0.0, two_pi)
+        assert a.random() == b.uniform()
+    a, b = np.random.default_rng(4), np.random.default_rng(4)
+    for _ in range(2_000):
+        r = 1.0 * math.sqrt(b.uniform())
+        angle = b.uniform(0.0, two_pi)
+        np.testing.assert_array_equal(random_goal(a, 1.0),
+                                      [r * math.cos(angle), r * math.sin(angle)])

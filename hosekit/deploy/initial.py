@@ -37,7 +37,7 @@ def random_polyline(rng: np.random.Generator, length: float, corners: int,
         for _ in range(MAX_ATTEMPTS):
             if count == corners + 1:
                 break
-            angle = rng.uniform(0.0, two_pi)
+            angle = two_pi * rng.random()  # rng.uniform(0, 2 pi)'s draw: 0 + 2 pi x
             # the same arithmetic as points[-1] + radius * [cos, sin], in Python floats
             cx = px + radius * math.cos(angle)
             cy = py + radius * math.sin(angle)
@@ -292,6 +292,8 @@ def _rounded_centerline(polyline, corner_radius, out):
 
 def random_goal(rng: np.random.Generator, radius: float) -> np.ndarray:
     """A goal uniformly distributed in the disc of ``radius`` around the source (step 2(e)i)."""
-    r = radius * math.sqrt(rng.uniform())
-    angle = rng.uniform(0.0, 2.0 * math.pi)
+    # rng.uniform(low, high) draws low + (high - low) x: with low = 0 these are its doubles,
+    # without its argument handling (2.5 -> 0.7 us a draw)
+    r = radius * math.sqrt(rng.random())
+    angle = 2.0 * math.pi * rng.random()
     return np.array([r * math.cos(angle), r * math.sin(angle)])
