@@ -148,6 +148,9 @@ class HoseTaskEnv(gym.Env):
         self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
+        # a laid hose relaxes in one drive: the steps of its settle(SETTLE_TIME) (the chain's: 1)
+        self._n_settle_steps = 1 if config.hose_model == "simple" else \
+            max(1, math.ceil(SETTLE_TIME / config.dt - 1e-9))
         self._steps_array = np.array(self.action_steps)
         self._offsets = config.cell_size * self._steps_array
         """Each action's displacement of the robot it moves, m (one cell)."""
@@ -213,8 +216,9 @@ class HoseTaskEnv(gym.Env):
                                    samples):
             return False
         self.hose.reset_shape(self._interpolation @ samples)
-        try:
-            self.hose.settle(SETTLE_TIME)
+        held = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2)
+        try:  # hose.settle(SETTLE_TIME), the same move without its checks and result
+            self.hose.drive(held, SETTLE_TIME, self._n_settle_steps)
         except SimulationError:
             return False
         self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
