@@ -12,25 +12,33 @@ simulation), so the TRQ runs are timed after ``--warmup`` episodes and over the 
 ``--episodes``; Q-learning's cost per episode does not change with training (it is timed the
 same way). The rate counts training episodes only, not the greedy tests of the protocol.
 
-Before → after (issue 15, item 2): ``--baseline REV`` (default ``main``) checks REV out in a
-temporary ``git worktree`` and times its code in a subprocess, alternating with the current
-tree's, ``--repeats`` times each; medians are printed side by side, with the issue's targets
-(a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least 10,000 episodes/s)
-and the load average. ``--baseline none`` times the current tree only. A last line times the
-GEDS move kernel alone inside Q-learning X(0) episodes (its share of an episode, its Newton
-iterations): the floor under the 0.4 ms target that no cut in the Python around it can lower.
+Before → after (issue 15, item 2): ``--baseline REV`` (default ``main``) extracts REV's
+``hosekit`` into a temporary directory as the package ``hosekit_baseline`` (its imports
+rewritten) and trains REV's agents and this tree's in one process, in alternating chunks of
+episodes (``--chunk`` Q-learning episodes, five times as many for TRQ), so that a machine whose
+speed drifts (a shared virtual machine's can halve within minutes) slows both alike; each side
+gets ``--warmup`` episodes first and ``--episodes`` timed ones, and the line says whether the
+two Q tables came out identical (the issue asks for the same results for the same seed). The
+issue's targets (a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least
+10,000 episodes/s) and the load average are printed beside the rates. ``--baseline none``
+times the current tree only. A last line times the GEDS move kernel alone inside Q-learning
+X(0) episodes (its share of an episode, its Newton iterations): the floor under the 0.4 ms
+target that no cut in the Python around it can lower.
 
 Run: ``python benchmarks/bench_deploy.py [--episodes 3000] [--warmup 3000] [--seed 0]
-[--repeats 3] [--baseline main]``
+[--chunk 200] [--baseline main]``
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import importlib
+import io
 import os
+import re
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -108,38 +116,61 @@ def measure(warmup: int, episodes: int, seed: int) -> dict:
             for name, fields in RUNS.items()}
 
 
-def measure_in(tree: Path, warmup: int, episodes: int, seed: int) -> dict:
-    """:func:`measure` in a subprocess importing hosekit from ``tree``."""
-    env = {**os.environ, "PYTHONPATH": str(tree), "OMP_NUM_THREADS": "1",
-           "NUMBA_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, __file__, "--worker", "--warmup", str(warmup),
-                          "--episodes", str(episodes), "--seed", str(seed)], env=env,
-                         check=True, capture_output=True, text=True).stdout
-    return json.loads(out.splitlines()[-1])
+def baseline_package(revision: str, scratch: Path) -> str:
+    """Extract ``revision``'s ``hosekit`` into ``scratch`` as the package ``hosekit_baseline``
+    (every ``hosekit`` import rewritten) and make it importable; returns its name."""
+    name = "hosekit_baseline"
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "hosekit"],
+                             check=True, capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(scratch, filter="data")
+    (scratch / "hosekit").rename(scratch / name)
+    for path in (scratch / name).rglob("*.py"):
+        path.write_text(re.sub(r"\bhosekit(?=[.\s]|$)", name, path.read_text(), flags=re.M))
+    sys.path.insert(0, str(scratch))
+    return name
 
 
-def before_after(baseline: str, repeats: int, warmup: int, episodes: int, seed: int):
-    """Median rates of ``baseline`` (a git revision, or None) and of the current tree, timed
-    alternately ``repeats`` times each."""
-    rates = {"before": [], "after": []}
+def _trainer(package: str, fields: dict, warmup: int, seed: int):
+    """An environment and an agent of ``package`` (``hosekit`` or a baseline), warmed up."""
+    single = importlib.import_module(f"{package}.ch5.single")
+    deploy = importlib.import_module(f"{package}.deploy")
+    agents = importlib.import_module(f"{package}.agents")
+    config = single.DeployRun.of(**fields)
+    env = deploy.HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
+    agent = agents.make_agent(config.algorithm, env, config.settings(),
+                              rng=np.random.default_rng(seed))
+    agent.train(env, warmup, deterministic=True, progress=False)
+    return env, agent
+
+
+def before_after(baseline: str, warmup: int, episodes: int, seed: int, chunk: int) -> dict:
+    """Rates of ``baseline`` (a git revision) and of the current tree, trained in one process
+    in alternating chunks of episodes (TRQ's five times ``chunk``); per run, the rates and
+    whether the two Q tables are identical at the end."""
+    result = {}
     with tempfile.TemporaryDirectory() as scratch:
-        old = Path(scratch) / "baseline"
-        if baseline is not None:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old),
-                            baseline], check=True, capture_output=True)
-        try:
-            for _ in range(repeats):
-                if baseline is not None:
-                    rates["before"].append(measure_in(old, warmup, episodes, seed))
-                rates["after"].append(measure_in(ROOT, warmup, episodes, seed))
-        finally:
-            if baseline is not None:
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                                str(old)], check=True, capture_output=True)
-    median = {side: {name: {key: float(np.median([r[name][key] for r in runs]))
-                            for key in runs[0][name]} for name in RUNS}
-              for side, runs in rates.items() if runs}
-    return median
+        old = baseline_package(baseline, Path(scratch))
+        for name, fields in RUNS.items():
+            size = chunk * (5 if fields["algorithm"] == "trq" else 1)
+            sides = {"before": _trainer(old, fields, warmup, seed),
+                     "after": _trainer("hosekit", fields, warmup, seed)}
+            spent = {"before": 0.0, "after": 0.0}
+            done = 0
+            while done < episodes:
+                n = min(size, episodes - done)
+                order = ("before", "after") if (done // size) % 2 == 0 else ("after", "before")
+                for side in order:
+                    env, agent = sides[side]
+                    tic = time.perf_counter()
+                    agent.train(env, n, deterministic=True, progress=False)
+                    spent[side] += time.perf_counter() - tic
+                done += n
+            result[name] = {"before": episodes / spent["before"],
+                            "after": episodes / spent["after"],
+                            "same_q": bool(np.array_equal(sides["before"][1].q,
+                                                          sides["after"][1].q))}
+    return result
 
 
 def main(argv=None) -> None:
@@ -148,32 +179,32 @@ def main(argv=None) -> None:
     parser.add_argument("--warmup", type=int, default=3000,
                         help="training episodes before timing")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--repeats", type=int, default=3, help="timings of each tree")
+    parser.add_argument("--chunk", type=int, default=200,
+                        help="Q-learning episodes per alternation of before and after")
     parser.add_argument("--baseline", default="main",
                         help="git revision timed as 'before' ('none': skip)")
-    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.worker:
-        print(json.dumps(measure(args.warmup, args.episodes, args.seed)))
-        return
     baseline = None if args.baseline == "none" else args.baseline
     load = os.getloadavg()[0]
-    median = before_after(baseline, args.repeats, args.warmup, args.episodes, args.seed)
-    after = median["after"]
+    compared = before_after(baseline, args.warmup, args.episodes, args.seed, args.chunk) \
+        if baseline is not None else None
+    after = measure(args.warmup, args.episodes, args.seed)
     print(f"hose deployment, 0.5 m, reward 10, 10 steps; {args.warmup} warm-up episodes, "
-          f"then {args.episodes} timed, one core; median of {args.repeats}; load average "
-          f"{load:.1f} → {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    if baseline is not None:
-        before = median["before"]
-        print(f"before = {baseline}, after = this tree")
+          f"then {args.episodes} timed, one core; load average {load:.1f} → "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if compared is not None:
+        print(f"before = {baseline}, after = this tree, in one process, alternating chunks of "
+              f"{args.chunk} Q-learning / {5 * args.chunk} TRQ episodes")
         print(f"{'run':<18} {'before ep/s':>12} {'after ep/s':>11} {'after/before':>13} "
-              f"{'ms/ep before → after':>22} {'target ep/s':>12} {'after/target':>13}")
+              f"{'ms/ep before → after':>22} {'target ep/s':>12} {'after/target':>13} "
+              f"{'same Q':>7}")
         for name in RUNS:
-            b, a = before[name]["rate"], after[name]["rate"]
+            b, a = compared[name]["before"], compared[name]["after"]
             target = TARGETS.get(name)
             tail = f"{target:>12.0f} {a / target:>13.2f}" if target else f"{'–':>12} {'–':>13}"
+            same = "yes" if compared[name]["same_q"] else "NO"
             print(f"{name:<18} {b:>12.0f} {a:>11.0f} {a / b:>13.2f} "
-                  f"{1e3 / b:>10.3f} → {1e3 / a:<9.3f} {tail}")
+                  f"{1e3 / b:>10.3f} → {1e3 / a:<9.3f} {tail} {same:>7}")
     print(f"{'run':<18} {'ours ep/s':>10} {'thesis ep/s':>12} {'ours/thesis':>12} "
           f"{'sim steps/ep':>13} {'cache hits/ep':>14}")
     rates = {}
