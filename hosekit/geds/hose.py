@@ -570,7 +570,7 @@ class Hose:
         """The arguments of :func:`dynamics._move` that do not change from move to move, in
         its order (before ``b_start``; ``theta``; from ``first`` to ``max_split``; after
         ``snapshots``), built once and again only when an array or a parameter set they come
-        from has been replaced (a drive's Python part: 3.7 -> 0.5 us)."""
+        from has been replaced (a drive's Python part: 3.7 -> 1.0 us)."""
         cache = self._move_cache
         if cache is not None:
             key = cache[0]
