@@ -45,28 +45,28 @@ from pathlib import Path
 
 import numpy as np
 
-from hosekit.agents import make_agent
-from hosekit.ch5.single import DeployRun
-from hosekit.deploy import HoseDeployEnv
-
 THESIS = {"q_learning": (76_000_000, 623_000.0), "trq": (17_390_000, 21_000.0)}
 """(training episodes, seconds) of Table 5.3: X(0) with Q-learning, X(1) with TRQ."""
 
 
-def episodes_per_second(config: DeployRun, warmup: int, episodes: int, seed: int) -> dict:
+def _counts(agent) -> tuple[int, int, int]:
+    counters = agent.counters
+    return counters.env_steps, counters.cache_hits, counters.env_resets
+
+
+def _stats(episodes: int, seconds: float, start: tuple, end: tuple) -> dict:
+    """The rate and the counters' growth over ``episodes`` timed episodes."""
+    return {"rate": episodes / seconds, "seconds": seconds, "sim_steps": end[0] - start[0],
+            "cache_hits": end[1] - start[1], "resets": end[2] - start[2]}
+
+
+def episodes_per_second(fields: dict, warmup: int, episodes: int, seed: int) -> dict:
     """Train ``warmup`` episodes, then time ``episodes`` more; return the rate and counters."""
-    env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
-    agent = make_agent(config.algorithm, env, config.settings(),
-                       rng=np.random.default_rng(seed))
-    agent.train(env, warmup, deterministic=True, progress=False)
-    before = (agent.counters.env_steps, agent.counters.cache_hits, agent.counters.env_resets)
+    env, agent = _trainer("hosekit", fields, warmup, seed)
+    start = _counts(agent)
     tic = time.perf_counter()
     agent.train(env, episodes, deterministic=True, progress=False)
-    seconds = time.perf_counter() - tic
-    steps = agent.counters.env_steps - before[0]
-    hits = agent.counters.cache_hits - before[1]
-    return {"rate": episodes / seconds, "seconds": seconds, "sim_steps": steps,
-            "cache_hits": hits, "resets": agent.counters.env_resets - before[2]}
+    return _stats(episodes, time.perf_counter() - tic, start, _counts(agent))
 
 
 RUNS = {"Q-learning, X0": {"state_model": "X0", "algorithm": "q_learning"},
@@ -95,11 +95,7 @@ def kernel_share(warmup: int, episodes: int, seed: int) -> dict:
         spent["iterations"] += result[1]
         return result
 
-    config = DeployRun.of(**RUNS["Q-learning, X0"])
-    env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
-    agent = make_agent(config.algorithm, env, config.settings(),
-                       rng=np.random.default_rng(seed))
-    agent.train(env, warmup, deterministic=True, progress=False)
+    env, agent = _trainer("hosekit", RUNS["Q-learning, X0"], warmup, seed)
     hose_module._move = timed
     try:
         tic = time.perf_counter()
@@ -112,7 +108,7 @@ def kernel_share(warmup: int, episodes: int, seed: int) -> dict:
 
 def measure(warmup: int, episodes: int, seed: int) -> dict:
     """Every run of :data:`RUNS` on the code importable here."""
-    return {name: episodes_per_second(DeployRun.of(**fields), warmup, episodes, seed)
+    return {name: episodes_per_second(fields, warmup, episodes, seed)
             for name, fields in RUNS.items()}
 
 
@@ -147,7 +143,8 @@ def _trainer(package: str, fields: dict, warmup: int, seed: int):
 def before_after(baseline: str, warmup: int, episodes: int, seed: int, chunk: int) -> dict:
     """Rates of ``baseline`` (a git revision) and of the current tree, trained in one process
     in alternating chunks of episodes (TRQ's five times ``chunk``); per run, the rates and
-    whether the two Q tables are identical at the end."""
+    whether the two Q tables are identical at the end, and the current tree's
+    :func:`episodes_per_second` result (``"stats"``)."""
     result = {}
     with tempfile.TemporaryDirectory() as scratch:
         old = baseline_package(baseline, Path(scratch))
@@ -156,6 +153,7 @@ def before_after(baseline: str, warmup: int, episodes: int, seed: int, chunk: in
             sides = {"before": _trainer(old, fields, warmup, seed),
                      "after": _trainer("hosekit", fields, warmup, seed)}
             spent = {"before": 0.0, "after": 0.0}
+            start = _counts(sides["after"][1])
             done = 0
             while done < episodes:
                 n = min(size, episodes - done)
@@ -169,7 +167,9 @@ def before_after(baseline: str, warmup: int, episodes: int, seed: int, chunk: in
             result[name] = {"before": episodes / spent["before"],
                             "after": episodes / spent["after"],
                             "same_q": bool(np.array_equal(sides["before"][1].q,
-                                                          sides["after"][1].q))}
+                                                          sides["after"][1].q)),
+                            "stats": _stats(episodes, spent["after"], start,
+                                            _counts(sides["after"][1]))}
     return result
 
 
@@ -186,9 +186,12 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     baseline = None if args.baseline == "none" else args.baseline
     load = os.getloadavg()[0]
-    compared = before_after(baseline, args.warmup, args.episodes, args.seed, args.chunk) \
-        if baseline is not None else None
-    after = measure(args.warmup, args.episodes, args.seed)
+    if baseline is not None:  # the current tree's rates come with the comparison
+        compared = before_after(baseline, args.warmup, args.episodes, args.seed, args.chunk)
+        after = {name: compared[name]["stats"] for name in RUNS}
+    else:
+        compared = None
+        after = measure(args.warmup, args.episodes, args.seed)
     print(f"hose deployment, 0.5 m, reward 10, 10 steps; {args.warmup} warm-up episodes, "
           f"then {args.episodes} timed, one core; load average {load:.1f} → "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
