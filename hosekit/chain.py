@@ -401,13 +401,18 @@ class ChainHose:
         self.time = float(state["time"])
 
     # ----------------------------------------------------------------- moves
+    def settle_steps(self, duration: float) -> int:
+        """``Hose.settle_steps``' interface: a settle is one projection, whatever
+        ``duration``."""
+        return 1
+
     def settle(self, duration: float, **kwargs) -> MoveResult:
         """Project the chain onto its link lengths with the source and the robot held still
         (GEDS relaxes the laying pre-strain here); ``duration`` only advances the clock."""
         if not self.n_robots:
             return self._result(1, duration, 0)
         held = self.targets[2:].reshape(self.n_robots, 2)
-        return self.move_robots(held, duration, 1)
+        return self.move_robots(held, duration, self.settle_steps(duration))
 
     def move_robots(self, robot_positions, duration: float, n_steps: int | None = None,
                     **kwargs) -> MoveResult:

@@ -148,9 +148,8 @@ class HoseTaskEnv(gym.Env):
         self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
-        # a laid hose relaxes in one drive: the steps of its settle(SETTLE_TIME) (the chain's: 1)
-        self._n_settle_steps = 1 if config.hose_model == "simple" else \
-            max(1, math.ceil(SETTLE_TIME / config.dt - 1e-9))
+        # a laid hose relaxes in one drive with the steps of its settle(SETTLE_TIME)
+        self._n_settle_steps = self.hose.settle_steps(SETTLE_TIME)
         self._steps_array = np.array(self.action_steps)
         self._offsets = config.cell_size * self._steps_array
         """Each action's displacement of the robot it moves, m (one cell)."""

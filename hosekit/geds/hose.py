@@ -477,7 +477,7 @@ class Hose:
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
         if n_steps is None:
-            n_steps = max(1, math.ceil(duration / self.solver.dt - 1e-9))
+            n_steps = self.settle_steps(duration)
         if int(n_steps) != n_steps or n_steps < 1:
             raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
         n_steps = int(n_steps)
@@ -554,6 +554,12 @@ class Hose:
             raise ValueError(f"external_forces must be finite generalised forces of shape "
                              f"({self.n_control}, 2), got shape {forces.shape}")
         return np.ascontiguousarray(forces.reshape(-1))
+
+    def settle_steps(self, duration: float) -> int:
+        """Time steps of a ``duration`` s move or settle left to the default:
+        ``ceil(duration / solver.dt)``, at least 1 (a caller of :meth:`drive` passes it to
+        repeat :meth:`settle` exactly)."""
+        return max(1, math.ceil(duration / self.solver.dt - 1e-9))
 
     def settle(self, duration: float, **kwargs) -> MoveResult:
         """Let the hose evolve for ``duration`` seconds with the robots held still."""
