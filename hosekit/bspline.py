@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hosekit import linalg
+
 DEGREE = 3
 
 
@@ -130,7 +132,7 @@ def basis_matrix(knots: np.ndarray, u, deriv: int = 0) -> np.ndarray:
 def evaluate(knots: np.ndarray, control_points: np.ndarray, u, deriv: int = 0) -> np.ndarray:
     """Points (or derivatives) of the spline at parameters ``u``: array of shape ``(len(u), 2)``."""
     control_points = np.asarray(control_points, dtype=float)
-    return basis_matrix(knots, u, deriv) @ control_points
+    return linalg.matmul(basis_matrix(knots, u, deriv), control_points)
 
 
 def gauss_points(knots: np.ndarray, n_quad: int) -> tuple[np.ndarray, np.ndarray]:
@@ -221,5 +223,5 @@ def interpolate(samples: np.ndarray, length: float | None = None,
     if u.shape != (n_control,):
         raise ValueError(f"parameters must have one value per sample ({n_control}), got "
                          f"shape {u.shape}")
-    control_points = np.linalg.solve(basis_matrix(knots, u), samples)
+    control_points = linalg.solve(basis_matrix(knots, u), samples)
     return knots, control_points

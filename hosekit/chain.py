@@ -42,7 +42,7 @@ import math
 import numba
 import numpy as np
 
-from hosekit import bspline, validate
+from hosekit import bspline, linalg, validate
 from hosekit.geds.hose import MoveResult, NotConvergedError, SimulationError
 from hosekit.geds.params import HoseParams, SolverParams
 
@@ -445,7 +445,7 @@ class ChainHose:
         if not self._single:
             return self._move_anchors(positions, duration, int(n_steps))
         start, end = self.targets[2:4].copy(), positions[0]
-        n_sub = max(int(n_steps), math.ceil(float(np.linalg.norm(end - start)) / SUBSTEP))
+        n_sub = max(int(n_steps), math.ceil(linalg.norm(end - start) / SUBSTEP))
         strains = np.zeros(n_sub)
         before = self.control_points.copy()
         status = _drag(self.control_points, self.rest_lengths, self._lengths, self.targets[:2],

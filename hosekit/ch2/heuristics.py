@@ -9,7 +9,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from hosekit import validate
+from hosekit import linalg, validate
 
 
 # ----------------------------------------------------------------------------- line following
@@ -78,7 +78,7 @@ def segment_box(points, heading: float) -> SegmentBox:
         raise ValueError("points and heading must be finite")
     along = np.array([math.cos(heading), math.sin(heading)])
     across = np.array([-along[1], along[0]])
-    a, b = poly @ along, poly @ across
+    a, b = linalg.matmul(poly, along), linalg.matmul(poly, across)
     length, width = float(a.max() - a.min()), float(b.max() - b.min())
     ratio = width / length if length > 1e-12 else math.inf
     corners = np.array([a.min() * along + b.min() * across, a.max() * along + b.min() * across,

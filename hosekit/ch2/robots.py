@@ -28,7 +28,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from hosekit import bspline, validate
+from hosekit import bspline, linalg, validate
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 
 # ----------------------------------------------------------------------------- cables
@@ -235,14 +235,14 @@ class Team:
         """Robot positions, m, ``(n_robots, 2)``."""
         if self.hose is None:
             return self._positions.copy()
-        return self._basis @ self.hose.control_points
+        return linalg.matmul(self._basis, self.hose.control_points)
 
     @property
     def velocities(self) -> np.ndarray:
         """Robot velocities, m/s, ``(n_robots, 2)``."""
         if self.hose is None:
             return self._velocities.copy()
-        return self._basis @ self.hose.velocities
+        return linalg.matmul(self._basis, self.hose.velocities)
 
     def switch_off(self, robot: int) -> None:
         """Cut robot ``robot``'s commands: its wheels idle and it can only be dragged."""
@@ -304,6 +304,6 @@ class Team:
                 hose = self.hose
                 hose.set_point_masses(self.robot_knots, m + added)  # eq. 2.18 plus point masses
                 hose.move_robots(np.zeros((0, 2)), h, n_steps=1,
-                                 external_forces=self._basis.T @ forces)  # eq. 2.25
+                                 external_forces=linalg.matmul(self._basis.T, forces))  # eq. 2.25
             self.drive_forces = forces
 

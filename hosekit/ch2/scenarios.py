@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from hosekit import bspline
+from hosekit import bspline, linalg
 from hosekit.geds.hose import Hose
 from hosekit.geds.params import HoseParams, SolverParams
 
@@ -77,5 +77,5 @@ def drive(hose: Hose, targets, speed: float, progress: bool = False) -> DragRun:
         times.extend(start + result.times)
         points.extend(result.snapshots[1:])
         forces.extend(result.robot_forces)
-        path.extend(basis @ snap for snap in result.snapshots[1:])
+        path.extend(linalg.matmul(basis, snap) for snap in result.snapshots[1:])
     return DragRun(np.array(times), np.array(points), np.array(forces), np.array(path), hose)

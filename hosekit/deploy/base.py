@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 from numba import njit
 
-from hosekit import bspline
+from hosekit import bspline, linalg
 from hosekit.chain import ChainHose
 from hosekit.deploy.initial import (
     _arc_length_samples,
@@ -34,6 +34,7 @@ from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 from hosekit.geometry import _all_within, _any_beyond, _self_intersects
+from hosekit.linalg import _matmul
 
 N_POLYLINE = 51
 """Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
@@ -143,7 +144,7 @@ class HoseTaskEnv(gym.Env):
         self._polyline_basis = bspline.basis_matrix(self.hose.knots,
                                                     np.linspace(0.0, length, N_POLYLINE))
         self._greville = bspline.greville_abscissae(self.hose.knots)
-        self._interpolation = np.linalg.inv(bspline.basis_matrix(self.hose.knots,
+        self._interpolation = linalg.inv(bspline.basis_matrix(self.hose.knots,
                                                                  self._greville))
         self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
@@ -197,7 +198,9 @@ class HoseTaskEnv(gym.Env):
     # ------------------------------------------------------------------ configurations
     def polyline(self) -> np.ndarray:
         """The hose as ``N_POLYLINE`` points, m."""
-        return self._polyline_basis @ self.hose.control_points
+        poly = np.empty((N_POLYLINE, 2))
+        _matmul(self._polyline_basis, self.hose.control_points, poly)  # not BLAS: hosekit.linalg
+        return poly
 
     def cell(self, point) -> int:
         """Cell index ``row * n + col`` of a point (clipped to the workspace)."""
@@ -214,7 +217,9 @@ class HoseTaskEnv(gym.Env):
         if not _arc_length_samples(centerline, centerline.shape[0], self._lay_fractions,
                                    samples):
             return False
-        self.hose.reset_shape(self._interpolation @ samples)
+        control = np.empty_like(samples)
+        _matmul(self._interpolation, samples, control)
+        self.hose.reset_shape(control)
         held = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2)
         try:  # hose.settle(SETTLE_TIME), the same move without its checks and result
             self.hose.drive(held, SETTLE_TIME, self._n_settle_steps)
@@ -253,7 +258,7 @@ class HoseTaskEnv(gym.Env):
         laid hose leaves the workspace or crosses itself."""
         centerline = np.asarray(centerline, dtype=float)
         if centerline.ndim != 2 or centerline.shape[1] != 2 or \
-                np.linalg.norm(centerline[0]) > 1e-9:
+                linalg.norm(centerline[0]) > 1e-9:
             raise ValueError("centerline must be an (m, 2) array starting at the source (0, 0)")
         length = bspline.polyline_length(centerline)
         if abs(length - self.hose_params.length) > 0.05 * self.hose_params.length:

@@ -34,7 +34,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hosekit import validate
+from hosekit import linalg, validate
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.env import HoseDeployEnv
 from hosekit.deploy.settings import ComposedRun, TaskConfig, TeamConfig
@@ -126,7 +126,7 @@ def _action_order(env: HoseTaskEnv) -> list[int]:
     distances = []
     for action in range(len(env.actions)):
         robot, targets = env._targets(action)
-        distances.append(float(np.linalg.norm(targets[robot] - env.goal)))
+        distances.append(linalg.norm(targets[robot] - env.goal))
     return sorted(range(len(env.actions)), key=distances.__getitem__)
 
 

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from hosekit import linalg
 from hosekit.deploy.settings import REWARD_CODES, TEAM_REWARD_CODES_ALL
 
 OUTCOMES = ("goal", "failure", "inconclusive")
@@ -99,8 +100,8 @@ def spacing_ratio(lead, middle, source=(0.0, 0.0)) -> float:
     g >= 1, and g = 1 when the middle robot is as far from the source as from the lead robot.
     """
     lead, middle, source = (np.asarray(p, dtype=float) for p in (lead, middle, source))
-    outer = float(np.linalg.norm(lead - middle))
-    inner = float(np.linalg.norm(middle - source))
+    outer = linalg.norm(lead - middle)
+    inner = linalg.norm(middle - source)
     r1 = outer / inner if inner != 0 else math.inf
     r2 = inner / outer if outer != 0 else math.inf
     return max(abs(r1), abs(r2))

@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hosekit import validate
+from hosekit import linalg, validate
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.rewards import team_reward, team_spacing_ratio
 from hosekit.deploy.settings import N_MOVES, TEAM_ACTION_STEPS, TEAM_ACTIONS, TeamConfig
@@ -220,7 +220,7 @@ class HoseTeamEnv(HoseTaskEnv):
     def reward(self, outcome: str) -> float:
         """The team's reward for reaching the current configuration with ``outcome``."""
         cfg = self.config
-        distance = float(np.linalg.norm(self.robots[0] - self.goal)) / cfg.distance_unit
+        distance = linalg.norm(self.robots[0] - self.goal) / cfg.distance_unit
         spacing = team_spacing_ratio(self.robots) if self.n_robots >= 2 else math.inf
         flags = sum(bin(v).count("1") for v in self.variables["V"])
         return team_reward(cfg.reward_code, outcome, distance, self.variables["i"],

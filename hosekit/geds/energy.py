@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from hosekit import linalg
 from hosekit.bspline import DEGREE, _basis_derivatives, _find_span, gauss_points
 
 
@@ -204,6 +205,6 @@ def add_point_masses(mass: np.ndarray, hose_mass: np.ndarray, basis: np.ndarray,
     ``N(u_k)`` (rows of :func:`hosekit.bspline.basis_matrix`); the x and y blocks get the same
     scalar matrix and stay uncoupled.
     """
-    scalar = hose_mass[0::2, 0::2] + (basis.T * masses) @ basis
+    scalar = hose_mass[0::2, 0::2] + linalg.matmul(basis.T * masses, basis)
     mass[0::2, 0::2] = scalar
     mass[1::2, 1::2] = scalar

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hosekit import bspline
+from hosekit import bspline, linalg
 from hosekit.geds import dynamics
 from hosekit.geds.dynamics import _move, _step
 from hosekit.geds.energy import Quadrature, _potential, add_point_masses, mass_matrix
@@ -313,12 +313,12 @@ class Hose:
             targets[1] = self.control_points[0, 1]
         if self.source == "clamped":
             tangent = self.control_points[1] - self.control_points[0]
-            normal = np.array([-tangent[1], tangent[0]]) / np.linalg.norm(tangent)
+            normal = np.array([-tangent[1], tangent[0]]) / linalg.norm(tangent)
             constraints[2, 0:2] = -normal
             constraints[2, 2:4] = normal
         self._n_source_rows = n_source
         for r in range(self.robot_knots.size):
-            position = basis[r] @ self.control_points
+            position = linalg.matmul(basis[r], self.control_points)
             targets[n_source + 2 * r] = position[0]
             targets[n_source + 2 * r + 1] = position[1]
         self.constraints = constraints
@@ -419,7 +419,7 @@ class Hose:
     def kinetic_energy(self) -> float:
         """``T = 1/2 v^T M v`` (eq. 2.15, 2.18), J."""
         v = self.velocities.ravel()
-        return 0.5 * float(v @ self.mass @ v)
+        return 0.5 * float(linalg.matmul(v, linalg.matmul(self.mass, v)))
 
     def energy_gradient(self, part: str = "total") -> np.ndarray:
         """``P = dU/dp`` (eq. 2.17), N, shape ``(n, 2)``; ``part`` 'stretching' or 'bending'
@@ -444,7 +444,7 @@ class Hose:
     # ----------------------------------------------------------------- constraints
     def constraint_residual(self) -> float:
         """Largest violation of the source and robot attachment constraints, m."""
-        return float(np.max(np.abs(self.constraints @ self.control_points.ravel()
+        return float(np.max(np.abs(linalg.matmul(self.constraints, self.control_points.ravel())
                                    - self.targets)))
 
     def _robot_targets(self, robot_positions) -> np.ndarray:
