@@ -70,15 +70,19 @@ print(digest.hexdigest())
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
                     reason="OPENBLAS_CORETYPE names x86 kernels")
 def test_results_do_not_depend_on_the_blas_kernel():
+    flags = _cpu_flags()
+    variants = {"host": {}, "Prescott": {"OPENBLAS_CORETYPE": "Prescott"}}  # SSE3's kernels
+    if "avx2" in flags:
+        variants["Haswell"] = {"OPENBLAS_CORETYPE": "Haswell"}
+    if "avx512f" in flags:  # NumPy's own loops as on an AVX2 host (no AVX-512 dispatch)
+        variants["NumPy without AVX-512"] = {"NPY_DISABLE_CPU_FEATURES": "X86_V4,AVX512_ICL"}
     digests = {}
-    for core in ("", "Prescott", "Haswell"):  # the host's own, SSE3's, AVX2's
-        if core == "Haswell" and "avx2" not in _cpu_flags():
-            continue
-        env = {**os.environ, "OPENBLAS_CORETYPE": core}
+    for name, extra in variants.items():
+        env = {**os.environ, **extra}
         out = subprocess.run([sys.executable, "-c", _WORKLOAD], env=env, capture_output=True,
                              text=True, timeout=600)
         assert out.returncode == 0, out.stderr[-2000:]
-        digests[core or "host"] = out.stdout.strip()
+        digests[name] = out.stdout.strip()
     assert len(set(digests.values())) == 1, digests
 
 
