@@ -34,7 +34,8 @@ def _matmul(a, b, out):
 @njit(cache=True)
 def _lu_solve(a, b):
     """Solve ``a x = b`` in place (``b`` (n, m) becomes x) by Gaussian elimination with partial
-    pivoting; ``a`` is overwritten. Returns False if ``a`` is singular."""
+    pivoting; ``a`` is overwritten. Returns False if ``a`` is singular. The GEDS Newton solve
+    uses it too (``geds.dynamics._solve_dense``)."""
     n = a.shape[0]
     m = b.shape[1]
     for k in range(n):
@@ -55,8 +56,9 @@ def _lu_solve(a, b):
                 tmp = b[k, j]
                 b[k, j] = b[piv, j]
                 b[piv, j] = tmp
+        inv = 1.0 / a[k, k]
         for i in range(k + 1, n):
-            factor = a[i, k] / a[k, k]
+            factor = a[i, k] * inv
             if factor != 0.0:
                 for j in range(k + 1, n):
                     a[i, j] -= factor * a[k, j]

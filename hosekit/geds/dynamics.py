@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from hosekit.geds.energy import _potential
+from hosekit.linalg import _lu_solve
 
 # status codes returned by the kernels
 OK = 0
@@ -43,36 +44,7 @@ OVERSTRETCHED = -3
 @njit(cache=True)
 def _solve_dense(a, rhs, n):
     """Gaussian elimination with partial pivoting on ``a[:n, :n] x = rhs[:n]`` (in place)."""
-    for k in range(n):
-        piv = k
-        best = abs(a[k, k])
-        for i in range(k + 1, n):
-            if abs(a[i, k]) > best:
-                best = abs(a[i, k])
-                piv = i
-        if best == 0.0:
-            return False
-        if piv != k:
-            for j in range(n):
-                tmp = a[k, j]
-                a[k, j] = a[piv, j]
-                a[piv, j] = tmp
-            tmp = rhs[k]
-            rhs[k] = rhs[piv]
-            rhs[piv] = tmp
-        inv = 1.0 / a[k, k]
-        for i in range(k + 1, n):
-            factor = a[i, k] * inv
-            if factor != 0.0:
-                for j in range(k + 1, n):
-                    a[i, j] -= factor * a[k, j]
-                rhs[i] -= factor * rhs[k]
-    for k in range(n - 1, -1, -1):
-        acc = rhs[k]
-        for j in range(k + 1, n):
-            acc -= a[k, j] * rhs[j]
-        rhs[k] = acc / a[k, k]
-    return True
+    return _lu_solve(a[:n, :n], rhs[:n].reshape((n, 1)))
 
 
 BAND = 7
