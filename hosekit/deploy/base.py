@@ -144,8 +144,7 @@ class HoseTaskEnv(gym.Env):
         self._polyline_basis = bspline.basis_matrix(self.hose.knots,
                                                     np.linspace(0.0, length, N_POLYLINE))
         self._greville = bspline.greville_abscissae(self.hose.knots)
-        self._interpolation = linalg.inv(bspline.basis_matrix(self.hose.knots,
-                                                                 self._greville))
+        self._interpolation = linalg.inv(bspline.basis_matrix(self.hose.knots, self._greville))
         self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
