@@ -317,10 +317,7 @@ class Hose:
             constraints[2, 0:2] = -normal
             constraints[2, 2:4] = normal
         self._n_source_rows = n_source
-        for r in range(self.robot_knots.size):
-            position = linalg.matmul(basis[r], self.control_points)
-            targets[n_source + 2 * r] = position[0]
-            targets[n_source + 2 * r + 1] = position[1]
+        targets[n_source:] = linalg.matmul(basis, self.control_points).ravel()  # robots' (x, y)
         self.constraints = constraints
         self.targets = targets
 
