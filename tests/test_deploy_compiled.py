@@ -38,6 +38,9 @@ recorded on a host whose NumPy gave the C library's bits)."""
 CENTERLINE_ATOL = 1e-13
 """Largest difference (m) of a compiled centerline point from the NumPy version's where NumPy's
 ``hypot`` is not the C library's (seen: 1.5e-15 m)."""
+RECORDED_RULES = {"strain_cap_fails": True}
+"""The reference's rule for a move refused at the strain cap: it failed the episode in both
+readings (the thesis reading now refuses it and goes on; this test is about the kernels)."""
 N_EPISODES = 40
 OUTCOMES = ("inconclusive", "goal", "failure")
 
@@ -46,13 +49,13 @@ def _single(reading: str, state_model: str, cell_size: float, **fields):
     run, _ = notebook_base(DeployRun, reading, robot_max_force=0.0, youngs_modulus=0.0,
                            hose_length=0.0, max_strain=0.0, max_turn_deg=0.0)
     task = run.task.replace(state_model=state_model, cell_size=cell_size, **EARLIER_SOLVER,
-                            **fields)
+                            **RECORDED_RULES, **fields)
     return lambda: HoseDeployEnv(task, hose_params=run.hose, state_pool=True)
 
 
 def _team(reading: str):
-    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2, **EARLIER_SOLVER),
-                               state_pool=True)
+    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2, **EARLIER_SOLVER,
+                                                      **RECORDED_RULES), state_pool=True)
 
 
 CASES = {

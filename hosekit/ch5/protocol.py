@@ -22,6 +22,7 @@ import pandas as pd
 from hosekit import validate
 from hosekit.agents import AgentSettings
 from hosekit.deploy import TaskSettings
+from hosekit.deploy.base import STRAIN_REFUSED
 from hosekit.deploy.settings import ComposedRun
 from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci
@@ -117,27 +118,35 @@ def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed, known=None) 
     (inconclusive, §5.3). Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total
     steps, "initial_states": [state of each reset], "reasons": Counter of failure reasons}``;
     with ``known`` (a boolean array over states, True where training observed the state) also
-    ``"unseen_decisions"``, the steps taken from states training never observed.
+    ``"unseen_decisions"``, the steps taken from states training never observed. ``"refused"``
+    counts the steps whose move was refused at the strain cap with the episode going on
+    (``strain_cap_fails=False``, the thesis reading), ``"refused_episodes"`` the episodes with
+    at least one.
     """
     counts = dict.fromkeys(OUTCOMES, 0)
-    steps = unseen = 0
+    steps = unseen = refused = refused_episodes = 0
     initial_states = []
     reasons: Counter = Counter()
     limit = env.unwrapped.config.step_limit
     for episode_seed in validation_seeds(seed, n_episodes):
         state, info = env.reset(seed=int(episode_seed))
         initial_states.append(int(state))
+        episode_refused = 0
         for _ in range(limit):
             if known is not None and not known[state]:
                 unseen += 1
             state, _, terminated, truncated, info = env.step(int(policy[state]))
             steps += 1
+            episode_refused += info["reason"] == STRAIN_REFUSED
             if terminated or truncated:
                 break
         counts[info["outcome"]] += 1
+        refused += episode_refused
+        refused_episodes += episode_refused > 0
         if info["outcome"] == "failure":
             reasons[info["reason"]] += 1
-    counts.update(steps=steps, reasons=reasons, initial_states=initial_states)
+    counts.update(steps=steps, reasons=reasons, initial_states=initial_states, refused=refused,
+                  refused_episodes=refused_episodes)
     if known is not None:
         counts["unseen_decisions"] = unseen
     return counts

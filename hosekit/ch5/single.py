@@ -176,7 +176,9 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     ``mismatch_compared`` (TRQ only, else NaN and 0); ``policy`` (the greedy policy, int8);
     ``validation_starts`` (the initial states of the first 16 validation episodes: they depend
     on the job's seed only, not on training); ``failure_reasons`` (fraction of the validation
-    episodes failing for each reason).
+    episodes failing for each reason); ``refused_moves`` (moves refused at the strain cap per
+    validation episode, the episode going on: thesis reading) and ``refused_episodes`` (the
+    share of validation episodes with one).
     """
     if not isinstance(config, DeployRun):
         raise ValueError(f"config must be a DeployRun, got {type(config).__name__}")
@@ -247,6 +249,8 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         "validation_starts": tuple(counts["initial_states"][:16]),
         "failure_reasons": {reason: k / config.n_validation
                             for reason, k in sorted(counts["reasons"].items())},
+        "refused_moves": counts["refused"] / config.n_validation,
+        "refused_episodes": counts["refused_episodes"] / config.n_validation,
     }
 
 
@@ -257,7 +261,8 @@ SCALAR_COLUMNS = ("episodes", "success", "failure", "inconclusive", "n_validatio
                   "env_resets", "cache_hits", "restores", "agent_steps", "cache_fraction",
                   "train_time_s", "job_time_s", "states_visited", "unseen_decision_fraction",
                   "pool_size",
-                  "mismatch_fraction", "mismatch_compared")
+                  "mismatch_fraction", "mismatch_compared", "refused_moves",
+                  "refused_episodes")
 
 
 def results_frame(sweep) -> pd.DataFrame:

@@ -31,7 +31,14 @@ from hosekit import validate
 from hosekit.agents import make_agent
 from hosekit.ch5 import protocol
 from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
-from hosekit.deploy.base import FORCE_LIMIT, HOSE_OUT, SELF_CROSSING, SIMULATOR_ERROR, STRAIN_CAP
+from hosekit.deploy.base import (
+    FORCE_LIMIT,
+    HOSE_OUT,
+    SELF_CROSSING,
+    SIMULATOR_ERROR,
+    STRAIN_CAP,
+    STRAIN_REFUSED,
+)
 from hosekit.deploy.settings import TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.geds import HoseParams
@@ -195,7 +202,9 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
     ``env_steps`` (simulator steps while training), ``cache_hits``, ``restores``,
     ``cache_fraction``, ``agent_steps``; ``train_time_s`` and ``job_time_s``;
     ``states_visited`` (distinct states numbered during training) and ``states_after_test``;
-    ``policy_steps`` (mean steps of a validation episode).
+    ``policy_steps`` (mean steps of a validation episode); ``refused_moves`` (moves refused at
+    the strain cap per validation episode, the episode going on: thesis reading) and
+    ``refused_episodes`` (the share of validation episodes with one).
     """
     if not isinstance(config, TeamRun):
         raise ValueError(f"config must be a TeamRun, got {type(config).__name__}")
@@ -224,6 +233,8 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
         "train_time_s": counters.wall_time_s,
         "states_visited": states_visited,
         "states_after_test": len(train_env.index),
+        "refused_moves": counts["refused"] / n,
+        "refused_episodes": counts["refused_episodes"] / n,
     }
     for kind in FAILURE_KIND_NAMES:
         result["blocked" if kind == "blocked" else f"fail_{kind}"] = counts["failures"][kind] / n
@@ -237,8 +248,9 @@ def move_feasibility(config: TeamConfig, n_configurations: int, rng: np.random.G
 
     For ``n_configurations`` fresh configurations, every robot tries each of the four moves
     from the same starting configuration (the others hold still). Returns one row per robot:
-    the fraction of moves that are executed (inconclusive or goal) and the fractions that fail
-    as blocked (force limit), strain_cap (the solver's strain cap), collision (robot runs into
+    the fraction of moves that are executed (inconclusive or goal) and the fractions that are
+    refused or fail as blocked (force limit), strain_cap (refused at the solver's strain cap:
+    a failure if ``strain_cap_fails``, else the episode goes on), collision (robot runs into
     the hose) or other.
     """
     if isinstance(n_configurations, bool) or not isinstance(n_configurations, int) or \
@@ -254,8 +266,12 @@ def move_feasibility(config: TeamConfig, n_configurations: int, rng: np.random.G
                 env._load({**start, "turn": robot})
                 env._observe()
                 _, _, _, _, info = env.step(action)
-                kind = "executed" if info["outcome"] != "failure" else \
-                    failure_kind(info["reason"])
+                if info["reason"] == STRAIN_REFUSED:  # refused, the episode going on
+                    kind = "strain_cap"
+                elif info["outcome"] != "failure":
+                    kind = "executed"
+                else:
+                    kind = failure_kind(info["reason"])
                 counts[robot][kind if kind in ("executed", "blocked", "strain_cap", "collision")
                               else "other"] += 1
     total = 4 * n_configurations

@@ -55,6 +55,10 @@ STRAIN_CAP = "infeasible move (hose strain above the solver's cap)"
 OUT_OF_REACH = "infeasible move (target beyond the hose's reach)"
 """Failure reason of the simple model (``hose_model="simple"``): the robot's target lies
 farther from the source than the chain reaches (the simple model's only refusal)."""
+STRAIN_REFUSED = "move refused (hose strain above the solver's cap)"
+"""Reason of an inconclusive step whose move was refused at the strain cap (or, on the simple
+model, beyond the chain's reach) while ``strain_cap_fails`` is False (thesis reading): the
+robots and the hose stay where they were and the episode goes on."""
 SIMULATOR_ERROR = "simulator error"
 """Failure reason prefix: the GEDS step failed for another reason (its kind follows)."""
 SELF_CROSSING = "hose crosses itself"
@@ -201,6 +205,17 @@ class HoseTaskEnv(gym.Env):
         _matmul(self._polyline_basis, self.hose.control_points, poly)  # not BLAS: hosekit.linalg
         return poly
 
+    def reward_distance(self, a, b) -> float:
+        """d(a, b) of the reward formulas, as ``reward_distance`` reads it: the continuous
+        distance in ``distance_unit``, in cells, or between the two cells' centres in cells."""
+        cfg = self.config
+        if cfg.reward_distance == "unit":
+            return linalg.norm(a - b) / cfg.distance_unit
+        if cfg.reward_distance == "cells":
+            return linalg.norm(a - b) / cfg.cell_size
+        return linalg.norm(self.cell_center(self.cell(a)) - self.cell_center(self.cell(b))) \
+            / cfg.cell_size
+
     def cell(self, point) -> int:
         """Cell index ``row * n + col`` of a point (clipped to the workspace)."""
         return self.perception.cell(point)
@@ -344,10 +359,11 @@ class HoseTaskEnv(gym.Env):
         try:
             forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
         except SimulationError as error:  # the hose is left as it was
-            if error.kind == "strain_limit":
-                return "failure", STRAIN_CAP, None
-            if error.kind == "out_of_reach":
-                return "failure", OUT_OF_REACH, None
+            if error.kind in ("strain_limit", "out_of_reach"):
+                if not cfg.strain_cap_fails:  # refused, the episode goes on (thesis reading)
+                    return "inconclusive", STRAIN_REFUSED, None
+                return "failure", STRAIN_CAP if error.kind == "strain_limit" else \
+                    OUT_OF_REACH, None
             return "failure", f"{SIMULATOR_ERROR} ({error.kind})", None
         if cfg.robot_max_force < math.inf:
             if _largest_force(forces) > cfg.robot_max_force:  # the robots stall: the hose

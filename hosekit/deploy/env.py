@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from hosekit import linalg
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.rewards import DISTANCE_FREE, reward
 from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, TaskConfig
@@ -118,6 +117,6 @@ class HoseDeployEnv(HoseTaskEnv):
         if outcome != "inconclusive" or cfg.reward_code in DISTANCE_FREE:
             distance = 0.0  # unused: terminal rewards and systems 10, 20, 50 are constants
         else:
-            distance = linalg.norm(self.robots[0] - self.goal) / cfg.distance_unit
+            distance = self.reward_distance(self.robots[0], self.goal)
         return reward(cfg.reward_code, outcome, distance, self.variables["i"],
                       self.variables["c"])

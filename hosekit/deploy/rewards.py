@@ -2,9 +2,11 @@
 selected by their code.
 
 ``outcome`` is the class of the state reached: "goal" (S_G), "failure" (S_F) or "inconclusive"
-(S_I). ``distance`` is d(pr, pg) between the robot and the goal, expressed in the task's
-distance unit (centimetres by default, see ``TaskConfig.distance_unit``); ``i`` and ``c`` are
-the binary state variables of the state reached.
+(S_I). ``distance`` is d(pr, pg) between the robot and the goal, measured as the task's
+``reward_distance`` reading says (centimetres by default; cells, or cells between cell
+centres, are §5.6's "discrete coordinates": see
+:data:`hosekit.deploy.settings.REWARD_DISTANCE_READINGS`); ``i`` and ``c`` are the binary state
+variables of the state reached.
 """
 
 from __future__ import annotations
@@ -123,7 +125,8 @@ TEAM_REWARD_TERMS = {200: (20.0, False), 210: (20.0, True), 220: (70.0, True)}
 
 
 def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0,
-                spacing: float = 1.0, collision_flags: int = 0) -> float:
+                spacing: float = 1.0, collision_flags: int = 0,
+                collision_sign: float = 1.0) -> float:
     """Immediate reward of reaching a state of class ``outcome`` (``"goal"``, ``"failure"``,
     ``"inconclusive"``) under system ``code``.
 
@@ -140,13 +143,17 @@ def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0
         g(pr1, pr2) (:func:`spacing_ratio`), >= 1 or ``math.inf``; the term k/g is 0 at ∞.
     collision_flags
         Σ_i Vr1,i + Σ_i Vr2,i, the number of set V flags over the team.
+    collision_sign
+        Sign of o(V) in 210 and 220: +1 as printed, -1 the penalty reading
+        (``TaskSettings.collision_sign``).
 
     Notes
     -----
     Tables 5.4–5.5 as written: +100 on S_G, -100 on S_F, and on S_I
     f = -(d/10 + 10 i + 10 c) + k / g  (+ o(V) for 210 and 220), k = 20 (200, 210) or 70 (220),
-    o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i. The tables add o with a plus sign, so a predicted
-    collision *raises* the reward; we implement the sign as written.
+    o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i. The tables add o with a plus sign (thesis text lines
+    5218, 5247), so a predicted collision *raises* the reward: ``collision_sign=1`` implements
+    the sign as printed, ``-1`` the penalty the term's name suggests.
     """
     if code in REWARD_CODES:
         return reward(code, outcome, distance, i, c)
@@ -165,5 +172,7 @@ def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0
     value = -(distance / 10.0 + 10.0 * int(i) + 10.0 * int(c))
     value += 0.0 if math.isinf(spacing) else numerator / spacing
     if with_flags:
-        value += 5.0 * int(collision_flags)
+        if collision_sign not in (1.0, -1.0):
+            raise ValueError(f"collision_sign must be 1.0 or -1.0, got {collision_sign!r}")
+        value += collision_sign * 5.0 * int(collision_flags)
     return float(value)

@@ -66,22 +66,25 @@ is refused (our choice: beyond it a real hose is damaged and the Cosserat model 
 small-strain range)."""
 
 THESIS_STRAIN_CAP = 0.9
-"""Strain cap of the ``thesis`` reading: high enough that it never ends an episode of a valid
-simulation (the thesis states no stretch limit); it only guards the solver against a
-degenerate, collapsed or torn-apart hose."""
+"""Strain cap of the ``thesis`` reading: the solver's guard against a degenerate, collapsed or
+torn-apart hose (the thesis states no stretch limit). Under the thesis reading a move that
+would pass it is refused and the episode goes on (``strain_cap_fails=False``): it never ends an
+episode."""
 
 READINGS = {
     "thesis": {"robot_max_force": math.inf, "max_strain": THESIS_STRAIN_CAP,
-               "self_crossing_fails": True},
+               "strain_cap_fails": False, "self_crossing_fails": True},
     "physical": {"robot_max_force": 10.0, "max_strain": PHYSICAL_STRAIN_CAP,
-                 "self_crossing_fails": True},
+                 "strain_cap_fails": True, "self_crossing_fails": True},
 }
-"""The two declared readings of the task's rules (issue: the thesis's rules first).
+"""The two declared readings of the task's rules (the thesis's rules first, ours declared).
 
 - ``thesis``: S_F exactly as §5.3 states it: the hose or the robot leaves the workspace, or the
-  robot collides with the hose. No robot force limit (``inf``), the hose stretches as the
-  physics gives (:data:`THESIS_STRAIN_CAP`). A hose crossing itself stays a failure: a planar
-  hose cannot pass through itself (our reading of the thesis's "non-feasible position").
+  robot collides with the hose. No robot force limit (``inf``), and no failure on strain: a
+  move the hose cannot follow within the solver's guard (:data:`THESIS_STRAIN_CAP`) is refused
+  (the robots and the hose stay where they were, the step is spent) and the episode goes on.
+  A hose crossing itself stays a failure: a planar hose cannot pass through itself (our reading
+  of the thesis's "non-feasible position").
 - ``physical``: our stricter task: a 10 N force limit per robot and a 20 % strain cap, both
   refusing the move (the hose stays as it was) and failing the episode.
 
@@ -99,6 +102,23 @@ EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad":
 """The GEDS solver fields of :class:`TaskSettings` behind the results committed before
 2026-12-19 (``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them): a 0.2 s step, the
 lagged friction law, SolverParams' own tolerance and quadrature; 2.0x slower per action."""
+
+REWARD_DISTANCES = ("unit", "cells", "cell_centres")
+"""How the distances d(., .) of the reward formulas are measured (``TaskSettings.reward_distance``):
+"unit": the continuous distance in ``distance_unit`` (centimetres by default, metres with 1.0);
+"cells": the continuous distance divided by the cell size; "cell_centres": the distance between
+the centres of the cells the two points are in, divided by the cell size (§5.6: "all spatial
+variables are given in the corresponding discrete coordinates", thesis text lines 4765–4767)."""
+
+REWARD_DISTANCE_READINGS = {
+    "centimetres": {"reward_distance": "unit", "distance_unit": 0.01},
+    "metres": {"reward_distance": "unit", "distance_unit": 1.0},
+    "cells": {"reward_distance": "cells"},
+    "cell_centres": {"reward_distance": "cell_centres"},
+}
+"""The declared readings of the reward formulas' distance unit, by name: the task fields each
+sets. "centimetres" is the suite's default (our reading); "cells" and "cell_centres" are the two
+ways to read §5.6's discrete coordinates."""
 
 SEED_NEUTRAL = {"seed": False}
 """Field metadata of rules added after results were committed: they enter the sweep cache key
@@ -132,6 +152,11 @@ class TaskSettings:
     """Largest axial strain of the hose the GEDS solver accepts during a move; a move that
     would exceed it is refused and fails (``SolverParams.max_strain``; physical reading 0.2,
     thesis reading :data:`THESIS_STRAIN_CAP`; ``math.inf``: no cap)."""
+    strain_cap_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
+    """What a move refused at the strain cap (``max_strain``; on the simple model, a target
+    beyond the chain's reach) does: True, it fails the episode (physical reading); False, the
+    robots and the hose stay where they were, the step is spent and the episode goes on (thesis
+    reading: §5.3's S_F holds no strain failure). Refused moves are counted in ``info``."""
     self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
     """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
     position", in both readings); False makes it a sensitivity row."""
@@ -170,8 +195,17 @@ class TaskSettings:
     """Radius of the arcs that round the corners of Algorithm 5.1's polyline before the GEDS
     hose is laid through it, m (our choice: a hose bends, it does not kink)."""
     distance_unit: float = 0.01
-    """Unit of the distances d(., .) in the reward functions of Tables 5.1, 5.4–5.5, m (our
-    reading: centimetres, so that the terms 100 - d/2 and d/10 matter in a 2 m workspace)."""
+    """Unit of the distances d(., .) in the reward functions of Tables 5.1, 5.4–5.5 when
+    ``reward_distance`` is "unit", m (our reading: centimetres, so that the terms 100 - d/2 and
+    d/10 matter in a 2 m workspace)."""
+    reward_distance: str = field(default="unit", metadata=SEED_NEUTRAL)
+    """How the reward formulas measure d(., .), one of :data:`REWARD_DISTANCES` (named readings:
+    :data:`REWARD_DISTANCE_READINGS`); "unit" (in ``distance_unit``) is our default reading,
+    "cells" and "cell_centres" read §5.6's "discrete coordinates"."""
+    collision_sign: float = field(default=1.0, metadata=SEED_NEUTRAL)
+    """Sign of the term o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i of reward systems 210 and 220
+    (Tables 5.4–5.5): +1 as printed (thesis text lines 5218, 5247: a predicted collision raises
+    the reward), -1 the penalty reading (a predicted collision lowers it)."""
     new_configuration_rate: float = 0.5
     """Probability that a training reset draws a fresh Algorithm 5.1 configuration rather than
     one from the pool of states found during learning (§5.6; the rate is our choice)."""
@@ -196,6 +230,9 @@ class TaskSettings:
         validate.positive("robot_speed", self.robot_speed, "m/s")
         validate.positive("robot_max_force", self.robot_max_force, "N", allow_inf=True)
         validate.positive("max_strain", self.max_strain, allow_inf=True)
+        if not isinstance(self.strain_cap_fails, bool):
+            raise ValueError(f"strain_cap_fails must be True or False, got "
+                             f"{self.strain_cap_fails!r}")
         if not isinstance(self.self_crossing_fails, bool):
             raise ValueError(f"self_crossing_fails must be True or False, got "
                              f"{self.self_crossing_fails!r}")
@@ -210,6 +247,10 @@ class TaskSettings:
         validate.number("max_turn_deg", self.max_turn_deg, 0, 180, low_open=True, unit="degrees")
         validate.positive("corner_radius", self.corner_radius, "m")
         validate.positive("distance_unit", self.distance_unit, "m")
+        validate.choice("reward_distance", self.reward_distance, REWARD_DISTANCES)
+        if self.collision_sign not in (1.0, -1.0) or isinstance(self.collision_sign, bool):
+            raise ValueError(f"collision_sign must be 1.0 (as printed) or -1.0 (a penalty), "
+                             f"got {self.collision_sign!r}")
         validate.number("new_configuration_rate", self.new_configuration_rate, 0, 1)
         validate.integer("pool_size", self.pool_size, 1)
 
@@ -247,6 +288,15 @@ class TaskSettings:
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    @property
+    def distance_reading(self) -> str:
+        """The name of the reward distance reading in force (a key of
+        :data:`REWARD_DISTANCE_READINGS`), or ``"unit <distance_unit> m"`` for another unit."""
+        for name, fields in REWARD_DISTANCE_READINGS.items():
+            if all(getattr(self, k) == v for k, v in fields.items()):
+                return name
+        return f"unit {self.distance_unit:g} m"
 
     @classmethod
     def for_reading(cls, reading: str, **fields):

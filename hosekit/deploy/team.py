@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hosekit import linalg, validate
+from hosekit import validate
 from hosekit.deploy.base import HoseTaskEnv
 from hosekit.deploy.rewards import team_reward, team_spacing_ratio
 from hosekit.deploy.settings import N_MOVES, TEAM_ACTION_STEPS, TEAM_ACTIONS, TeamConfig
@@ -220,11 +220,16 @@ class HoseTeamEnv(HoseTaskEnv):
     def reward(self, outcome: str) -> float:
         """The team's reward for reaching the current configuration with ``outcome``."""
         cfg = self.config
-        distance = linalg.norm(self.robots[0] - self.goal) / cfg.distance_unit
-        spacing = team_spacing_ratio(self.robots) if self.n_robots >= 2 else math.inf
+        distance = self.reward_distance(self.robots[0], self.goal)
+        if self.n_robots < 2:
+            spacing = math.inf
+        elif cfg.reward_distance == "cell_centres":  # g between the robots' cells
+            spacing = team_spacing_ratio([self.cell_center(self.cell(p)) for p in self.robots])
+        else:
+            spacing = team_spacing_ratio(self.robots)
         flags = sum(bin(v).count("1") for v in self.variables["V"])
         return team_reward(cfg.reward_code, outcome, distance, self.variables["i"],
-                           self.variables["c"], spacing, flags)
+                           self.variables["c"], spacing, flags, cfg.collision_sign)
 
 
 __all__ = ["HoseTeamEnv", "StateCapacityError", "StateIndex", "TabularIndex", "restore_row"]
