@@ -130,3 +130,37 @@ def test_thesis_reading_random_episodes_record_no_strain_failure():
             if terminated or truncated:
                 break
     assert refused > 0  # the rule was exercised: the middle robot's moves meet the cap
+
+
+@pytest.fixture(scope="module")
+def returns():
+    from hosekit.ch5.returns import reward_returns
+
+    return reward_returns().set_index(["task", "reward_code", "distance_reading",
+                                       "collision_sign"])
+
+
+def test_stalling_returns_by_hand(returns):
+    gamma = 0.9
+    # #10 pays 0 on S_I: stalling is worth 0, walking to the goal gamma^(moves - 1) >= 0.9^5
+    # (6 moves between opposite corner cells), so the goal is best from every state
+    ten = returns.loc[("single robot", 10, "metres", 1.0)]
+    assert ten.stall_return_max == 0.0 and ten.goal_return_min == pytest.approx(gamma**5)
+    assert ten.goal_optimal == 1.0
+    # #60 in metres pays 100 - d/2 on S_I, d from 0.5 m (neighbouring cells) to 1.5 sqrt(2) m
+    sixty = returns.loc[("single robot", 60, "metres", 1.0)]
+    assert sixty.inconclusive_max == pytest.approx(99.75)
+    assert sixty.inconclusive_min == pytest.approx(100 - 0.75 * math.sqrt(2))
+    assert sixty.stall_return_min >= sixty.inconclusive_min * (1 - gamma**10) / (1 - gamma) - 1e-9
+    assert sixty.stall_optimal == 1.0  # ten steps of ~99 beat one +100
+    # the team holds still with None: the stall return is the reward times the discount sum
+    team = returns.loc[("two robots", 210, "centimetres", 1.0)]
+    assert team.stall_return_max == pytest.approx(team.inconclusive_max * (1 - gamma**30)
+                                                  / (1 - gamma))
+    assert team.stall_unbounded_max == pytest.approx(team.inconclusive_max / (1 - gamma))
+    # o(V) as printed raises the reward by 5 per flag (8 flags: +40), as a penalty lowers it
+    minus = returns.loc[("two robots", 210, "centimetres", -1.0)]
+    assert team.inconclusive_max - minus.inconclusive_max == pytest.approx(40.0)
+    assert team.stall_optimal > minus.stall_optimal
+    for _, row in returns.iterrows():
+        assert row.goal_optimal + row.stall_optimal + row.fail_optimal == pytest.approx(1.0)

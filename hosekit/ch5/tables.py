@@ -179,7 +179,7 @@ def team_rows(two: pd.DataFrame, team: pd.DataFrame, rewards_05, team_sizes,
                                profile=profile)
 
     rate = _rate
-    rows = [row("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots", "almost 90 % (0.9)",
+    rows = [row("fig_5_20", FIG_5_20_BEST, "almost 90 % (0.9)",
                 rate(two, "success", algorithm="trq", reward_code=210, cell_size=0.5),
                 rate_bounds=True)]
     rows.append(row("fig_5_20", "share of (cell, algorithm) combinations where 210 is best",
@@ -211,6 +211,47 @@ def team_rows(two: pd.DataFrame, team: pd.DataFrame, rewards_05, team_sizes,
         rows.append(row("sec_5_9_team_size", f"distinct states visited, {n} robots, 0.2 m",
                         "not studied (future work)",
                         rate(team, "states_visited", n_robots=n)))
+    return rows
+
+
+FIG_5_20_BEST = "success, TRQ, reward 210, 0.5 m, two robots"
+"""The quantity of Fig. 5.20's headline replication row ("almost 90 %")."""
+
+
+def reading_label(distance_reading: str, collision_sign: float) -> str:
+    """How a replication row names a reading of reward 210: the distance and o(V)'s sign."""
+    return f"d in {distance_reading.replace('_', ' ')}, o(V) " + \
+        ("added as printed" if collision_sign > 0 else "subtracted")
+
+
+def reading_rows(runs: pd.DataFrame, profile: str) -> list[dict]:
+    """Fig. 5.20's headline row under every reading of reward 210 in ``runs`` (a frame of
+    :func:`hosekit.ch5.team.results_frame` with reading columns, TRQ 210 at 0.5 m): success
+    with its interval over seeds, the reading in the quantity."""
+    rows = []
+    for (distance, sign), group in runs.groupby(["distance_reading", "collision_sign"]):
+        mean, low, high = mean_ci(group.groupby("replicate")["success"].mean().to_numpy())
+        rows.append(replication_row("fig_5_20", f"{FIG_5_20_BEST}, "
+                                    f"{reading_label(distance, sign)}", "almost 90 % (0.9)",
+                                    mean, max(0.0, low), min(1.0, high), len(group), profile))
+    return rows
+
+
+def strain_rule_rows(runs: pd.DataFrame, profile: str) -> list[dict]:
+    """Fig. 5.20's headline row under each candidate strain rule in ``runs`` (the
+    ``strain_rule`` column of :func:`hosekit.ch5.team.results_frame`): success and the share of
+    episodes ending in a strain-cap failure."""
+    rows = []
+    for rule, group in runs.groupby("strain_rule"):
+        for column, thesis in (("success", "almost 90 % (0.9)"),
+                               ("fail_strain_cap", "no strain failure in S_F (§5.3)")):
+            values = group.groupby("replicate")[column].mean().to_numpy()
+            mean, low, high = mean_ci(values)
+            name = "success" if column == "success" else "strain-cap failure rate"
+            rows.append(replication_row("sec_5_9_strain_rule",
+                                        f"{name}, TRQ, reward 210, 0.5 m, two robots, {rule}",
+                                        thesis, mean, max(0.0, low), min(1.0, high),
+                                        len(values), profile))
     return rows
 
 

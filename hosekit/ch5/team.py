@@ -19,9 +19,11 @@ with confidence intervals over seeds (Student t; Wilson for a single seed), both
 
 from __future__ import annotations
 
+import math
 import time
 from collections import Counter
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import ClassVar
 
 import numpy as np
@@ -39,7 +41,7 @@ from hosekit.deploy.base import (
     STRAIN_CAP,
     STRAIN_REFUSED,
 )
-from hosekit.deploy.settings import TEAM_REWARD_CODES_ALL, TeamConfig
+from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
@@ -149,6 +151,89 @@ def sweep_configs(base: TeamRun, sizes: dict, label: str) -> list[TeamRun]:
                      for cell, key in ((0.5, "episodes_05"), (0.2, "episodes_02"))
                      if label == "physical"]  # the force limit is the physical reading's
     return list(dict.fromkeys(team_configs + configs + force_configs))
+
+
+READING_COLUMNS = ("distance_reading", "collision_sign", "strain_cap_fails", "max_strain",
+                   "length")
+"""Run fields that tell the reading variants of :func:`reading_configs` and
+:func:`strain_rule_configs` apart (``length``: the hose's rest length, m)."""
+
+REWARD_210_READINGS = tuple((distance, sign) for distance in REWARD_DISTANCE_READINGS
+                            for sign in (1.0, -1.0))
+"""Every declared reading of reward system 210: the distance reading
+(:data:`~hosekit.deploy.settings.REWARD_DISTANCE_READINGS`) and the sign of o(V)."""
+
+STRAIN_RULES = {
+    "refused, episode goes on": {},
+    "refused, episode fails": {"strain_cap_fails": True},
+    "no strain cap": {"max_strain": math.inf},
+    "1.5 m hose, cap fails": {"strain_cap_fails": True, "length": 1.5},
+}
+"""Candidate rules of the thesis reading for a move the hose cannot follow, as changes of the
+thesis reading's run: the rule it keeps (a refused move spends the step), the strain cap as a
+failure (the physical reading's rule), no cap at all (the solver's own limits then decide), and
+a hose long enough that no Algorithm 5.1 move reaches the cap (1.5 m: an unstated value)."""
+
+
+def reading_configs(base: TeamRun, sizes: dict) -> list[TeamRun]:
+    """TRQ-learning with reward system 210 at 0.5 m (Fig. 5.20's best run) under every
+    reading of :data:`REWARD_210_READINGS` other than ``base``'s own (which the main sweep
+    runs)."""
+    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
+                       algorithm="trq")
+    configs = [run.replace(collision_sign=sign, **REWARD_DISTANCE_READINGS[distance])
+               for distance, sign in REWARD_210_READINGS]
+    return [c for c in configs if c != run]
+
+
+def strain_rule_configs(base: TeamRun, sizes: dict) -> list[TeamRun]:
+    """Fig. 5.20's best run (TRQ, 210, 0.5 m) under each :data:`STRAIN_RULES` candidate but
+    ``base``'s own rule (the first, which the main sweep runs)."""
+    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
+                       algorithm="trq")
+    return [run.replace(**changes) for name, changes in STRAIN_RULES.items() if changes]
+
+
+def variant_runs(main_sweep, variant_sweep, base: TeamRun, sizes: dict) -> pd.DataFrame:
+    """The runs of Fig. 5.20's best configuration under every reading and strain rule: the
+    variant sweep's (:func:`reading_configs`, :func:`strain_rule_configs`) and the main sweep's
+    own run of it, with :data:`READING_COLUMNS` and ``strain_rule``."""
+    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
+                       algorithm="trq")
+    own = [(job, result) for job, result in main_sweep.done() if job.config == run]
+    frames = [results_frame(SimpleNamespace(done=lambda: own), reading_columns=True),
+              results_frame(variant_sweep, reading_columns=True)]
+    return pd.concat(frames, ignore_index=True)
+
+
+VARIANT_COLUMNS = ("success", "failure", "inconclusive", "refused_episodes", "refused_moves",
+                   "fail_strain_cap", "fail_simulator_error", "fail_collision", "fail_robot_out",
+                   "policy_steps")
+"""Columns of the reading and strain-rule tables of Fig. 5.20's best run."""
+
+
+def reading_summary(variants: pd.DataFrame) -> pd.DataFrame:
+    """Fig. 5.20's best run per reading of reward 210 (under the base run's strain rule)."""
+    rule = variants["strain_rule"].iloc[0]
+    chosen = variants[variants["strain_rule"] == rule]
+    return summarise(chosen, ["distance_reading", "collision_sign"], columns=VARIANT_COLUMNS)
+
+
+def strain_rule_summary(variants: pd.DataFrame, distance_reading: str = "centimetres",
+                        collision_sign: float = 1.0) -> pd.DataFrame:
+    """Fig. 5.20's best run per candidate strain rule (at one reading of reward 210)."""
+    chosen = variants[(variants["distance_reading"] == distance_reading)
+                      & (variants["collision_sign"] == collision_sign)]
+    return summarise(chosen, ["strain_rule"], columns=VARIANT_COLUMNS)
+
+
+def strain_rule_name(config: TeamRun) -> str:
+    """The :data:`STRAIN_RULES` name of a run's rule (``"other"`` for none of them)."""
+    for name, changes in reversed(STRAIN_RULES.items()):
+        if all(getattr(config, k) == v for k, v in changes.items()) and (
+                changes or config.strain_cap_fails is False):
+            return name
+    return "other"
 
 
 def feasibility_cases(base: TeamRun, sizes: dict, label: str) -> list[tuple]:
@@ -331,12 +416,18 @@ def length_study(task: TeamConfig, lengths, cells, n_configurations: int,
 
 CONFIG_COLUMNS = ("n_robots", "cell_size", "reward_code", "algorithm", "n_episodes",
                   "robot_max_force")
-RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked")
+RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked", "refused_episodes")
 
 
-def results_frame(sweep) -> pd.DataFrame:
-    """One row per finished job of a sweep of :func:`train_and_test`."""
-    return protocol.results_frame(sweep, CONFIG_COLUMNS)
+def results_frame(sweep, reading_columns: bool = False) -> pd.DataFrame:
+    """One row per finished job of a sweep of :func:`train_and_test`; with ``reading_columns``
+    also the fields of :data:`READING_COLUMNS` and the strain rule's name (``strain_rule``)."""
+    if not reading_columns:
+        return protocol.results_frame(sweep, CONFIG_COLUMNS)
+    frame = protocol.results_frame(sweep, CONFIG_COLUMNS + READING_COLUMNS)
+    frame.insert(len(CONFIG_COLUMNS) + len(READING_COLUMNS), "strain_rule",
+                 [strain_rule_name(job.config) for job, _ in sweep.done()])
+    return frame
 
 
 def summarise(frame: pd.DataFrame, by, columns=RATE_COLUMNS,

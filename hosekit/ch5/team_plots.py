@@ -173,4 +173,41 @@ def team_size_figure(summary):
     return fig, axes
 
 
-__all__ = ["draw_frame", "episode_figure", "episode_frames", "rate_bars", "team_size_figure"]
+
+
+OUTCOME_COLOURS = {"success": "#2b8a3e", "failure": "#c92a2a", "inconclusive": "#adb5bd"}
+
+
+def outcome_split_figure(panels):
+    """Stacked horizontal bars of the success, failure and inconclusive rates (percent, means
+    over seeds) of each row of each ``(title, summary, label column)`` panel, with the success
+    interval as an error bar; for the readings of reward 210 and the strain rules."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8.5, 1.2 + sum(0.42 * len(s) + 0.6
+                                                                       for _, s, _ in panels)),
+                             gridspec_kw={"height_ratios": [len(s) for _, s, _ in panels]},
+                             squeeze=False)
+    for ax, (title, summary, labels) in zip(axes[:, 0], panels, strict=True):
+        y = np.arange(len(summary))
+        left = np.zeros(len(summary))
+        for rate, colour in OUTCOME_COLOURS.items():
+            values = summary[rate].to_numpy() * 100
+            ax.barh(y, values, left=left, color=colour, label=rate, height=0.7)
+            if rate == "success":
+                error = np.vstack([values - summary["success_low"].to_numpy() * 100,
+                                   summary["success_high"].to_numpy() * 100 - values])
+                ax.errorbar(values, y, xerr=np.clip(error, 0, None), fmt="none", color="k",
+                            capsize=2, lw=0.8)
+            left += values
+        ax.set_yticks(y, list(labels))
+        ax.invert_yaxis()
+        ax.set_xlim(0, 100)
+        ax.set_title(title, fontsize=10)
+    axes[-1, 0].set_xlabel("share of validation episodes (%)")
+    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=3, fontsize=8,
+                      frameon=False)
+    fig.tight_layout()
+    return fig, axes
+
+
+__all__ = ["draw_frame", "episode_figure", "episode_frames", "outcome_split_figure", "rate_bars",
+           "team_size_figure"]
