@@ -50,6 +50,7 @@ from hosekit.ch5.protocol import (  # noqa: F401 (re-exported for the notebooks)
     tag_rows,
 )
 from hosekit.deploy.env import HoseDeployEnv
+from hosekit.deploy.rewards import DISTANCE_FREE
 from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
@@ -480,6 +481,35 @@ def sweep_configs(size: StudySize, base: DeployRun | None = None) -> list[Deploy
                                     n_curve_tests=size.sweep_curve_tests,
                                     n_validation=size.sweep_validation, mismatch_samples=0))
     return configs
+
+
+def cell_reading_configs(size: StudySize, base: DeployRun | None = None) -> list[DeployRun]:
+    """The reward sweep's runs whose reward depends on the distance (all but 10, 20 and 50)
+    with d read in cells (``reward_distance="cells"``, §5.6's discrete coordinates). The
+    distance-free systems pay the same under every reading: their runs are the sweep's own."""
+    return [config.replace(reward_distance="cells") for config in sweep_configs(size, base)
+            if config.reward_code not in DISTANCE_FREE]
+
+
+def reading_ranks(sweep_runs: pd.DataFrame, cell_runs: pd.DataFrame) -> pd.DataFrame:
+    """The reward sweep's findings under the centimetres reading (``sweep_runs``) and the
+    cells reading (``cell_runs`` with the distance-free systems of ``sweep_runs``): per reward
+    system, the mean validation success and the mean rank (1 = best of the systems in each
+    state model, cell size and seed; :func:`reward_ranks`) with intervals over seeds."""
+    cells = pd.concat([sweep_runs[sweep_runs["reward_code"].isin(DISTANCE_FREE)], cell_runs],
+                      ignore_index=True)
+    rows = []
+    for reading, frame in (("centimetres", sweep_runs), ("cells", cells)):
+        ranks = reward_ranks(frame)
+        for code in sorted(frame["reward_code"].unique()):
+            success = frame[frame["reward_code"] == code].groupby("replicate")["success"].mean()
+            mean, low, high = mean_ci(success.to_numpy())
+            rank, rank_low, rank_high = mean_ci(mean_rank_by_seed(ranks, code))
+            rows.append({"distance_reading": reading, "reward_code": int(code),
+                         "success": mean, "success_low": low, "success_high": high,
+                         "mean_rank": rank, "mean_rank_low": rank_low,
+                         "mean_rank_high": rank_high})
+    return pd.DataFrame(rows)
 
 
 DIAGNOSTIC_ALPHA = 0.1
