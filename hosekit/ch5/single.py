@@ -504,6 +504,7 @@ def reading_ranks(sweep_runs: pd.DataFrame, cell_runs: pd.DataFrame) -> pd.DataF
         for code in sorted(frame["reward_code"].unique()):
             success = frame[frame["reward_code"] == code].groupby("replicate")["success"].mean()
             mean, low, high = mean_ci(success.to_numpy())
+            low, high = max(0.0, low), min(1.0, high)  # a rate's interval, clipped
             rank, rank_low, rank_high = mean_ci(mean_rank_by_seed(ranks, code))
             rows.append({"distance_reading": reading, "reward_code": int(code),
                          "success": mean, "success_low": low, "success_high": high,
