@@ -405,6 +405,9 @@ class StudySize:
     """Independent runs (seeds) of every force-and-stiffness configuration (our choice)."""
     n_ceiling: int = 400
     """Fresh configurations searched by the ceiling planner per reading and cell size."""
+    tabular_samples: int = 10_000
+    """Random episodes the tabular ceiling's empirical MDP is counted from, per state model
+    (:mod:`hosekit.deploy.tabular_ceiling`; our choice: within about 3 points of 40,000)."""
 
     @property
     def n_diagnostic_seeds(self) -> int:
@@ -425,7 +428,7 @@ STUDY_SIZES = {
                        sweep_curve_tests=2, n_validation=10, sweep_validation=5, n_seeds=2,
                        table_seeds=2,
                        models_coarse=("X0", "X1"), models_fine=("X0",), rewards_fine=(10,),
-                       sensitivity_seeds=2, n_ceiling=3),
+                       sensitivity_seeds=2, n_ceiling=3, tabular_samples=30),
     "quick": StudySize(table_episodes=8000, sweep_episodes=600, test_every=1000,
                        n_curve_tests=100, sweep_curve_tests=0, n_validation=1000,
                        sweep_validation=100, n_seeds=3, table_seeds=5,
@@ -437,7 +440,7 @@ STUDY_SIZES = {
                       sweep_curve_tests=100, n_validation=1000, sweep_validation=100, n_seeds=5,
                       table_seeds=5, models_coarse=("X0", "Xc", "XP", "X1", "X2"),
                       models_fine=("X0", "Xc"),
-                      rewards_fine=REWARD_CODES, n_ceiling=1000),
+                      rewards_fine=REWARD_CODES, n_ceiling=1000, tabular_samples=40_000),
 }
 """Run sizes of the chapter 5 notebook per profile (``full`` is the thesis's scale)."""
 

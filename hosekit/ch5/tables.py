@@ -364,3 +364,54 @@ def thesis_scale_table(data_dir) -> pd.DataFrame | None:
                "failure", "inconclusive", "train_time_s", "thesis_time_s", "n_validation",
                "solver"]
     return frame[[c for c in columns if c in frame.columns]]
+
+
+def tabular_ceiling_table(sweep) -> pd.DataFrame:
+    """One row per tabular-ceiling job (:func:`hosekit.deploy.tabular_ceiling.tabular_ceiling_job`):
+    the task, the tested success of the empirical MDP's greedy policy (time-indexed and
+    stationary) with Wilson intervals, its DP value and the aliasing share."""
+    from hosekit.stats import wilson_interval
+
+    rows = []
+    for job, result in sweep.done():
+        task = job.config.task
+        n = result["n_test"]
+        row = {"state_model": getattr(task, "state_model", "team"), "n_robots": task.n_robots,
+               "cell_size": task.cell_size, "reward_code": task.reward_code,
+               "sample_episodes": result["sample_episodes"], "n_test": n}
+        for prefix in ("", "stationary_"):
+            for rate in ("success", "failure", "inconclusive"):
+                row[prefix + rate] = result[prefix + rate]
+            row[f"{prefix}success_low"], row[f"{prefix}success_high"] = wilson_interval(
+                round(result[prefix + "success"] * n), n)
+        row.update({key: result[key] for key in ("estimate", "pairs", "states",
+                                                   "aliased_share", "aliased_pairs_compared",
+                                                   "unknown_decisions", "sample_time_s")})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def tabular_ceiling_rows(table: pd.DataFrame, items: dict, profile: str) -> list[dict]:
+    """Replication rows of the tabular ceiling estimate: for each row of ``table`` whose
+    ``state_model`` is a key of ``items`` (its replication item, e.g. ``"Table 5.3 (X0,
+    Q-learning)"``), the tested success of the time-indexed and of the stationary policy and
+    the share of aliased (state, action) pairs (ours: the thesis estimates no ceiling)."""
+    rows = []
+    for _, row in table.iterrows():
+        item = items.get(row.state_model)
+        if item is None:
+            continue
+        where = f"{row.cell_size:g} m" + ("" if row.n_robots == 1 else ", two robots")
+        rows.append(replication_row(item, f"tabular ceiling estimate: success of the empirical "
+                                    f"MDP's policy over X, steps-to-go indexed, {where} (%)",
+                                    "not measured", 100 * row.success, 100 * row.success_low,
+                                    100 * row.success_high, 1, profile))
+        rows.append(replication_row(item, f"tabular ceiling estimate: success of its stationary "
+                                    f"policy over X (a Q-table's kind), {where} (%)",
+                                    "not measured", 100 * row.stationary_success,
+                                    100 * row.stationary_success_low,
+                                    100 * row.stationary_success_high, 1, profile))
+        rows.append(replication_row(item, f"aliased (state, action) pairs of X (tabular ceiling "
+                                    f"sample), {where} (%)", "not measured",
+                                    100 * row.aliased_share, n_seeds=1, profile=profile))
+    return rows

@@ -105,22 +105,23 @@ TEAM_SIZES = {  # our choice: run sizes per profile ("full" is the thesis's brea
     "smoke": {"rewards_05": [210, 220], "rewards_02": [210], "episodes_05": 60,
               "episodes_02": 30, "validation": 10, "seeds": 2, "team_sizes": [2, 3],
               "capacity": 20_000, "feasibility": 5, "lengths": [1.0, 1.5],
-              "ceiling_05": 5, "ceiling_02": 3, "ceiling_nodes": 500},
+              "ceiling_05": 5, "ceiling_02": 3, "ceiling_nodes": 500, "tabular_samples": 30},
     "quick": {"rewards_05": [10, 30, 200, 210, 220], "rewards_02": [30, 210],
               "episodes_05": 2000, "episodes_02": 1000, "validation": 100, "seeds": 3,
               "team_sizes": [2, 3, 4], "capacity": 200_000, "feasibility": 100,
               "lengths": [1.0, 1.5, 2.0], "ceiling_05": 200, "ceiling_02": 50,
-              "ceiling_nodes": 2000},
+              "ceiling_nodes": 2000, "tabular_samples": 20_000},
     "full": {"rewards_05": list(TEAM_REWARD_CODES_ALL), "rewards_02": list(TEAM_REWARD_CODES_ALL),
              "episodes_05": 1_000_000, "episodes_02": 1_000_000, "validation": 1000,
              "seeds": 10, "team_sizes": [2, 3, 4], "capacity": 2_000_000,
              "feasibility": 1000, "lengths": [1.0, 1.5, 2.0], "ceiling_05": 1000,
-             "ceiling_02": 400, "ceiling_nodes": 20_000},
+             "ceiling_02": 400, "ceiling_nodes": 20_000, "tabular_samples": 120_000},
 }
 """Run sizes of ``notebooks/ch5_two_robots.ipynb`` per profile: reward systems at 0.5 m and
 0.2 m cells, training episodes at each, validation episodes, seeds, team sizes, Q-table rows,
 configurations of the move-feasibility study, hose lengths, ceiling configurations per cell
-size and the ceiling planner's node budget."""
+size, the ceiling planner's node budget, and the random episodes of the tabular ceiling
+estimate at 0.5 m (:mod:`hosekit.deploy.tabular_ceiling`)."""
 
 TEAM_ALGORITHMS = ("q_learning", "trq")
 """The algorithms the two-robot study compares (thesis §5.9)."""

@@ -209,5 +209,35 @@ def outcome_split_figure(panels):
     return fig, axes
 
 
-__all__ = ["draw_frame", "episode_figure", "episode_frames", "outcome_split_figure", "rate_bars",
-           "team_size_figure"]
+
+def long_curve_figure(curves):
+    """Success (percent) on the fixed test configurations against training episodes (log
+    scale) of the long two-robot runs (:mod:`hosekit.ch5.team_scale`): one colour per reward
+    and reading, a thin line per seed and the mean over seeds in bold."""
+    from hosekit.ch5.tables import reading_label
+
+    fig, ax = plt.subplots(figsize=(8.0, 4.6))
+    keys = ["reward_code", "distance_reading", "collision_sign"]
+    for k, (key, group) in enumerate(curves.groupby(keys, sort=True)):
+        code, distance, sign = key
+        colour = f"C{k}"
+        for _, seed_curve in group.groupby("seed"):
+            ax.plot(seed_curve["episodes"], 100 * seed_curve["success"], color=colour, lw=0.6,
+                    alpha=0.45)
+        mean = group.groupby("episodes")["success"].mean()
+        label = f"#{code}" + ("" if code < 200 else f", {reading_label(distance, sign)}")
+        seeds = group["seed"].nunique()
+        ax.plot(mean.index, 100 * mean.to_numpy(), color=colour, lw=2,
+                label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
+    ax.set_xscale("log")
+    ax.set_xlabel("training episodes")
+    ax.set_ylabel("success on 200 fixed test configurations (%)")
+    ax.set_title("TRQ-learning, two robots, 0.5 m, thesis reading: success against training")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig, ax
+
+
+__all__ = ["draw_frame", "episode_figure", "episode_frames", "long_curve_figure",
+           "outcome_split_figure", "rate_bars", "team_size_figure"]

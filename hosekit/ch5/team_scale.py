@@ -151,6 +151,30 @@ def long_table(data_dir) -> pd.DataFrame | None:
     return pd.DataFrame(rows)
 
 
+def record_replication(data_dir) -> list[dict]:
+    """Replication rows (profile ``full``, thesis reading in the quantity) of the long runs in
+    ``data_dir/ch5_two_robots_long.csv``, written to ``data_dir/replication.csv``."""
+    from hosekit.ch5.protocol import tag_rows
+    from hosekit.ch5.tables import FIG_5_20_BEST, reading_label
+    from hosekit.report import replication_row, update_replication
+
+    table = long_table(data_dir)
+    if table is None:
+        return []
+    rows = []
+    for _, run in table.iterrows():
+        what = FIG_5_20_BEST if run.reward_code == 210 else \
+            FIG_5_20_BEST.replace("reward 210", f"reward {run.reward_code}")
+        if run.reward_code >= 200:
+            what += f", {reading_label(run.distance_reading, run.collision_sign)}"
+        part = [replication_row("fig_5_20", f"{what}, after {run.episodes:,} episodes",
+                                "almost 90 % (0.9)", run.success, run.success_low,
+                                run.success_high, run.n_seeds, "full")]
+        rows += tag_rows(part, run.reading)
+    update_replication(rows, data_dir)
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hosekit.ch5.team_scale",
                                      description=__doc__.split("\n\n")[0])
@@ -189,13 +213,14 @@ def main(argv=None) -> int:
     _append(args.data / "ch5_two_robots_long.csv", pd.DataFrame([row]), list(keys))
     _append(args.data / "ch5_two_robots_long_curves.csv", result["curve"].assign(**keys),
             list(keys))
+    record_replication(args.data)
     print(f"TRQ #{args.reward} ({args.distance}, o(V) sign {args.sign:+g}, {args.reading}) seed "
           f"{args.seed}: success {result['success']:.3f} after {result['episodes']:,} episodes, "
           f"{result['train_time_s']:.0f} s of training ({time.perf_counter() - tic:.0f} s)")
     return 0
 
 
-__all__ = ["curve_points", "long_table", "run_long"]
+__all__ = ["curve_points", "long_table", "record_replication", "run_long"]
 
 if __name__ == "__main__":
     sys.exit(main())
