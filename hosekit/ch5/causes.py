@@ -516,6 +516,74 @@ def causes_table(data_dir=REPO_ROOT / "data", reading: str = "thesis") -> pd.Dat
     return pd.read_csv(path) if path.exists() else None
 
 
+THESIS_SCALE_TABLE = "ch5_inconclusive_causes_thesis_scale"
+"""Table of :func:`thesis_scale_causes` (profile ``full``)."""
+
+
+def thesis_scale_causes(state_model: str = "X2", seed: int = 0, *, n_validation: int = 1000,
+                        n_episodes: int = 0, checkpoint_dir=None, data_dir=REPO_ROOT / "data",
+                        progress: bool = True) -> pd.DataFrame:
+    """The test-time counterfactuals (:data:`TEST_RULES`) of one Table 5.3 row at the thesis's
+    training length (thesis reading): train as ``python -m hosekit.ch5.thesis_scale`` does (the
+    same run, seed and checkpoint, so an existing checkpoint is reused and an interrupted run
+    resumes), then test the trained agent on the same ``n_validation`` fresh configurations as
+    that run's validation under each rule. ``first_max`` reproduces the thesis-scale run's own
+    validation. ``n_episodes`` other than 0 trains that many episodes instead. Writes
+    ``<data_dir>/ch5_inconclusive_causes_thesis_scale.csv`` (rows of other models and seeds
+    kept) and returns this run's rows."""
+    import pickle
+
+    from hosekit.agents import TabularAgent
+    from hosekit.ch5 import thesis_scale
+    from hosekit.report import write_table
+    from hosekit.stats import wilson_interval
+
+    validate.choice("state_model", state_model, sorted(single.THESIS_TABLE_5_3))
+    validate.integer("seed", seed, 0)
+    algorithm = single.THESIS_TABLE_5_3[state_model]["algorithm"]
+    config = single.DeployRun.for_reading("thesis", state_model=state_model,
+                                          algorithm=algorithm,
+                                          n_episodes=n_episodes or
+                                          thesis_scale.thesis_episodes(state_model),
+                                          n_validation=n_validation)
+    folder = Path(checkpoint_dir or thesis_scale.CHECKPOINT_DIR)
+    thesis_scale.run_at_scale(config, seed, checkpoint_dir=folder, progress=progress)
+    name = thesis_scale.checkpoint_name(config, seed)
+    agent_path, env_path = thesis_scale._paths(folder, name)
+    agent = TabularAgent.load(agent_path)
+    with open(env_path, "rb") as handle:
+        representatives = pickle.load(handle)["representatives"]
+    known = np.zeros(config.task.n_states, dtype=bool)
+    known[list(representatives)] = True
+    validation_seed = np.random.SeedSequence(seed).spawn(3)[2]  # run_at_scale's validation
+    draws = np.random.SeedSequence([seed, 1]).spawn(len(TEST_RULES))
+    env = HoseDeployEnv(config.task, hose_params=config.hose)
+    thesis = single.THESIS_TABLE_5_3[state_model]
+    rows = []
+    for rule, draw in zip(TEST_RULES, draws, strict=True):
+        policy = GreedyPolicy(agent.q, rule, known, np.random.default_rng(draw))
+        counts = greedy_test(env, policy, n_validation, validation_seed)
+        row = {"state_model": state_model, "algorithm": algorithm, "seed": seed,
+               "episodes": agent.counters.episodes, "rule": rule, "n_validation": n_validation}
+        for rate, key in (("success", "goal"), ("failure", "failure"),
+                          ("inconclusive", "inconclusive")):
+            row[rate] = counts[key] / n_validation
+            row[f"{rate}_low"], row[f"{rate}_high"] = wilson_interval(counts[key], n_validation)
+            row[f"thesis_{rate}"] = thesis[rate]
+        row["tied_step_share"] = _share(counts["tied_steps"], counts["steps"])
+        row["revisit_share"] = _share(counts["revisits"], counts["inconclusive"])
+        row["profile"] = "full"
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    path = Path(data_dir) / f"{THESIS_SCALE_TABLE}.csv"
+    if path.exists():
+        old = pd.read_csv(path)
+        old = old[~((old["state_model"] == state_model) & (old["seed"] == seed))]
+        table = pd.concat([old, table], ignore_index=True)
+    write_table(table, THESIS_SCALE_TABLE, data_dir)
+    return table[(table["state_model"] == state_model) & (table["seed"] == seed)]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hosekit.ch5.causes",
                                      description=__doc__.split("\n\n")[0])
@@ -530,8 +598,16 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="root seed (the notebook's seed)")
     parser.add_argument("--cache", type=Path, default=None,
                         help="sweep cache folder (default build/cache or $HOSEKIT_CACHE)")
+    parser.add_argument("--thesis-scale", default="", choices=["", "X0", "X1", "X2"],
+                        help="instead: the test-time rules on this Table 5.3 row trained at the "
+                             "thesis's length (resumable, thesis reading)")
     args = parser.parse_args(argv)
     tic = time.perf_counter()
+    if args.thesis_scale:
+        table = thesis_scale_causes(args.thesis_scale, args.seed, data_dir=args.data)
+        print(table.round(4).to_string(index=False))
+        print(f"written to {args.data}; {time.perf_counter() - tic:.0f} s")
+        return 0
     table = run_causes(args.profile, args.seeds, reading=args.reading, root_seed=args.seed,
                        workers=args.workers, cache_dir=args.cache, data_dir=args.data)
     shown = ["state_model", "algorithm", "counterfactual", "success", "failure", "inconclusive",

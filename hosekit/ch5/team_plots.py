@@ -203,9 +203,10 @@ def outcome_split_figure(panels):
         ax.set_xlim(0, 100)
         ax.set_title(title, fontsize=10)
     axes[-1, 0].set_xlabel("share of validation episodes (%)")
-    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=3, fontsize=8,
-                      frameon=False)
-    fig.tight_layout()
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    top = 1 - 0.45 / fig.get_figheight()  # room for one legend row, inches
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, top))
     return fig, axes
 
 

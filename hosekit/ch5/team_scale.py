@@ -175,6 +175,27 @@ def record_replication(data_dir) -> list[dict]:
     return rows
 
 
+def _tabular_ceiling(args) -> int:
+    """The ``--tabular-ceiling`` command: one estimate at the full profile's size."""
+    from hosekit.ch5.tables import tabular_ceiling_table
+    from hosekit.deploy.settings import TeamConfig
+    from hosekit.deploy.tabular_ceiling import TabularCeilingRun, tabular_ceiling_job
+    from hosekit.report import write_table
+    from hosekit.sweeps import jobs, run_sweep
+
+    config = TabularCeilingRun(task=TeamConfig.for_reading(args.reading, reward_code=10,
+                                                           cell_size=args.cell_size),
+                               n_sample_episodes=args.tabular_ceiling, n_test=args.validation)
+    sweep = run_sweep(jobs(tabular_ceiling_job, [config]), root_seed=args.seed,
+                      executor="serial", progress=False)
+    sweep.raise_if_failed()
+    table = tabular_ceiling_table(sweep).assign(reading=args.reading, profile="full")
+    write_table(table, "ch5_two_robots_tabular_ceiling_full", args.data)
+    print(table[["sample_episodes", "success", "stationary_success", "estimate",
+                 "aliased_share"]].to_string(index=False))
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hosekit.ch5.team_scale",
                                      description=__doc__.split("\n\n")[0])
@@ -190,7 +211,13 @@ def main(argv=None) -> int:
     parser.add_argument("--capacity", type=int, default=2_000_000)
     parser.add_argument("--data", type=Path, default=REPO_ROOT / "data")
     parser.add_argument("--checkpoints", type=Path, default=CHECKPOINT_DIR)
+    parser.add_argument("--tabular-ceiling", type=int, default=0, metavar="SAMPLES",
+                        help="instead: the tabular ceiling estimate of the two-robot task from "
+                             "SAMPLES random episodes (written to "
+                             "ch5_two_robots_tabular_ceiling_full.csv)")
     args = parser.parse_args(argv)
+    if args.tabular_ceiling:
+        return _tabular_ceiling(args)
     config = TeamRun.for_reading(args.reading, reward_code=args.reward,
                                  cell_size=args.cell_size, algorithm="trq",
                                  n_episodes=args.episodes, n_validation=args.validation,
