@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env
 import hosekit  # noqa: F401  (registers the environment)
 from hosekit.deploy import HoseDeployEnv, TaskConfig
 from hosekit.deploy import rewards as rw
-from hosekit.deploy.base import FORCE_LIMIT, SELF_CROSSING, STRAIN_CAP
+from hosekit.deploy.base import FORCE_LIMIT, REFUSED, SELF_CROSSING, STRAIN_CAP
 from hosekit.deploy.initial import random_polyline
 from hosekit.geometry import self_intersects
 
@@ -217,8 +217,10 @@ def test_a_strain_cap_refusal_is_not_reported_as_a_force_limit():
                                                   robot_max_force=force)
         assert terminated and info["reason"] == STRAIN_CAP
         assert np.array_equal(env.robot, before)
-    _, _, terminated, info = _one_move("thesis", 0.4, [(0, 0), tip], 2)
+    env, before, terminated, info = _one_move("thesis", 0.4, [(0, 0), tip], 2)
     assert not terminated and info["outcome"] == "inconclusive"
+    assert info["reason"] not in REFUSED  # executed: the hose stretches by 25 % < 0.9
+    assert env.robot[0] == pytest.approx(before[0] + 0.4)
 
 
 def test_self_crossing_is_a_failure_unless_switched_off():

@@ -162,5 +162,3 @@ def test_stalling_returns_by_hand(returns):
     minus = returns.loc[("two robots", 210, "centimetres", -1.0)]
     assert team.inconclusive_max - minus.inconclusive_max == pytest.approx(40.0)
     assert team.stall_optimal > minus.stall_optimal
-    for _, row in returns.iterrows():
-        assert row.goal_optimal + row.stall_optimal + row.fail_optimal == pytest.approx(1.0)

@@ -22,7 +22,7 @@ import pandas as pd
 from hosekit import validate
 from hosekit.agents import AgentSettings
 from hosekit.deploy import TaskSettings
-from hosekit.deploy.base import STRAIN_REFUSED
+from hosekit.deploy.base import REFUSED
 from hosekit.deploy.settings import ComposedRun
 from hosekit.geds import HoseParams
 from hosekit.stats import mean_ci, rate_ci
@@ -137,7 +137,7 @@ def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed, known=None) 
                 unseen += 1
             state, _, terminated, truncated, info = env.step(int(policy[state]))
             steps += 1
-            episode_refused += info["reason"] == STRAIN_REFUSED
+            episode_refused += info["reason"] in REFUSED
             if terminated or truncated:
                 break
         counts[info["outcome"]] += 1

@@ -11,7 +11,8 @@ state of the 0.5 m grid:
 
 - **stall**: stay inconclusive until the step limit (the team holds still with None, §5.8; the
   single robot, which has no stay action, cycles between its cell and the best neighbouring
-  one), over the task's step limit and over an unbounded horizon;
+  one; under the thesis reading a move refused at the strain cap also holds still, which the
+  single robot never meets), over the task's step limit and over an unbounded horizon;
 - **goal**: walk the shortest lattice path to the goal cell (the team's lead robot moves every
   other step, the middle robot holding still between), the inconclusive rewards on the way
   and the goal reward at the end;

@@ -230,10 +230,13 @@ def reading_rows(runs: pd.DataFrame, profile: str) -> list[dict]:
     with its interval over seeds, the reading in the quantity."""
     rows = []
     for (distance, sign), group in runs.groupby(["distance_reading", "collision_sign"]):
+        if group["strain_rule"].nunique() > 1:
+            raise ValueError("runs must hold one strain rule per reading of reward 210")
         mean, low, high = mean_ci(group.groupby("replicate")["success"].mean().to_numpy())
         rows.append(replication_row("fig_5_20", f"{FIG_5_20_BEST}, "
                                     f"{reading_label(distance, sign)}", "almost 90 % (0.9)",
-                                    mean, max(0.0, low), min(1.0, high), len(group), profile))
+                                    mean, max(0.0, low), min(1.0, high),
+                                    group["replicate"].nunique(), profile))
     return rows
 
 

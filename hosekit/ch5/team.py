@@ -36,10 +36,10 @@ from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa
 from hosekit.deploy.base import (
     FORCE_LIMIT,
     HOSE_OUT,
+    REFUSED,
     SELF_CROSSING,
     SIMULATOR_ERROR,
     STRAIN_CAP,
-    STRAIN_REFUSED,
 )
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
@@ -173,15 +173,24 @@ STRAIN_RULES = {
 """Candidate rules of the thesis reading for a move the hose cannot follow, as changes of the
 thesis reading's run: the rule it keeps (a refused move spends the step), the strain cap as a
 failure (the physical reading's rule), no cap at all (the solver's own limits then decide), and
-a hose long enough that no Algorithm 5.1 move reaches the cap (1.5 m: an unstated value)."""
+a 1.5 m hose (an unstated value) whose moves from fresh Algorithm 5.1 configurations never
+reach the cap (the hose-length study; later in an episode some still do)."""
+
+RULE_FIELDS = ("strain_cap_fails", "max_strain", "length")
+"""The run fields a :data:`STRAIN_RULES` candidate changes."""
+
+
+def _best_run(base: TeamRun, sizes: dict) -> TeamRun:
+    """Fig. 5.20's best run (TRQ, #210, 0.5 m) at the profile's size, from ``base``."""
+    return base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
+                        algorithm="trq")
 
 
 def reading_configs(base: TeamRun, sizes: dict) -> list[TeamRun]:
     """TRQ-learning with reward system 210 at 0.5 m (Fig. 5.20's best run) under every
     reading of :data:`REWARD_210_READINGS` other than ``base``'s own (which the main sweep
     runs)."""
-    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
-                       algorithm="trq")
+    run = _best_run(base, sizes)
     configs = [run.replace(collision_sign=sign, **REWARD_DISTANCE_READINGS[distance])
                for distance, sign in REWARD_210_READINGS]
     return [c for c in configs if c != run]
@@ -189,9 +198,12 @@ def reading_configs(base: TeamRun, sizes: dict) -> list[TeamRun]:
 
 def strain_rule_configs(base: TeamRun, sizes: dict) -> list[TeamRun]:
     """Fig. 5.20's best run (TRQ, 210, 0.5 m) under each :data:`STRAIN_RULES` candidate but
-    ``base``'s own rule (the first, which the main sweep runs)."""
-    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
-                       algorithm="trq")
+    ``base``'s own rule (the first, which the main sweep runs); ``base`` must follow the thesis
+    reading (the candidates are changes of its rules)."""
+    if base.task.reading != "thesis":
+        raise ValueError(f"base must follow the thesis reading (the strain rules are its "
+                         f"candidates), got reading {base.task.reading!r}")
+    run = _best_run(base, sizes)
     return [run.replace(**changes) for name, changes in STRAIN_RULES.items() if changes]
 
 
@@ -199,11 +211,10 @@ def variant_runs(main_sweep, variant_sweep, base: TeamRun, sizes: dict) -> pd.Da
     """The runs of Fig. 5.20's best configuration under every reading and strain rule: the
     variant sweep's (:func:`reading_configs`, :func:`strain_rule_configs`) and the main sweep's
     own run of it, with :data:`READING_COLUMNS` and ``strain_rule``."""
-    run = base.replace(cell_size=0.5, n_episodes=sizes["episodes_05"], reward_code=210,
-                       algorithm="trq")
+    run = _best_run(base, sizes)
     own = [(job, result) for job, result in main_sweep.done() if job.config == run]
-    frames = [results_frame(SimpleNamespace(done=lambda: own), reading_columns=True),
-              results_frame(variant_sweep, reading_columns=True)]
+    frames = [results_frame(SimpleNamespace(done=lambda: own), reading_columns=True, base=run),
+              results_frame(variant_sweep, reading_columns=True, base=run)]
     return pd.concat(frames, ignore_index=True)
 
 
@@ -213,9 +224,10 @@ VARIANT_COLUMNS = ("success", "failure", "inconclusive", "refused_episodes", "re
 """Columns of the reading and strain-rule tables of Fig. 5.20's best run."""
 
 
-def reading_summary(variants: pd.DataFrame) -> pd.DataFrame:
-    """Fig. 5.20's best run per reading of reward 210 (under the base run's strain rule)."""
-    rule = variants["strain_rule"].iloc[0]
+def reading_summary(variants: pd.DataFrame, rule: str = next(iter(STRAIN_RULES))
+                    ) -> pd.DataFrame:
+    """Fig. 5.20's best run per reading of reward 210 under strain rule ``rule`` (default the
+    thesis reading's own)."""
     chosen = variants[variants["strain_rule"] == rule]
     return summarise(chosen, ["distance_reading", "collision_sign"], columns=VARIANT_COLUMNS)
 
@@ -228,11 +240,13 @@ def strain_rule_summary(variants: pd.DataFrame, distance_reading: str = "centime
     return summarise(chosen, ["strain_rule"], columns=VARIANT_COLUMNS)
 
 
-def strain_rule_name(config: TeamRun) -> str:
-    """The :data:`STRAIN_RULES` name of a run's rule (``"other"`` for none of them)."""
-    for name, changes in reversed(STRAIN_RULES.items()):
-        if all(getattr(config, k) == v for k, v in changes.items()) and (
-                changes or config.strain_cap_fails is False):
+def strain_rule_name(config: TeamRun, base: TeamRun) -> str:
+    """The :data:`STRAIN_RULES` name of ``config``'s rule: the candidate whose change of
+    ``base`` (a thesis-reading run) gives exactly ``config``'s :data:`RULE_FIELDS`; ``"other"``
+    for none of them."""
+    rules = tuple(getattr(config, k) for k in RULE_FIELDS)
+    for name, changes in STRAIN_RULES.items():
+        if rules == tuple(getattr(base.replace(**changes), k) for k in RULE_FIELDS):
             return name
     return "other"
 
@@ -352,7 +366,7 @@ def move_feasibility(config: TeamConfig, n_configurations: int, rng: np.random.G
                 env._load({**start, "turn": robot})
                 env._observe()
                 _, _, _, _, info = env.step(action)
-                if info["reason"] == STRAIN_REFUSED:  # refused, the episode going on
+                if info["reason"] in REFUSED:  # refused, the episode going on
                     kind = "strain_cap"
                 elif info["outcome"] != "failure":
                     kind = "executed"
@@ -420,14 +434,16 @@ CONFIG_COLUMNS = ("n_robots", "cell_size", "reward_code", "algorithm", "n_episod
 RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked", "refused_episodes")
 
 
-def results_frame(sweep, reading_columns: bool = False) -> pd.DataFrame:
+def results_frame(sweep, reading_columns: bool = False, base: TeamRun | None = None
+                  ) -> pd.DataFrame:
     """One row per finished job of a sweep of :func:`train_and_test`; with ``reading_columns``
-    also the fields of :data:`READING_COLUMNS` and the strain rule's name (``strain_rule``)."""
+    also the fields of :data:`READING_COLUMNS` and, given the thesis-reading run ``base`` the
+    strain rules change, the rule's name (``strain_rule``, :func:`strain_rule_name`)."""
     if not reading_columns:
         return protocol.results_frame(sweep, CONFIG_COLUMNS)
     frame = protocol.results_frame(sweep, CONFIG_COLUMNS + READING_COLUMNS)
-    frame.insert(len(CONFIG_COLUMNS) + len(READING_COLUMNS), "strain_rule",
-                 [strain_rule_name(job.config) for job, _ in sweep.done()])
+    if base is not None:
+        frame["strain_rule"] = [strain_rule_name(job.config, base) for job, _ in sweep.done()]
     return frame
 
 

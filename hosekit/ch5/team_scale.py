@@ -20,6 +20,7 @@ distance reading, o(V) sign and seed.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import pickle
 import sys
 import time
@@ -36,8 +37,9 @@ from hosekit.ch5.thesis_scale import CHECKPOINT_DIR, _append
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL
 from hosekit.deploy.team import restore_row
 from hosekit.stats import wilson_interval
+from hosekit.sweeps import canonical
 
-KEYS = ("reading", "reward_code", "distance_reading", "collision_sign", "seed")
+KEYS = ("reading", "cell_size", "reward_code", "distance_reading", "collision_sign", "seed")
 """Columns that identify a run in the tables."""
 
 
@@ -54,10 +56,13 @@ def curve_points(n_episodes: int, first: int = 1000) -> list[int]:
 
 
 def checkpoint_name(config: TeamRun, seed: int) -> str:
-    """Reading, reward, distance reading, o(V) sign, episodes and seed of a run."""
+    """The checkpoint name of a run: reading, cell size, reward, distance reading, o(V) sign,
+    episodes, seed, and a tag of every other field (the strain rule, the GEDS solver, the
+    Q-table's rows...), so that a run never resumes from another's checkpoint."""
     sign = "plus" if config.collision_sign > 0 else "minus"
-    return (f"team_{config.task.reading}_{config.reward_code}_{config.distance_reading}_{sign}"
-            f"_{config.n_episodes}_{seed}")
+    tag = hashlib.sha1(canonical(config).encode()).hexdigest()[:8]
+    return (f"team_{config.task.reading}_{config.cell_size:g}_{config.reward_code}_"
+            f"{config.distance_reading}_{sign}_{config.n_episodes}_{seed}_{tag}")
 
 
 def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
@@ -73,16 +78,16 @@ def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
     folder = Path(checkpoint_dir)
     folder.mkdir(parents=True, exist_ok=True)
     name = checkpoint_name(config, seed)
-    agent_path, state_path = folder / f"{name}.agent.npz", folder / f"{name}.env.pkl"
+    state_path = folder / f"{name}.env.pkl"
     train_seed, curve_seed, validation_seed = np.random.SeedSequence(seed).spawn(3)
     train_env, test_env = learning_envs(config)
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(train_seed))
     curve: list[dict] = []
-    if agent_path.exists() and state_path.exists():
-        agent = TabularAgent.load(agent_path)
+    if state_path.exists():  # the state file names the agent file saved with it
         with open(state_path, "rb") as handle:
             saved = pickle.load(handle)
+        agent = TabularAgent.load(folder / saved["agent"])
         task = train_env.unwrapped
         task.pool, task.representatives = saved["pool"], saved["representatives"]
         train_env.index._index, train_env.index._codes = saved["index"]
@@ -104,14 +109,20 @@ def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
                       "states_visited": len(train_env.index),
                       "env_steps": agent.counters.env_steps,
                       "wall_time_s": agent.counters.wall_time_s})
-        agent.save(agent_path)
+        # the agent under a name of its episode count first, then the state file that names
+        # it (atomically): a run stopped between the two resumes from the earlier pair
+        agent_file = f"{name}.{agent.counters.episodes}.agent.npz"
+        agent.save(folder / agent_file)
         task = train_env.unwrapped
         tmp = state_path.with_name(state_path.name + ".tmp")
         with open(tmp, "wb") as handle:
             pickle.dump({"pool": task.pool, "representatives": task.representatives,
                          "index": (train_env.index._index, train_env.index._codes),
-                         "curve": curve}, handle)
+                         "curve": curve, "agent": agent_file}, handle)
         tmp.replace(state_path)
+        for old in folder.glob(f"{name}.*.agent.npz"):
+            if old.name != agent_file:
+                old.unlink()
         bar.update(block)
     bar.close()
     n = config.n_validation
@@ -163,14 +174,32 @@ def record_replication(data_dir) -> list[dict]:
         return []
     rows = []
     for _, run in table.iterrows():
-        what = FIG_5_20_BEST if run.reward_code == 210 else \
-            FIG_5_20_BEST.replace("reward 210", f"reward {run.reward_code}")
+        what = FIG_5_20_BEST.replace("reward 210", f"reward {run.reward_code}").replace(
+            "0.5 m", f"{run.cell_size:g} m")
         if run.reward_code >= 200:
             what += f", {reading_label(run.distance_reading, run.collision_sign)}"
         part = [replication_row("fig_5_20", f"{what}, after {run.episodes:,} episodes",
                                 "almost 90 % (0.9)", run.success, run.success_low,
                                 run.success_high, run.n_seeds, "full")]
         rows += tag_rows(part, run.reading)
+    update_replication(rows, data_dir)
+    return rows
+
+
+def record_tabular_ceiling(data_dir) -> list[dict]:
+    """Replication rows (profile ``full``) of ``data_dir/ch5_two_robots_tabular_ceiling_full.csv``
+    (the ``--tabular-ceiling`` command's table), written to ``data_dir/replication.csv``."""
+    from hosekit.ch5.protocol import tag_rows
+    from hosekit.ch5.tables import tabular_ceiling_rows
+    from hosekit.report import update_replication
+
+    path = Path(data_dir) / "ch5_two_robots_tabular_ceiling_full.csv"
+    if not path.exists():
+        return []
+    table = pd.read_csv(path)
+    rows = []
+    for reading, part in table.groupby("reading"):
+        rows += tag_rows(tabular_ceiling_rows(part, {"team": "fig_5_20"}, "full"), reading)
     update_replication(rows, data_dir)
     return rows
 
@@ -191,6 +220,7 @@ def _tabular_ceiling(args) -> int:
     sweep.raise_if_failed()
     table = tabular_ceiling_table(sweep).assign(reading=args.reading, profile="full")
     write_table(table, "ch5_two_robots_tabular_ceiling_full", args.data)
+    record_tabular_ceiling(args.data)
     print(table[["sample_episodes", "success", "stationary_success", "estimate",
                  "aliased_share"]].to_string(index=False))
     return 0
@@ -225,9 +255,9 @@ def main(argv=None) -> int:
                                  **REWARD_DISTANCE_READINGS[args.distance])
     tic = time.perf_counter()
     result = run_long(config, args.seed, checkpoint_dir=args.checkpoints)
-    keys = {"reading": args.reading, "reward_code": args.reward,
+    keys = {"reading": args.reading, "cell_size": args.cell_size, "reward_code": args.reward,
             "distance_reading": args.distance, "collision_sign": args.sign, "seed": args.seed}
-    row = {**keys, "cell_size": args.cell_size, "algorithm": "trq",
+    row = {**keys, "algorithm": "trq",
            "episodes": result["episodes"], "train_time_s": result["train_time_s"],
            "env_steps": result["env_steps"], "cache_fraction": result["cache_fraction"],
            "states_visited": result["states_visited"], "n_validation": result["n_validation"],
@@ -247,7 +277,7 @@ def main(argv=None) -> int:
     return 0
 
 
-__all__ = ["curve_points", "long_table", "record_replication", "run_long"]
+__all__ = ["curve_points", "long_table", "record_replication", "record_tabular_ceiling", "run_long"]
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -34,6 +34,7 @@ from hosekit import validate
 from hosekit.agents import make_agent
 from hosekit.ch5.protocol import OUTCOMES, RATES, LearningRun, greedy_outcomes, summarise
 from hosekit.deploy import HoseDeployEnv, TaskConfig
+from hosekit.deploy.base import REFUSED
 from hosekit.deploy.settings import ComposedRun, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.geds import HoseParams
@@ -59,7 +60,10 @@ INFEASIBLE = "infeasible move"
 def outcome_class(outcome: str, reason: str) -> str:
     """The class of a step's outcome compared between models: ``"goal"``, ``"inconclusive"``,
     each failure reason of §5.3 as the task names it, and every refused move (force limit,
-    strain cap, out of reach, simulator error) as :data:`INFEASIBLE`."""
+    strain cap, out of reach, simulator error) as :data:`INFEASIBLE`, whether it fails the
+    episode or, under the thesis reading, the episode goes on after it."""
+    if reason in REFUSED:
+        return INFEASIBLE
     if outcome != "failure":
         return outcome
     if reason.startswith("infeasible") or reason.startswith("simulator error"):

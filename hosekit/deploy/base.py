@@ -56,9 +56,14 @@ OUT_OF_REACH = "infeasible move (target beyond the hose's reach)"
 """Failure reason of the simple model (``hose_model="simple"``): the robot's target lies
 farther from the source than the chain reaches (the simple model's only refusal)."""
 STRAIN_REFUSED = "move refused (hose strain above the solver's cap)"
-"""Reason of an inconclusive step whose move was refused at the strain cap (or, on the simple
-model, beyond the chain's reach) while ``strain_cap_fails`` is False (thesis reading): the
-robots and the hose stay where they were and the episode goes on."""
+"""Reason of an inconclusive step whose move was refused at the strain cap while
+``strain_cap_fails`` is False (thesis reading): the robots and the hose stay where they were
+and the episode goes on."""
+REACH_REFUSED = "move refused (target beyond the hose's reach)"
+"""The same for the simple model (``hose_model="simple"``): its target lay beyond the chain's
+reach (:data:`OUT_OF_REACH` under ``strain_cap_fails``)."""
+REFUSED = (STRAIN_REFUSED, REACH_REFUSED)
+"""Reasons of a refused move after which the episode goes on."""
 SIMULATOR_ERROR = "simulator error"
 """Failure reason prefix: the GEDS step failed for another reason (its kind follows)."""
 SELF_CROSSING = "hose crosses itself"
@@ -360,8 +365,9 @@ class HoseTaskEnv(gym.Env):
             forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
         except SimulationError as error:  # the hose is left as it was
             if error.kind in ("strain_limit", "out_of_reach"):
+                strain = error.kind == "strain_limit"
                 if not cfg.strain_cap_fails:  # refused, the episode goes on (thesis reading)
-                    return "inconclusive", STRAIN_REFUSED, None
+                    return "inconclusive", STRAIN_REFUSED if strain else REACH_REFUSED, None
                 return "failure", STRAIN_CAP if error.kind == "strain_limit" else \
                     OUT_OF_REACH, None
             return "failure", f"{SIMULATOR_ERROR} ({error.kind})", None

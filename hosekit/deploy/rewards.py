@@ -155,6 +155,8 @@ def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0
     5218, 5247), so a predicted collision *raises* the reward: ``collision_sign=1`` implements
     the sign as printed, ``-1`` the penalty the term's name suggests.
     """
+    if collision_sign not in (1.0, -1.0) or isinstance(collision_sign, bool):
+        raise ValueError(f"collision_sign must be 1.0 or -1.0, got {collision_sign!r}")
     if code in REWARD_CODES:
         return reward(code, outcome, distance, i, c)
     if code not in TEAM_REWARD_TERMS:
@@ -172,7 +174,5 @@ def team_reward(code: int, outcome: str, distance: float, i: int = 0, c: int = 0
     value = -(distance / 10.0 + 10.0 * int(i) + 10.0 * int(c))
     value += 0.0 if math.isinf(spacing) else numerator / spacing
     if with_flags:
-        if collision_sign not in (1.0, -1.0):
-            raise ValueError(f"collision_sign must be 1.0 or -1.0, got {collision_sign!r}")
         value += collision_sign * 5.0 * int(collision_flags)
     return float(value)

@@ -150,13 +150,15 @@ class TaskSettings:
     holding ones' too."""
     max_strain: float = field(default=PHYSICAL_STRAIN_CAP, metadata=SEED_NEUTRAL)
     """Largest axial strain of the hose the GEDS solver accepts during a move; a move that
-    would exceed it is refused and fails (``SolverParams.max_strain``; physical reading 0.2,
-    thesis reading :data:`THESIS_STRAIN_CAP`; ``math.inf``: no cap)."""
+    would exceed it is refused, and fails the episode if ``strain_cap_fails``
+    (``SolverParams.max_strain``; physical reading 0.2, thesis reading
+    :data:`THESIS_STRAIN_CAP`; ``math.inf``: no cap)."""
     strain_cap_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
     """What a move refused at the strain cap (``max_strain``; on the simple model, a target
     beyond the chain's reach) does: True, it fails the episode (physical reading); False, the
     robots and the hose stay where they were, the step is spent and the episode goes on (thesis
-    reading: §5.3's S_F holds no strain failure). Refused moves are counted in ``info``."""
+    reading: §5.3's S_F holds no strain failure). A refused move's step carries the reason
+    ``hosekit.deploy.base.STRAIN_REFUSED`` (or ``REACH_REFUSED``) in ``info``."""
     self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
     """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
     position", in both readings); False makes it a sensitivity row."""
