@@ -581,7 +581,33 @@ def thesis_scale_causes(state_model: str = "X2", seed: int = 0, *, n_validation:
         old = old[~((old["state_model"] == state_model) & (old["seed"] == seed))]
         table = pd.concat([old, table], ignore_index=True)
     write_table(table, THESIS_SCALE_TABLE, data_dir)
+    record_thesis_scale(data_dir)
     return table[(table["state_model"] == state_model) & (table["seed"] == seed)]
+
+
+def record_thesis_scale(data_dir=REPO_ROOT / "data") -> list[dict]:
+    """Replication rows (profile ``full``, thesis reading) of the test-time rules other than the
+    first maximum in ``<data_dir>/ch5_inconclusive_causes_thesis_scale.csv``, written to
+    ``<data_dir>/replication.csv``: each rate of each row under each rule."""
+    from hosekit.ch5.protocol import ALGORITHM_LABELS, tag_rows
+    from hosekit.report import replication_row, update_replication
+
+    path = Path(data_dir) / f"{THESIS_SCALE_TABLE}.csv"
+    if not path.exists():
+        return []
+    rows = []
+    for _, run in pd.read_csv(path).iterrows():
+        if run.rule == "first_max":
+            continue
+        item = f"Table 5.3 ({run.state_model}, {ALGORITHM_LABELS[run.algorithm]})"
+        for rate in ("success", "failure", "inconclusive"):
+            rows.append(replication_row(
+                item, f"{rate} rate at the thesis's length, greedy test with {run.rule} (%)",
+                100 * run[f"thesis_{rate}"], 100 * run[rate], 100 * run[f"{rate}_low"],
+                100 * run[f"{rate}_high"], 1, "full"))
+    rows = tag_rows(rows, "thesis")
+    update_replication(rows, data_dir)
+    return rows
 
 
 def main(argv=None) -> int:
