@@ -3,7 +3,7 @@
 Every notebook writes through these helpers so that file names follow the thesis's numbering
 (``figures/fig_2_12.png``, ``data/table_3_1.csv``) and the output folders stay a parameter.
 
-Three rules keep the committed outputs meaningful (see README, "Outputs"):
+Three rules keep the committed outputs meaningful (see docs/running.md, "Outputs"):
 
 - **Profiles do not overwrite each other.** ``data/replication.csv`` is keyed by
   ``(item, quantity, profile)``; the repository's own ``figures/`` and ``data/`` hold the
@@ -39,6 +39,41 @@ README_END = "<!-- replication:end -->"
 REPLICATION_KEY = ["item", "quantity", "profile"]
 README_PROFILES = ("quick", "full")
 """The profiles README's replication block shows (a smoke row never reaches the repository)."""
+
+_T, _P = " [thesis reading]", " [physical reading]"
+HEADLINE_ROWS = (
+    ("eq_2_6", "axial stretch at 5 N (mm), ours against our own formula"),
+    ("fig_2_7", "switched_off_travel_linked_m"),
+    ("Table 3.1 (Exp. A, rear robot weak)", "e_pos growth with hose (%), eq. 3.3 as printed (not "
+     "replicated: the printed model predicts the opposite sign)"),
+    ("Table 3.2 (Exp. B, third robot weak)", "e_pos growth with hose (%), eq. 3.3 as printed "
+     "(not replicated: the printed model predicts the opposite sign)"),
+    ("sec_4_7", "taxi_trq_over_q_sim_steps_to_optimal"),
+    ("sec_4_7", "taxi_dyna_over_q_sim_steps_to_optimal"),
+    *((f"Table 5.3 ({model})", f"success rate (%){reading}")
+      for model in ("X0, Q-learning", "X1, TRQ-learning", "X2, TRQ-learning")
+      for reading in (_T, _P)),
+    ("Table 5.3 (X2, TRQ-learning)", "success rate at the thesis's length, greedy test with "
+     "random_ties (%)" + _T),
+    *((f"Table 5.3 ({model})", "tabular ceiling estimate: success of its stationary policy over "
+       "X (a Q-table's kind), 0.5 m (%)" + _T)
+      for model in ("X0, Q-learning", "X1, TRQ-learning", "X2, TRQ-learning")),
+    ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots" + _T),
+    ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots" + _P),
+    ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots, d in centimetres, o(V) added as "
+     "printed, after 256,000 episodes" + _T),
+    ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots, d in centimetres, o(V) "
+     "subtracted, after 256,000 episodes" + _T),
+    ("fig_5_20", "success, TRQ, reward 10, 0.5 m, two robots, after 256,000 episodes" + _T),
+    ("fig_5_20", "tabular ceiling estimate: success of its stationary policy over X (a Q-table's "
+     "kind), 0.5 m, two robots (%)" + _T),
+    ("ch6 layered learning", "GEDS validation success (%), (a) GEDS only, TRQ [thesis reading, "
+     "0.5 m]"),
+    ("ch6 layered learning", "GEDS validation success (%), (c) simple, then GEDS with TRQ "
+     "[thesis reading, 0.5 m]"),
+)
+"""The (item, quantity) rows of README's compact replication table, in its order; the full
+table is ``docs/replication.md``'s (:func:`update_readme` writes both)."""
 TIMING_COLUMNS = ["table", "row", "column", "value"]
 TIMINGS_FILE = "timings.csv"
 _WALL_TIME = re.compile(r"wall.?time|train.?time|job.?time|run.?time|compute.?time|time_ks"
@@ -320,18 +355,26 @@ def _update_replication_timings(folder: Path, rows: pd.DataFrame, drop_stale: bo
     new.sort_values(["table"], kind="stable").to_csv(path, index=False)
 
 
-def replication_markdown(data_dir=REPO_ROOT / "data", profiles=README_PROFILES) -> str:
+def replication_markdown(data_dir=REPO_ROOT / "data", profiles=README_PROFILES,
+                         rows=None) -> str:
     """The replication table rendered as Markdown (thesis beside ours): the rows of
     ``profiles`` (default: quick, and full where a full run has stored them), each quantity's
-    quick row followed by its full row."""
+    quick row followed by its full row; with ``rows`` (a sequence of (item, quantity)) only
+    those, in that order."""
     path = Path(data_dir) / "replication.csv"
     if not path.exists():
         return "_No results yet: run `make figures`._"
     frame = pd.read_csv(path, dtype=object).fillna("")
     frame = frame[frame["profile"].isin(list(profiles))]
     order = {p: k for k, p in enumerate(profiles)}
-    frame = frame.assign(_order=frame["profile"].map(order)).sort_values(
-        ["item", "quantity", "_order"], kind="stable")
+    frame = frame.assign(_order=frame["profile"].map(order))
+    if rows is None:
+        frame = frame.sort_values(["item", "quantity", "_order"], kind="stable")
+    else:
+        rank = {tuple(key): k for k, key in enumerate(rows)}
+        frame = frame.assign(_rank=[rank.get((i, q)) for i, q in
+                                    zip(frame["item"], frame["quantity"], strict=True)])
+        frame = frame[frame["_rank"].notna()].sort_values(["_rank", "_order"], kind="stable")
     lines = ["| " + " | ".join(REPLICATION_COLUMNS) + " |",
              "|" + "---|" * len(REPLICATION_COLUMNS)]
     for _, row in frame.iterrows():
@@ -349,15 +392,25 @@ def _short(value) -> str:
     return f"{number:.4g}"
 
 
-def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data") -> None:
-    """Rewrite the block between the replication markers of README.md from the CSV."""
-    readme = Path(readme)
-    text = readme.read_text()
+def _rewrite_block(path: Path, table: str) -> None:
+    text = path.read_text()
     if README_BEGIN not in text or README_END not in text:
-        raise ValueError(f"{readme} lacks the markers {README_BEGIN} ... {README_END}")
+        raise ValueError(f"{path} lacks the markers {README_BEGIN} ... {README_END}")
     head, rest = text.split(README_BEGIN, 1)
     _, tail = rest.split(README_END, 1)
-    readme.write_text(f"{head}{README_BEGIN}\n{replication_markdown(data_dir)}\n{README_END}{tail}")
+    path.write_text(f"{head}{README_BEGIN}\n{table}\n{README_END}{tail}")
+
+
+def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data",
+                  rows=HEADLINE_ROWS) -> None:
+    """Rewrite the block between the replication markers of README.md from the CSV: the
+    headline ``rows`` (:data:`HEADLINE_ROWS`; None: every row); and, where it exists beside
+    README, the block of ``docs/replication.md`` with the whole table."""
+    readme = Path(readme)
+    _rewrite_block(readme, replication_markdown(data_dir, rows=rows))
+    doc = readme.parent / "docs" / "replication.md"
+    if doc.exists():
+        _rewrite_block(doc, replication_markdown(data_dir))
 
 
 # --- the HTML report of the executed notebooks ---------------------------------------------------

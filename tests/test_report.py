@@ -35,9 +35,35 @@ def test_readme_block_is_rewritten(tmp_path):
     readme = tmp_path / "README.md"
     readme.write_text("a\n<!-- replication:begin -->\nold\n<!-- replication:end -->\nb\n")
     update_replication([replication_row("x", "y", 1, 2)], tmp_path)
-    update_readme(readme, tmp_path)
+    update_readme(readme, tmp_path, rows=None)
     text = readme.read_text()
     assert "old" not in text and "| x | y | 1 | 2 |" in text and text.endswith("b\n")
+
+
+def test_readme_shows_the_headline_rows_and_docs_the_whole_table(tmp_path):
+    block = "<!-- replication:begin -->\n<!-- replication:end -->\n"
+    readme = tmp_path / "README.md"
+    readme.write_text("a\n" + block)
+    (tmp_path / "docs").mkdir()
+    doc = tmp_path / "docs" / "replication.md"
+    doc.write_text("full\n" + block)
+    update_replication([replication_row("x", "y", 1, 2), replication_row("p", "q", 3, 4),
+                        replication_row("p", "q", 3, 5, profile="full")], tmp_path)
+    update_readme(readme, tmp_path, rows=[("p", "q"), ("absent", "row")])
+    text, full = readme.read_text(), doc.read_text()
+    assert "| p | q | 3 | 4 |" in text and "| x | y |" not in text
+    assert text.index("| 4 |") < text.index("| 5 |")  # quick, then full
+    assert "| x | y | 1 | 2 |" in full and "| p | q | 3 | 4 |" in full
+
+
+def test_every_headline_row_is_in_the_committed_table():
+    from hosekit import REPO_ROOT
+    from hosekit.report import HEADLINE_ROWS
+
+    frame = pd.read_csv(REPO_ROOT / "data" / "replication.csv")
+    stored = set(zip(frame["item"], frame["quantity"], strict=True))
+    missing = [row for row in HEADLINE_ROWS if row not in stored]
+    assert not missing, f"README headline rows without a stored result: {missing}"
 
 
 def test_bad_names_and_profiles_are_rejected(tmp_path):
