@@ -1,6 +1,6 @@
 """Benchmark: TRQ-learning updates served from the cache (thesis §4.6, eq. 4.4), one core.
 
-Target (issue 4): at least 10 million tabular updates per second when no simulator is needed.
+Target: at least 10 million tabular updates per second when no simulator is needed.
 The task is a W x H torus grid with 4 moves whose transitions T(s, a) and rewards R(s, a) are all
 stored already, so every step is the cached branch of Algorithm 4.3: ε-greedy choice, table
 read, update of eq. (4.4). The same loop written in plain Python over NumPy arrays runs in the

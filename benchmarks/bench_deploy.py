@@ -12,14 +12,14 @@ simulation), so the TRQ runs are timed after ``--warmup`` episodes and over the 
 ``--episodes``; Q-learning's cost per episode does not change with training (it is timed the
 same way). The rate counts training episodes only, not the greedy tests of the protocol.
 
-Before → after (issue 15, item 2): ``--baseline REV`` (default ``main``) extracts REV's
+Before → after: ``--baseline REV`` (default ``main``) extracts REV's
 ``hosekit`` into a temporary directory as the package ``hosekit_baseline`` (its imports
 rewritten) and trains REV's agents and this tree's in one process, in alternating chunks of
 episodes (``--chunk`` Q-learning episodes, five times as many for TRQ), so that a machine whose
 speed drifts (a shared virtual machine's can halve within minutes) slows both alike; each side
 gets ``--warmup`` episodes first and ``--episodes`` timed ones, and the line says whether the
-two Q tables came out identical (the issue asks for the same results for the same seed). The
-issue's targets (a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least
+two Q tables came out identical (the same seed must give the same results). The
+targets (a Q-learning X(0) training episode in at most 0.4 ms, TRQ on X(1) at least
 10,000 episodes/s) and the load average are printed beside the rates. ``--baseline none``
 times the current tree only. A last line times the GEDS move kernel alone inside Q-learning
 X(0) episodes (its share of an episode, its Newton iterations): the floor under the 0.4 ms
@@ -73,7 +73,7 @@ RUNS = {"Q-learning, X0": {"state_model": "X0", "algorithm": "q_learning"},
         "TRQ-learning, X1": {"state_model": "X1", "algorithm": "trq"},
         "TRQ-learning, X0": {"state_model": "X0", "algorithm": "trq"}}
 TARGETS = {"Q-learning, X0": 2500.0, "TRQ-learning, X1": 10_000.0}
-"""Issue 15 item 2's targets, episodes/s: Q-learning X(0) at most 0.4 ms per training episode,
+"""The targets, episodes/s: Q-learning X(0) at most 0.4 ms per training episode,
 TRQ X(1) at least 10,000 episodes per second."""
 ROOT = Path(__file__).resolve().parents[1]
 

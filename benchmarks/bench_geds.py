@@ -3,14 +3,14 @@ and the wall time per simulated second of a drag, at 10, 20 and 50 control point
 banded KKT solve (the default) and the plain dense LU it replaced, measured side by side in one
 run (interleaved, so machine load hits both alike).
 
-Run: ``.venv/bin/python benchmarks/bench_geds.py``. Target (issue 2): one action at 10 control
+Run: ``.venv/bin/python benchmarks/bench_geds.py``. Target: one action at 10 control
 points in at most 200 us on a 2-core machine. The shape error column says what a time step costs
 in accuracy: the largest distance between hose points after four actions and those of a
 0.002 s reference. A last table puts the two friction laws (``SolverParams.friction``) side by
 side at 10 control points: time per action, shape error, and the peak robot force of the first
 action (a move from rest, where the lagged law overstates friction) against the 0.002 s one.
 
-The last table (issue 15, item 1: one action in at most 60 us) puts the speed levers side by side:
+The last table (target: one action in at most 60 us) puts the speed levers side by side:
 each opt-in ``SolverParams`` field alone and in combination, timed interleaved (every round runs
 each lever on the same start and action, in a rotating order) over chapter-5 actions on
 Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
@@ -91,14 +91,14 @@ def time_drag(n_control, dt, linear_solver, seconds=2.0):
 
 
 
-# ---------------------------------------------------------------- speed levers (issue 15, item 1)
+# ---------------------------------------------------------------- speed levers
 LEVER_TARGET_US = 60.0
-"""Issue 15, item 1: one chapter-5 action in at most 60 us on one core."""
+"""Target: one chapter-5 action in at most 60 us on one core."""
 FORCE_LIMIT = 10.0
 """The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
 is whether its peak robot force exceeds it (or the simulator refuses the move)."""
-TODAY = {"dt": 0.2}
-"""The chapter-5 solver before 2026-12-19 (``hosekit.deploy.settings.EARLIER_SOLVER``):
+EARLIER = {"dt": 0.2}
+"""The earlier chapter-5 solver (``hosekit.deploy.settings.EARLIER_SOLVER``):
 SolverParams defaults at dt 0.2 s; every lever is timed against it. The task's solver now is
 the row marked ``(task)``."""
 LEVERS = {
@@ -135,11 +135,11 @@ LEVERS = {
     "chord, scaled, tol 1e-4": {"newton_matrix": "chord", "predictor": "scaled",
                                 "newton_tol": 1e-4},
 }
-"""Each lever alone (SolverParams fields on top of :data:`TODAY`), then combinations."""
+"""Each lever alone (SolverParams fields on top of :data:`EARLIER`), then combinations."""
 
 
 def _lever_solver(fields, n_control=10):
-    return SolverParams(**{"n_control": n_control, **TODAY, **fields})
+    return SolverParams(**{"n_control": n_control, **EARLIER, **fields})
 
 
 def _hose_from(start, solver):
@@ -235,11 +235,11 @@ def report_levers(n_configurations=25, repeats=2000):
     accuracy = lever_accuracy(starts)
     times = time_levers(starts, repeats)
     base = "earlier (dt 0.2)"
-    today_verdicts = accuracy[base]["verdicts"]
+    earlier_verdicts = accuracy[base]["verdicts"]
     reference_verdicts = accuracy["reference"]["verdicts"]
-    n_moves = len(today_verdicts)
+    n_moves = len(earlier_verdicts)
     counts = {v: reference_verdicts.count(v) for v in sorted(set(reference_verdicts))}
-    print(f"\nspeed levers (issue 15): one chapter-5 action, {repeats} interleaved timings over "
+    print(f"\nspeed levers: one chapter-5 action, {repeats} interleaved timings over "
           f"{n_configurations} Algorithm 5.1 hoses x 4 moves; shape error (mm) against "
           f"dt = 0.002 s: largest and median over the {n_moves} moves ('med err i': median "
           f"against the implicit law's dt = 0.002 s), and the bench arc after "
@@ -252,14 +252,14 @@ def report_levers(n_configurations=25, repeats=2000):
     for name in LEVERS:
         t = times[name]
         a = accuracy[name]
-        same_today = sum(x == y for x, y in zip(a["verdicts"], today_verdicts, strict=True))
+        same_earlier = sum(x == y for x, y in zip(a["verdicts"], earlier_verdicts, strict=True))
         same_ref = sum(x == y for x, y in zip(a["verdicts"], reference_verdicts, strict=True))
         q1, q3 = np.percentile(t, [25, 75]) * 1e6
         print(f"{name:>55} {np.median(t) * 1e6:>11.1f} {q1:>5.0f}-{q3:<6.0f} "
               f"{t0 / np.median(t):>12.2f} {np.median(t) * 1e6 / LEVER_TARGET_US:>9.2f} "
               f"{a['max_error'] * 1e3:>8.2f} {a['median_error'] * 1e3:>8.2f} "
               f"{a['implicit_error'] * 1e3:>9.2f} "
-              f"{a['arc_error'] * 1e3:>8.2f} {same_today:>4}/{n_moves:<3} "
+              f"{a['arc_error'] * 1e3:>8.2f} {same_earlier:>4}/{n_moves:<3} "
               f"{same_ref:>3}/{n_moves:<3}")
 
 

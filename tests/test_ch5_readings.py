@@ -24,7 +24,7 @@ def test_a_reading_alone_labels_the_outputs_with_its_name():
     assert label == "thesis" and thesis.robot_max_force == math.inf
     assert thesis.task == TaskConfig.for_reading("thesis") and thesis.hose == HoseParams()
     physical, label = notebook_base(TeamRun, "physical", **NO_CHANGE)
-    assert label == "physical" and physical.task == TeamConfig()  # today's defaults
+    assert label == "physical" and physical.task == TeamConfig()  # the library's defaults
 
 
 def test_physical_values_from_the_notebook_reach_the_task_and_the_hose():

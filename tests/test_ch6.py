@@ -81,7 +81,7 @@ def test_the_single_robot_transfer_seed_is_unchanged():
     assert (quick.protocol, quick.cell_size, quick.task.reading) == \
         ("simple_then_trq", 0.2, "thesis")
     # quick's own seed: it moved on purpose when quick's validation went from 400 to the
-    # issue's 1,000 episodes (n_validation is in the seed), and when the GEDS solver changed
+    # thesis's 1,000 episodes (n_validation is in the seed), and when the GEDS solver changed
     assert quick.n_validation == 1000
     assert job_seed(0, quick).spawn_key == (1923323676, 1343936558, 1385333281, 1476591852, 0)
     team = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"])[0]

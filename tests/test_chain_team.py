@@ -1,4 +1,4 @@
-"""The simple hose model carrying a team (issue 16 item 5): robots on the chain's control
+"""The simple hose model carrying a team: robots on the chain's control
 points, sub-chains projected between their anchors, the team task run on it with the GEDS
 team task's spaces."""
 

@@ -187,7 +187,7 @@ def _one_move(reading, cell_size, centerline, action, **fields):
 
 
 def test_the_readings_are_named_presets():
-    assert TaskConfig().reading == "physical"  # today's choices stay the default
+    assert TaskConfig().reading == "physical"  # the physical reading stays the default
     thesis = TaskConfig.for_reading("thesis", cell_size=0.2)
     assert thesis.reading == "thesis" and thesis.robot_max_force == math.inf
     assert thesis.cell_size == 0.2 and thesis.max_strain > TaskConfig().max_strain

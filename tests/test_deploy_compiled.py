@@ -1,4 +1,4 @@
-"""The compiled task kernels of issue 15 (item 2) keep every episode as it was.
+"""The compiled task kernels keep every episode as it was.
 
 Random-action episodes of :class:`~hosekit.deploy.HoseDeployEnv` (every state model, both
 readings, 0.5 and 0.2 m cells, the pool of initial states on), of
@@ -8,7 +8,7 @@ written by ``python tests/test_deploy_compiled.py``; the GEDS solver of that tim
 :data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, outcomes and reasons exactly,
 rewards to ``REWARD_RTOL``, robot positions and final hose control points within ``TOLERANCE``.
 
-The last bit of a float computed by NumPy depends on the host. On an AVX-512 host (2026-12-19),
+The last bit of a float computed by NumPy depends on the host. On an AVX-512 host,
 NumPy's own SIMD ``exp``, ``log``, ``hypot`` and ``arctan2`` put up to 7,826 of 100,000 values one
 bit off the C library's, which the compiled kernels call. OpenBLAS also picks kernels by CPU. So
 the float comparisons with NumPy (:func:`_numpy_math_is_libm`) and with the recorded reference

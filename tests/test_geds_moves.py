@@ -19,7 +19,7 @@ from hosekit.geds import (
 
 PARAMS = HoseParams()
 FOLD_TARGET = [[0.2, 0.4]]
-"""The tip of a straight 1 m hose carried from (1, 0) back over it, in 1 s (issue 12, item 4)."""
+"""The tip of a straight 1 m hose carried from (1, 0) back over it, in 1 s."""
 
 
 def _task_hose(dt, source="pinned", **solver_fields):

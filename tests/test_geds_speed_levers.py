@@ -1,4 +1,4 @@
-"""The GEDS speed levers of issue 15 (item 1): every one is an opt-in ``SolverParams`` field
+"""The GEDS speed levers: every one is an opt-in ``SolverParams`` field
 whose default keeps the integrator bit for bit as it was (the chapter-5 results were computed
 with it), and each, switched on, keeps the chapter-2 validation cases within their tolerances
 (``benchmarks/bench_geds.py`` measures what each one buys)."""

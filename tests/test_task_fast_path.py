@@ -1,4 +1,4 @@
-"""The task's inner loop without Python around the move (issue 15, item 2): each shortcut gives
+"""The task's inner loop without Python around the move: each shortcut gives
 the same bits as the general code it replaces."""
 
 import math

@@ -174,7 +174,7 @@ def test_the_dense_state_space_is_an_encoding_not_a_table():
 
 def test_observations_depend_on_the_state_alone():
     """Two fresh instances, one with another history first, and a sync vector environment see
-    the same codes for the same configurations (issue: first-visit numbering gave 11 and 1)."""
+    the same codes for the same configurations (first-visit numbering would give 11 and 1)."""
     fresh, used = HoseTeamEnv(), HoseTeamEnv()
     for seed in (5, 6, 7):
         used.reset(seed=seed)

@@ -234,7 +234,7 @@ def main(argv=None) -> int:
     record_replication(args.data)
     print(f"{config.label} ({args.reading}): success {result['success']:.3f} after "
           f"{result['episodes']:,} episodes, {result['train_time_s']:.0f} s of training "
-          f"({time.perf_counter() - tic:.0f} s this session)")
+          f"({time.perf_counter() - tic:.0f} s in this process)")
     return 0
 
 

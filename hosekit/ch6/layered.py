@@ -42,7 +42,7 @@ from hosekit.report import replication_row
 from hosekit.stats import mean_ci, wilson_interval
 
 PROTOCOLS = ("geds", "simple_only", "simple_then_trq", "simple_then_q")
-"""The transfer protocols (a)–(d) of issue 16 (see the module docstring)."""
+"""The transfer protocols (a)–(d) (see the module docstring)."""
 
 PROTOCOL_LABELS = {"geds": "(a) GEDS only, TRQ", "simple_only": "(b) simple only, TRQ",
                    "simple_then_trq": "(c) simple, then GEDS with TRQ",
@@ -357,7 +357,7 @@ class LayeredSize:
     n_curve_tests: int
     """Greedy GEDS test episodes per learning-curve point."""
     n_validation: int
-    """Fresh greedy GEDS validation episodes per run (issue 16: 1000)."""
+    """Fresh greedy GEDS validation episodes per run (thesis §5.6: 1000)."""
     n_seeds: int
     """Independent runs (seeds) of every protocol, reading and cell size."""
     n_agreement: int

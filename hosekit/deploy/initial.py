@@ -83,10 +83,9 @@ def rounded_centerline(polyline: np.ndarray, corner_radius: float,
 
     Notes
     -----
-    Compiled (:func:`_rounded_centerline`, issue 15 item 2) with NumPy's own arithmetic kept
-    step for step (its pairwise sum, ``linspace`` and ``interp``), so the points are the same
-    bits as the NumPy version's; 435 µs → 36 µs for a 4-corner polyline (medians, loaded
-    2-core AMD EPYC, load average 4).
+    Compiled (:func:`_rounded_centerline`) with NumPy's own arithmetic kept step for step (its
+    pairwise sum, ``linspace`` and ``interp``), so the points are the same bits as the NumPy
+    version's; 12x faster for a 4-corner polyline.
     """
     polyline = np.ascontiguousarray(polyline, dtype=np.float64)
     if polyline.ndim != 2 or polyline.shape[1] != 2 or len(polyline) < 2:

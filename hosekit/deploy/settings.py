@@ -99,9 +99,10 @@ thesis ch. 6's future work)."""
 
 EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
                   "newton_stop": "update"}
-"""The GEDS solver fields of :class:`TaskSettings` behind the results committed before
-2026-12-19 (``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them): a 0.2 s step, the
-lagged friction law, SolverParams' own tolerance and quadrature; 2.0x slower per action."""
+"""The GEDS solver fields of :class:`TaskSettings` behind the earlier committed results
+(``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them; CHANGELOG.md says which): a 0.2 s
+step, the lagged friction law, SolverParams' own tolerance and quadrature; 2.0x slower per
+action."""
 
 REWARD_DISTANCES = ("unit", "cells", "cell_centres")
 """How the distances d(., .) of the reward formulas are measured (``TaskSettings.reward_distance``):

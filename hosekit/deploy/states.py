@@ -122,8 +122,8 @@ class Perception:
 
         Notes
         -----
-        Issue 15 (item 2): replaces one :meth:`flags` call and five :meth:`cell` calls per step
-        (the X(0) encoding 34 µs → 19 µs at 0.5 m, on a loaded 2-core AMD EPYC), same results.
+        One compiled call in place of one :meth:`flags` call and five :meth:`cell` calls per
+        step: the X(0) encoding 1.8x faster at 0.5 m, same results.
         """
         cfg = self.config
         _perceive(polyline, robots, np.asarray(goal, dtype=np.float64), self._ranges,

@@ -459,7 +459,7 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     ``scratch`` holds the work arrays of :func:`_step_scratch` (a move reuses them across its
     steps).
 
-    Opt-in speed levers (all off: today's Newton bit for bit): ``use_guess`` starts Newton from
+    Opt-in speed levers (all off: the default Newton bit for bit): ``use_guess`` starts Newton from
     ``guess`` instead of the predictor ``p + h v``; ``chord`` 1 reuses the factorised Newton
     matrix of the step's first iteration in the later ones (chord, or modified, Newton: a
     residual and a resolve instead of a Hessian and a factorisation), refreshing it whenever an
@@ -493,40 +493,12 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     about 2.6x (201 us against 280 us per action at 10 control points and dt = 0.2 s; plain
     Newton without the line search took 186 us).
 
-    Speed levers (issue 15; ``benchmarks/bench_geds.py``, one run, 2000 interleaved timings of
-    chapter-5 actions on 25 Algorithm 5.1 hoses, 2 cores shared with other work at load 4.6, so
-    every time is about 1.5x a quiet machine's; medians, today 294 us): a Newton step costs
-    about 5.5 us, 3.8 of them the Hessian (``_potential`` mode 2; 2.8 at ``n_quad`` 3, 2.1 at
-    2), and today's action takes 27-54 iterations, most of them before Newton turns quadratic
-    (backtracking is rare: full Newton steps from the predictor contract slowly on the stiff
-    hose). Alone: ``newton_tol`` 1e-4 m 1.21x (shapes unchanged to 0.01 mm), ``n_quad`` 2
-    1.24x (median shape error 11.1 mm, today 11.3), ``newton_stop='predicted'`` 1.08x, dt 1/3
-    1.10x (median error 27 mm); chord Newton is slower (``chord`` 0.77x, ``chord_move``
-    0.59x: the geometric stiffness changes within a step, a reused matrix contracts slowly and
-    steps run out of iterations and are split), the scaled predictor 1.00x. Best combination:
-    implicit friction at dt = 0.5 s, tolerance 1e-4 m, ``n_quad`` 2 and the predicted stop,
-    2.00x (147 us against 294 us), median shape error 10.4 mm against dt = 0.002 s (today
-    11.3 mm), 10 N verdicts equal to the fine reference's on 100 of 100 moves (today's: 93,
-    the lagged law's overstated first step) and to today's on 93. A one-iteration move still
-    costs 19.6 us (about 8 us of Python in ``Hose.move_robots``, 5 us of dispatch).
-
-    Since 2026-12-19 the chapter-5 task runs that best combination (``TaskSettings``): 144 us
-    against 287 us per action on a quiet core, 16 Newton iterations per action (median) against
-    36. What keeps it above the issue's 60 us is Newton's path, not its start: the updates of a
-    move step shrink non-monotonically (1.0, 1.2, 0.4, 0.9, 0.13, 0.21 cm ... on a 0.5 m
-    move), the linearised stretching letting each iterate rotate a segment that the next must
-    pull back, with the lagged friction law as with the implicit one. A follow-the-leader start
-    (the tip at its target, the control polygon dragged after it at its edge lengths) cut the
-    first update from 25 to 4 cm but not the iterations (16 per action, median over the
-    benchmark's 100 moves, as from ``p + h v``); the scaled predictor and chord Newton did not
-    either. Nor, much, a mixed Newton matrix (the Hellinger-Reissner form, the axial force an
-    unknown of its own: geometric stiffness at the linearised axial force, the same residual):
-    12.5 -> 11.0 iterations per action under the thesis reading's cap (median over the same
-    moves), at most 1.14x, not kept. A larger step is the other lever: one 1 s step per action
-    takes 7 iterations on the moves the thesis cap accepts (12.5 at dt 0.5 s), but in the
-    benchmark's mix it is no faster (150 against 147 us: moves near the 0.2 strain cap split)
-    and its median shape error is 14.1 mm against the implicit law's 0.002 s reference (10.3 mm
-    at dt 0.5 s).
+    Speed levers (``benchmarks/bench_geds.py --levers``; the measurements in
+    ``docs/speed.md``): a Newton step costs about 5.5 us, 3.8 of them the Hessian; the chapter-5
+    task's combination (implicit friction at dt = 0.5 s, tolerance 1e-4 m, ``n_quad`` 2, the
+    predicted stop) measured 2.00x the earlier settings per action, at a median shape error of
+    10.4 mm against a dt = 0.002 s reference; chord Newton measured slower (0.77x, 0.59x across
+    steps) and the scaled predictor no faster (1.00x).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
