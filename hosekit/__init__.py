@@ -2,25 +2,51 @@
 multicomponent robotic systems*, PhD thesis, Universidad del País Vasco / Euskal Herriko
 Unibertsitatea, 2012 (supervised by M. Graña Romay).
 
-Layers, bottom to top (each imports only from the layers below it):
+Layers, bottom to top (:data:`LAYERS`; each module imports only from its own layer and the
+layers below, a chapter from no other chapter; ``tests/test_layers.py`` reads every import):
 
+- utilities: :mod:`hosekit.validate` (argument checks), :mod:`hosekit.stats` (intervals),
+  :mod:`hosekit.linalg` (small dense algebra in a fixed order);
 - geometry: :mod:`hosekit.bspline` (cubic B-splines), :mod:`hosekit.geometry` (polylines);
-- physics: :mod:`hosekit.geds` (the GEDS hose), :mod:`hosekit.spring` (the spring chain);
+- physics: :mod:`hosekit.hose_model` (the hose interface), :mod:`hosekit.geds` (the GEDS
+  hose), :mod:`hosekit.chain` (the simple hose of chapter 6), :mod:`hosekit.spring` (the spring
+  chain);
 - control: :mod:`hosekit.control` (the path H(s), the consensus estimator, the PI laws);
 - task: :mod:`hosekit.deploy` (the hose-deployment task and its Gymnasium environments);
 - learning: :mod:`hosekit.agents` (Q-learning, Dyna-Q, TRQ-learning);
 - infrastructure: :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint` (jobs, seeds, cache),
-  :mod:`hosekit.stats` (intervals), :mod:`hosekit.report` and :mod:`hosekit.plotting` (tables,
-  figures, replication rows), :mod:`hosekit.validate` (argument checks), :mod:`hosekit.run`
-  (the papermill runner behind ``make figures``), :mod:`hosekit.costs` (what a run costs,
-  ``--estimate``);
-- chapters: :mod:`hosekit.ch2`, :mod:`hosekit.ch3`, :mod:`hosekit.ch4`, :mod:`hosekit.ch5`, one
-  package per chapter notebook, importing only from the layers above.
+  :mod:`hosekit.report` and :mod:`hosekit.plotting` (tables, figures, replication rows),
+  :mod:`hosekit.costs` (what a run costs, ``--estimate``), :mod:`hosekit.warmup` (compiling the
+  kernels once), :mod:`hosekit.run` (the papermill runner behind ``make figures``);
+- chapters: :mod:`hosekit.ch2` ... :mod:`hosekit.ch6`, one package per chapter's notebooks.
+
+:data:`LAYER_EXCEPTIONS` lists the imports that still cross these lines.
 """
 
 from pathlib import Path as _Path
 
 __version__ = "0.1.0"
+
+LAYERS = (
+    ("utilities", ("validate", "stats", "linalg")),
+    ("geometry", ("bspline", "geometry")),
+    ("physics", ("hose_model", "geds", "chain", "spring")),
+    ("control", ("control",)),
+    ("task", ("deploy",)),
+    ("learning", ("agents",)),
+    ("infrastructure", ("sweeps", "checkpoint", "report", "plotting", "costs", "warmup", "run")),
+    ("chapters", ("ch2", "ch3", "ch4", "ch5", "ch6")),
+)
+"""The library's layers, bottom to top, and the top-level modules or packages in each."""
+
+LAYER_EXCEPTIONS = {
+    ("deploy", "sweeps"): "the task's ceiling planner runs its searches as a sweep",
+    ("ch6", "ch5"): "chapter 6 reuses chapter 5's run settings, greedy tests and costs",
+    ("warmup", "ch5"): "the warm-up compiles chapter 5's kernels by running its jobs",
+    ("warmup", "ch6"): "the warm-up compiles chapter 6's kernels by running its jobs",
+}
+"""Imports that cross the layers of :data:`LAYERS` (importer, imported), each with its reason:
+the departures still to remove."""
 
 REPO_ROOT = _Path(__file__).resolve().parent.parent
 """The repository (the default home of ``figures/``, ``data/`` and ``build/``)."""

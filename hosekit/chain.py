@@ -45,6 +45,7 @@ import numpy as np
 from hosekit import bspline, linalg, validate
 from hosekit.geds.hose import MoveResult, NotConvergedError, SimulationError
 from hosekit.geds.params import HoseParams, SolverParams
+from hosekit.hose_model import HoseState
 
 SUBSTEP = 0.02
 """Longest sub-step of the dragged tip, m (our choice: 2 cm, a fifth of the links of a 1 m
@@ -240,7 +241,7 @@ def _drag_anchors(points, rest, lengths, anchors, totals, start, end, n_sub, max
     return iterations
 
 
-class ChainHose:
+class ChainHose(HoseState):
     """An inextensible chain of control points with the task's interface of a GEDS hose.
 
     Parameters
@@ -385,20 +386,6 @@ class ChainHose:
         self.control_points[:] = points
         self._attach()
         self.time = 0.0
-
-    def get_state(self) -> dict:
-        """A copy of the mutable state, with the keys of ``Hose.get_state``."""
-        return {"control_points": self.control_points.copy(),
-                "velocities": self.velocities.copy(), "targets": self.targets.copy(),
-                "time": self.time}
-
-    def set_state(self, state: dict) -> None:
-        """Restore a state of :meth:`get_state` (or a GEDS hose's, of the same layout)."""
-        if np.shape(state["control_points"]) != self.control_points.shape:
-            raise ValueError("state has a different number of control points")
-        self.control_points[:] = state["control_points"]
-        self.targets = np.array(state["targets"], dtype=float)
-        self.time = float(state["time"])
 
     # ----------------------------------------------------------------- moves
     def settle_steps(self, duration: float) -> int:

@@ -253,8 +253,22 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
                                    cwd=str(notebook.parent), kernel_name="python3",
                                    progress_bar=progress, log_output=show_output,
                                    stdout_file=sys.stdout if show_output else None,
-                                   stderr_file=sys.stderr if show_output else None)
+                                   stderr_file=sys.stderr if show_output else None,
+                                   kernel_manager_class=_local_kernel_manager())
     return out
+
+
+def _local_kernel_manager():
+    """A kernel manager whose kernels talk over local IPC sockets rather than TCP: the kernel
+    is on this machine, so nothing listens on a port (and the kernel does not warn that its
+    TCP traffic is unencrypted)."""
+    from jupyter_client.manager import KernelManager
+
+    class LocalKernelManager(KernelManager):
+        def __init__(self, **kwargs):
+            super().__init__(transport="ipc", **kwargs)
+
+    return LocalKernelManager
 
 
 def _executed_name(name: str, label: str, profile: str) -> str:

@@ -34,6 +34,7 @@ from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 from hosekit.geometry import _all_within, _any_beyond, _self_intersects
+from hosekit.hose_model import HoseModel
 from hosekit.linalg import _matmul
 
 N_POLYLINE = 51
@@ -142,6 +143,7 @@ class HoseTaskEnv(gym.Env):
                               newton_stop=config.newton_stop)
         length = self.hose_params.length
         self.robot_knots = np.array(config.robot_knots(length))
+        self.hose: HoseModel  # the GEDS hose or the simple chain, one interface
         if config.hose_model == "simple":
             self.hose = ChainHose.straight(self.hose_params, solver, robot_knots=self.robot_knots,
                                            max_stretch=config.chain_max_stretch)

@@ -13,6 +13,7 @@ from hosekit.geds import dynamics
 from hosekit.geds.dynamics import _move, _step
 from hosekit.geds.energy import Quadrature, _potential, add_point_masses, mass_matrix
 from hosekit.geds.params import HoseParams, SolverParams
+from hosekit.hose_model import HoseState
 
 SOURCES = ("pinned", "clamped", "free")
 
@@ -95,7 +96,7 @@ class MoveResult:
     if it was split), dimensionless, ``(n_steps,)``."""
 
 
-class Hose:
+class Hose(HoseState):
     """A planar GEDS hose: cubic B-spline control points with Cosserat stretching and bending.
 
     Parameters
@@ -661,21 +662,6 @@ class Hose:
         self.velocities[:] = self._checked_velocities(velocities, points.shape)
         self._build_constraints()
         self.time = 0.0
-
-    def get_state(self) -> dict:
-        """A copy of the mutable state (control points, velocities, targets, time)."""
-        return {"control_points": self.control_points.copy(),
-                "velocities": self.velocities.copy(), "targets": self.targets.copy(),
-                "time": self.time}
-
-    def set_state(self, state: dict) -> None:
-        """Restore a state returned by :meth:`get_state` (of a hose with the same layout)."""
-        if np.shape(state["control_points"]) != self.control_points.shape:
-            raise ValueError("state has a different number of control points")
-        self.control_points[:] = state["control_points"]
-        self.velocities[:] = state["velocities"]
-        self.targets = np.array(state["targets"], dtype=float)
-        self.time = float(state["time"])
 
     def copy(self) -> Hose:
         """An independent hose with the same parameters and state."""
