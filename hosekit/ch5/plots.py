@@ -350,28 +350,42 @@ def summary_by_reward_figure(summary, rate: str, algorithm: str | None = None):
 
 
 def summary_by_state_figure(summary, rate: str, algorithm: str | None = None):
-    """Figs. 5.17–5.19: ``rate`` (percent, mean over seeds) for each state model and cell size,
-    one marker per reward system (categories: no lines between them; only what ran)."""
+    """Figs. 5.17–5.19: ``rate`` (percent, mean over seeds) as a heat map, one row per reward
+    system and one column per state model and cell size, each cell annotated with its mean and
+    its 95 % interval over seeds; a combination that did not run is left blank ("not run")."""
+    import pandas as pd
+    import seaborn as sns
+
     combos = summary[["state_model", "cell_size"]].drop_duplicates()
     combos = combos.sort_values(["cell_size", "state_model"], ascending=[False, True])
-    keys = list(zip(combos["state_model"], combos["cell_size"], strict=True))
-    names = [f"{m}\n{c:g} m" for m, c in keys]
+    columns = [f"{m}, {c:g} m" for m, c in zip(combos["state_model"], combos["cell_size"],
+                                                strict=True)]
     codes = sorted(summary["reward_code"].unique())
-    colours = plt.cm.tab10(np.linspace(0, 1, 10))
-    groups = [g.set_index(["state_model", "cell_size"])
-              for _, g in summary.groupby("reward_code")]
-    fig, ax = plt.subplots(figsize=(8.5, 4))
-    x = _dodged_points(ax, keys, groups, rate, [f"reward {c}" for c in codes],
-                       colours=[colours[k % 10] for k in range(len(codes))])
-    ax.set_xticks(x, names)
-    ax.set_xlim(-0.5, len(keys) - 0.5)
+    values = pd.DataFrame(np.nan, index=codes, columns=columns)
+    notes = pd.DataFrame("not run", index=codes, columns=columns)
+    for _, row in summary.iterrows():
+        column = f"{row.state_model}, {row.cell_size:g} m"
+        mean = 100 * row[rate]
+        values.loc[row.reward_code, column] = mean
+        low, high = 100 * row[f"{rate}_low"], 100 * row[f"{rate}_high"]
+        notes.loc[row.reward_code, column] = \
+            f"{mean:.0f}\n[{max(low, 0):.0f}, {min(high, 100):.0f}]"
+    fig, ax = plt.subplots(figsize=(1.3 * len(columns) + 3.0, 0.55 * len(codes) + 1.8))
+    sns.heatmap(values, ax=ax, annot=notes.to_numpy(), fmt="", cmap="viridis", vmin=0,
+                vmax=max(1.0, float(np.nanmax(values.to_numpy()))), linewidths=0.5,
+                linecolor="white", annot_kws={"fontsize": 7.5},
+                cbar_kws={"label": f"{RATE_LABELS[rate]} (%)"})
+    for r, c in zip(*np.nonzero(np.isnan(values.to_numpy())), strict=True):
+        ax.text(c + 0.5, r + 0.5, "not run", ha="center", va="center", fontsize=7, color="0.4")
+    ax.set_facecolor("0.93")
     ax.set_xlabel("state model and discretisation step")
-    ax.set_ylabel(f"{RATE_LABELS[rate]} (%)")
-    ax.set_ylim(0, _top(summary, rate))
+    ax.set_ylabel("reward system (Table 5.1)")
+    ax.tick_params(axis="y", rotation=0)
+    ax.grid(False)
     what = _what(summary, algorithm)
-    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by state definition"
-                 + (f" ({what}; 95 % CI)" if what else " (95 % CI over seeds)"), fontsize=10)
-    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(f"{RATE_LABELS[rate].capitalize()} by state definition and reward"
+                 + (f" ({what}; mean [95 % CI] over seeds)" if what
+                    else " (mean [95 % CI] over seeds)"), fontsize=10)
     fig.tight_layout()
     return fig, ax
 
