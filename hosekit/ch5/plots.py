@@ -42,18 +42,18 @@ def design_hierarchy_figure(tree: dict):
                                     if "(" in name))
     cells = sorted({cell for branch in tree.values() for cell in branch})
     rewards = sorted({r for branch in tree.values() for rs in branch.values() for r in rs})
-    models = [",  ".join(models[:3]) + (",\n" + ",  ".join(models[3:]) if models[3:] else "")]
-    title = "state definition" + (f" ({', '.join(algorithms)})" if algorithms else "")
-    levels = [(title, models), ("discretisation step Δs", cells),
+    models = [",  ".join(models[:3]) + (",\n" + ",  ".join(models[3:]) if models[3:] else "")
+              + (f"\nlearnt with {';  '.join(algorithms)}" if algorithms else "")]
+    levels = [("state definition", models), ("discretisation step Δs", cells),
               ("reward system (Table 5.1)", [str(r) for r in rewards])]
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, ax = plt.subplots(figsize=(7.0, 4.4))
     for k, (title, values) in enumerate(levels):
         y = 2 - k
         ax.add_patch(plt.Rectangle((0.05, y - 0.32), 0.9, 0.64, facecolor="#e7f0fa",
                                    edgecolor="0.2"))
-        ax.text(0.5, y + 0.13, title, ha="center", va="center", fontsize=11,
+        ax.text(0.5, y + 0.18, title, ha="center", va="center", fontsize=11,
                 fontweight="bold")
-        ax.text(0.5, y - 0.14, ",  ".join(values), ha="center", va="center", fontsize=8.5,
+        ax.text(0.5, y - 0.10, ",  ".join(values), ha="center", va="center", fontsize=8.5,
                 wrap=True)
         if k < 2:
             ax.annotate("", xy=(0.5, y - 0.66), xytext=(0.5, y - 0.33),
