@@ -429,7 +429,8 @@ def _is_progress_output(output) -> bool:
 def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
                       report_dir=REPO_ROOT / "build" / "report") -> Path:
     """Render every executed notebook of ``notebooks_dir`` as a self-contained HTML page in
-    ``report_dir`` (figures embedded, no Python or network needed to read it) and write
+    ``report_dir`` (figures embedded, no script loaded from the network: no Python or network
+    needed to read it) and write
     ``report_dir/index.html`` listing them by chapter with their profile and variant; return
     the index's path. Progress bars and tqdm's warnings are left out of the pages (a notebook
     executed by hosekit's runner has none; one run interactively may). Raises ``ValueError``
@@ -445,7 +446,8 @@ def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
         raise ValueError(f"no executed notebooks in {notebooks_dir}: run `make figures` "
                          "(or python -m hosekit.run) first")
     folder = output_dir(report_dir)
-    exporter = HTMLExporter(template_name="lab")
+    exporter = HTMLExporter(template_name="offline", extra_template_basedirs=[
+        str(Path(__file__).resolve().parent / "report_template")])  # lab, no CDN scripts
     entries = []
     for path in notebooks:
         notebook = nbformat.read(str(path), as_version=4)

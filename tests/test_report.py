@@ -191,6 +191,7 @@ def test_html_report_has_a_page_per_notebook_and_no_progress_bars(tmp_path):
     assert 'href="ch2_hose_model.quick.html"' in text and "<td>thesis</td>" in text
     page = (tmp_path / "report" / "ch5_single_robot.thesis.smoke.html").read_text()
     assert "success 0.42" in page and "it/s" not in page and "TqdmWarning" not in page
+    assert "<script src=" not in page and "cdnjs" not in page  # reads offline
     with pytest.raises(ValueError, match="no executed notebooks"):
         build_html_report(tmp_path / "empty", tmp_path / "report")
 
