@@ -469,7 +469,10 @@ def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
         if failed:
             title += " (FAILED: see the error cell)"
         run = notebook.metadata.get("papermill", {})
-        parameters = run.get("parameters", {})
+        parameters = run.get("parameters") or _cell_parameters(notebook)
+        if not labels and "profile" in parameters:  # executed in JupyterLab, not by papermill
+            profile = str(parameters["profile"])
+            variant = str(parameters.get("reading", ""))
         executed = str(run.get("end_time") or "")[:16].replace("T", " ")
         entries.append((name, variant, profile, title, page.name, parameters, executed))
     rows = "\n".join(
@@ -481,6 +484,30 @@ def build_html_report(notebooks_dir=REPO_ROOT / "build" / "notebooks",
     index = folder / "index.html"
     index.write_text(INDEX_TEMPLATE.format(rows=rows, count=len(entries)), encoding="utf-8")
     return index
+
+
+def _cell_parameters(notebook) -> dict:
+    """The literal values of the cell tagged ``parameters`` (``name: type = value  # ...``
+    lines), for a notebook that papermill did not execute (so its metadata holds none)."""
+    import ast
+
+    for cell in notebook.cells:
+        if cell.cell_type == "code" and "parameters" in cell.metadata.get("tags", []):
+            try:
+                tree = ast.parse(cell.source)
+            except SyntaxError:
+                return {}
+            values = {}
+            for node in tree.body:
+                if isinstance(node, ast.AnnAssign | ast.Assign) and node.value is not None:
+                    target = node.target if isinstance(node, ast.AnnAssign) else node.targets[0]
+                    if isinstance(target, ast.Name):
+                        try:
+                            values[target.id] = ast.literal_eval(node.value)
+                        except ValueError:
+                            continue
+            return values
+    return {}
 
 
 def _parameter_text(parameters: dict) -> str:

@@ -257,3 +257,21 @@ def test_tables_written_at_six_digits_do_not_change_with_the_last_digits(tmp_pat
     update_replication([replication_row("fig_2_12", "max_err_m", "", 1.23456789e-3, 1e-3,
                                         1.5e-3)], tmp_path, digits=3)
     assert pd.read_csv(tmp_path / "replication.csv")["ours"].item() == 1.23e-3
+
+
+def test_report_index_reads_a_jupyterlab_notebooks_parameters_cell(tmp_path):
+    import nbformat
+
+    executed = tmp_path / "notebooks"
+    executed.mkdir()
+    notebook = nbformat.v4.new_notebook()  # saved from JupyterLab: no papermill metadata
+    parameters = nbformat.v4.new_code_cell('profile: str = "quick"  # run size\n'
+                                           'seed: int = 3  # root seed\n'
+                                           'reading: str = "physical"  # rules\n'
+                                           'figures_dir: str = "../figures"')
+    parameters.metadata["tags"] = ["parameters"]
+    notebook.cells = [nbformat.v4.new_markdown_cell("# Chapter 3"), parameters]
+    nbformat.write(notebook, executed / "ch3_consensus_control.ipynb")
+    text = build_html_report(executed, tmp_path / "report").read_text()
+    assert "<td>quick</td>" in text and "<td>physical</td>" in text
+    assert "seed=3" in text and "figures_dir" not in text
