@@ -44,6 +44,8 @@ in order, the ``cache_dir`` argument, ``HOSEKIT_CACHE``, or ``build/cache/`` of 
 (``$XDG_CACHE_HOME`` or ``~/.cache``) ``/hosekit/cache``, never its own site-packages.
 Files are written by the submitting process (workers on other machines need no shared disk),
 atomically (temporary file, then rename). Failed jobs are not cached, so the next run retries them.
+The files are pickles, and reading a pickle runs whatever code its writer put in it: point the
+cache (``cache_dir``, ``HOSEKIT_CACHE``) only at a folder that nobody else can write.
 
 A long job can also resume *within* itself: a job function with a ``checkpoint`` parameter,
 ``fn(config, rng, checkpoint=None)``, is handed a :class:`hosekit.checkpoint.Checkpoint` kept at
