@@ -261,12 +261,17 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
 def _local_kernel_manager():
     """A kernel manager whose kernels talk over local IPC sockets rather than TCP: the kernel
     is on this machine, so nothing listens on a port (and the kernel does not warn that its
-    TCP traffic is unencrypted)."""
+    TCP traffic is unencrypted). Each kernel's sockets get a path of their own in the
+    temporary folder, so runs side by side never share one; they are removed at shutdown."""
+    import tempfile
+    import uuid
+
     from jupyter_client.manager import KernelManager
 
     class LocalKernelManager(KernelManager):
         def __init__(self, **kwargs):
-            super().__init__(transport="ipc", **kwargs)
+            path = Path(tempfile.gettempdir()) / f"hosekit-kernel-{uuid.uuid4().hex}"
+            super().__init__(transport="ipc", ip=str(path), **kwargs)
 
     return LocalKernelManager
 
