@@ -43,6 +43,7 @@ from hosekit.ch2.robots import (
 )
 from hosekit.control.path import Path
 from hosekit.geds import HoseParams, SolverParams
+from hosekit.stats import mean_ci
 
 CASES = ("unlinked", "linked", "slowed", "switched_off")
 """The four path-following experiments of §2.2.2.3 (Figs. 2.4, 2.5, 2.6, 2.7)."""
@@ -350,23 +351,13 @@ def seed_table(runs_by_seed: list[dict[str, PathRun]]) -> pd.DataFrame:
     return table.reset_index()
 
 
-def _interval(values):
-    """Mean and a normal-approximation 95 % interval of ``values`` (NaN bounds for one)."""
-    values = np.asarray(values, dtype=float)
-    mean = float(values.mean())
-    if values.size < 2:
-        return mean, math.nan, math.nan
-    half = 1.96 * float(values.std(ddof=1)) / math.sqrt(values.size)
-    return mean, mean - half, mean + half
-
-
 def claim_measures(runs_by_seed: list[dict[str, PathRun]]) -> dict[str, tuple]:
     """The §2.2.2.3 claims as measured quantities, each ``(mean, ci_low, ci_high)`` over the
     seeds: follower (middle and rear) mean error linked / unlinked; rear error slowed / linked;
     middle robot's largest distance from the path, slowed and linked; middle error
     switched-off / linked; the switched-off robot's travelled distance linked and unlinked."""
     def per_seed(function):
-        return _interval([function(runs) for runs in runs_by_seed])
+        return mean_ci([function(runs) for runs in runs_by_seed])
 
     def mean_error(runs, case, robots):
         return float(runs[case].errors[:, robots].mean())
@@ -445,7 +436,7 @@ def link_effect(params: PathFollowingParams | None = None, robot: RobotParams | 
         for case in pair:
             measures[f"follower_{case}_m"].append(follower[case])
             measures[f"leader_{case}_m"].append(leader[case])
-    return {name: _interval(values) for name, values in measures.items()}
+    return {name: mean_ci(values) for name, values in measures.items()}
 
 
 @dataclass(frozen=True)
