@@ -33,10 +33,9 @@ from tqdm.auto import tqdm
 from hosekit import REPO_ROOT, validate
 from hosekit.agents import TabularAgent, make_agent
 from hosekit.ch5.team import TeamRun, greedy_outcomes, learning_envs
-from hosekit.ch5.thesis_scale import CHECKPOINT_DIR, _append
+from hosekit.ch5.thesis_scale import CHECKPOINT_DIR, _append, validation_rates
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL
 from hosekit.deploy.team import restore_row
-from hosekit.stats import wilson_interval
 from hosekit.sweeps import canonical
 
 KEYS = ("reading", "cell_size", "reward_code", "distance_reading", "collision_sign", "seed")
@@ -127,11 +126,8 @@ def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
     bar.close()
     n = config.n_validation
     counts = greedy_outcomes(test_env, agent.greedy_policy(), n, validation_seed)
-    rates = {outcome: counts[key] / n for outcome, key in
-             (("success", "goal"), ("failure", "failure"), ("inconclusive", "inconclusive"))}
     kinds = {f"fail_{kind}": k / n for kind, k in sorted(counts["failures"].items())}
-    return {"episodes": agent.counters.episodes, **rates,
-            "ci": {k: wilson_interval(round(v * n), n) for k, v in rates.items()},
+    return {"episodes": agent.counters.episodes, **validation_rates(counts, n),
             "n_validation": n, "kinds": kinds,
             "refused_episodes": counts["refused_episodes"] / n,
             "train_time_s": agent.counters.wall_time_s, "env_steps": agent.counters.env_steps,

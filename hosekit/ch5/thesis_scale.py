@@ -111,16 +111,22 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
     bar.close()
     n = config.n_validation
     counts = greedy_outcomes(test_env, agent.greedy_policy(), n, validation_seed)
-    rates = {outcome: counts[key] / n for outcome, key in
-             (("success", "goal"), ("failure", "failure"), ("inconclusive", "inconclusive"))}
-    return {"episodes": agent.counters.episodes, **rates, "status": "complete",
-            "ci": {k: wilson_interval(round(v * n), n) for k, v in rates.items()},
-            "n_validation": n, "train_time_s": agent.counters.wall_time_s,
+    return {"episodes": agent.counters.episodes, **validation_rates(counts, n),
+            "status": "complete", "n_validation": n, "train_time_s": agent.counters.wall_time_s,
             "env_steps": agent.counters.env_steps,
             "cache_fraction": agent.counters.cache_fraction,
             "states_visited": len(train_env.representatives),
             "failure_reasons": {k: v / n for k, v in sorted(counts["reasons"].items())},
             "curve": pd.DataFrame(curve)}
+
+
+def validation_rates(counts: dict, n: int) -> dict:
+    """The success, failure and inconclusive rates of ``n`` greedy test episodes
+    (:func:`~hosekit.ch5.protocol.greedy_outcomes`'s counts) and ``ci``, their Wilson
+    intervals."""
+    rates = {outcome: counts[key] / n for outcome, key in
+             (("success", "goal"), ("failure", "failure"), ("inconclusive", "inconclusive"))}
+    return {**rates, "ci": {k: wilson_interval(round(v * n), n) for k, v in rates.items()}}
 
 
 def partial_result(config: DeployRun, seed: int, *, checkpoint_dir=CHECKPOINT_DIR,

@@ -361,13 +361,7 @@ class CeilingRun(ComposedRun):
     """Parts the run's configurations are split into (1: one job plans them all)."""
 
     def __post_init__(self):
-        if self.task is None:
-            object.__setattr__(self, "task", TaskConfig())
-        if not isinstance(self.task, TaskConfig | TeamConfig):
-            raise ValueError(f"task must be a TaskConfig or a TeamConfig, got "
-                             f"{type(self.task).__name__}")
-        if not isinstance(self.hose, HoseParams):
-            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
+        self._check_task_and_hose()
         validate.integer("n_configurations", self.n_configurations, 1)
         validate.integer("max_nodes", self.max_nodes, 1)
         if self.dedupe_resolution is not None:

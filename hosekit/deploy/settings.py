@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from hosekit import validate
-from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS
+from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, HoseParams
 
 STATE_MODELS = {
     "X0": ("Pr", "Pd", "i"),
@@ -460,6 +460,18 @@ class ComposedRun:
             if hasattr(part, name):
                 return getattr(part, name)
         raise AttributeError(f"{type(self).__name__} has no field {name!r}")
+
+    def _check_task_and_hose(self) -> None:
+        """For a run of either task (a ``task`` and a ``hose`` field): ``task`` None becomes
+        ``TaskConfig()``; ``ValueError`` unless ``task`` is a :class:`TaskConfig` or a
+        :class:`TeamConfig` and ``hose`` a :class:`~hosekit.geds.HoseParams`."""
+        if self.task is None:
+            object.__setattr__(self, "task", TaskConfig())
+        if not isinstance(self.task, TaskConfig | TeamConfig):
+            raise ValueError(f"task must be a TaskConfig or a TeamConfig, got "
+                             f"{type(self.task).__name__}")
+        if not isinstance(self.hose, HoseParams):
+            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
 
     def replace(self, **changes):
         """A copy with some fields changed, the task's and the hose's among them (validated

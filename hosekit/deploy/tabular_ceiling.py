@@ -563,13 +563,7 @@ class TabularCeilingRun(ComposedRun):
     """Greedy test episodes on fresh configurations, episodes (our choice)."""
 
     def __post_init__(self):
-        if self.task is None:
-            object.__setattr__(self, "task", TaskConfig())
-        if not isinstance(self.task, TaskConfig | TeamConfig):
-            raise ValueError(f"task must be a TaskConfig or a TeamConfig, got "
-                             f"{type(self.task).__name__}")
-        if not isinstance(self.hose, HoseParams):
-            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
+        self._check_task_and_hose()
         validate.integer("n_sample_episodes", self.n_sample_episodes, 1)
         validate.integer("n_test", self.n_test, 1)
 
