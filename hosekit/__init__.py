@@ -17,8 +17,12 @@ layers below, a chapter from no other chapter; ``tests/test_layers.py`` reads ev
 - infrastructure: :mod:`hosekit.sweeps` and :mod:`hosekit.checkpoint` (jobs, seeds, cache),
   :mod:`hosekit.report` and :mod:`hosekit.plotting` (tables, figures, replication rows),
   :mod:`hosekit.costs` (what a run costs, ``--estimate``), :mod:`hosekit.warmup` (compiling the
-  kernels once), :mod:`hosekit.run` (the papermill runner behind ``make figures``);
-- chapters: :mod:`hosekit.ch2` ... :mod:`hosekit.ch6`, one package per chapter's notebooks.
+  kernels once), :mod:`hosekit.run` (the papermill runner behind ``make figures``); they reach
+  a chapter only through the function names its notebooks' metadata declares;
+- experiment: :mod:`hosekit.experiment` (what the learning chapters share: run settings,
+  greedy testing, summaries over seeds, the pricing of runs);
+- chapters: :mod:`hosekit.ch2` ... :mod:`hosekit.ch6`, one package per chapter's notebooks,
+  side by side.
 
 :data:`LAYER_EXCEPTIONS` lists the imports that still cross these lines.
 """
@@ -35,15 +39,13 @@ LAYERS = (
     ("task", ("deploy",)),
     ("learning", ("agents",)),
     ("infrastructure", ("sweeps", "checkpoint", "report", "plotting", "costs", "warmup", "run")),
+    ("experiment", ("experiment",)),
     ("chapters", ("ch2", "ch3", "ch4", "ch5", "ch6")),
 )
 """The library's layers, bottom to top, and the top-level modules or packages in each."""
 
 LAYER_EXCEPTIONS = {
     ("deploy", "sweeps"): "the task's ceiling planner runs its searches as a sweep",
-    ("ch6", "ch5"): "chapter 6 reuses chapter 5's run settings, greedy tests and costs",
-    ("warmup", "ch5"): "the warm-up compiles chapter 5's kernels by running its jobs",
-    ("warmup", "ch6"): "the warm-up compiles chapter 6's kernels by running its jobs",
 }
 """Imports that cross the layers of :data:`LAYERS` (importer, imported), each with its reason:
 the departures still to remove."""

@@ -181,19 +181,20 @@ def estimate(items: list[Work], samples: dict[Probe, Sample]) -> Estimate:
     return result
 
 
-def plan_function(reference: str) -> Callable:
-    """The plan function named ``"package.module:function"`` (a notebook's metadata
-    ``hosekit.plan``); ``ValueError`` naming the reference if it cannot be loaded."""
+def plan_function(reference: str, key: str = "plan") -> Callable:
+    """The function named ``"package.module:function"`` by a notebook's metadata
+    ``hosekit.<key>`` (its cost plan, or with ``key="warmup"`` its warm-up jobs, see
+    :mod:`hosekit.warmup`); ``ValueError`` naming the reference if it cannot be loaded."""
     module_name, sep, attribute = str(reference).partition(":")
     if not sep or not module_name or not attribute.isidentifier():
-        raise ValueError(f"hosekit.plan must look like 'package.module:function', got "
+        raise ValueError(f"hosekit.{key} must look like 'package.module:function', got "
                          f"{reference!r}")
     try:
         function = getattr(importlib.import_module(module_name), attribute)
     except (ImportError, AttributeError) as error:
-        raise ValueError(f"hosekit.plan {reference!r} cannot be loaded: {error}") from None
+        raise ValueError(f"hosekit.{key} {reference!r} cannot be loaded: {error}") from None
     if not callable(function):
-        raise ValueError(f"hosekit.plan {reference!r} is not a function")
+        raise ValueError(f"hosekit.{key} {reference!r} is not a function")
     return function
 
 

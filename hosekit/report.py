@@ -382,6 +382,21 @@ def replication_markdown(data_dir=REPO_ROOT / "data", profiles=README_PROFILES,
     return "\n".join(lines)
 
 
+def replication_summary(rows, data_dir=REPO_ROOT / "data"):
+    """The thesis-against-ours table of a notebook, rendered from ``data_dir/replication.csv``
+    (not from the notebook's memory): the stored rows with the ``(item, quantity, profile)`` of
+    ``rows`` (:func:`replication_row` dicts, as given to :func:`update_replication`), in their
+    order, as Markdown that Jupyter displays (an ``IPython.display.Markdown``)."""
+    from IPython.display import Markdown
+
+    rows = list(rows)
+    if not rows:
+        raise ValueError("replication_summary needs the rows the notebook stored")
+    profiles = tuple(dict.fromkeys(row["profile"] for row in rows))
+    keys = [(row["item"], row["quantity"]) for row in rows]
+    return Markdown(replication_markdown(data_dir, profiles=profiles, rows=keys))
+
+
 def _short(value) -> str:
     try:
         number = float(value)

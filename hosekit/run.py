@@ -408,9 +408,9 @@ def plan_reference(notebook: Path) -> str | None:
 def local_cores() -> int:
     """The local worker processes a sweep uses: ``$HOSEKIT_WORKERS`` if set, else the cores
     this process may run on."""
-    from hosekit.sweeps import _worker_count
+    from hosekit.sweeps import worker_count
 
-    return _worker_count(None)
+    return worker_count(None)
 
 
 def plan_items(plan, args, progress: bool = True) -> tuple[list, dict]:
@@ -613,9 +613,10 @@ def _execute_run(name, label, extra, params, profile, figures_dir, data_dir, bui
     return out, None, time.perf_counter() - start
 
 
-def _start_warm_up(pool, say):
-    """Submit :func:`hosekit.warmup.warm` to ``pool`` ahead of the notebook runs when this
-    version's numba cache is empty (a fresh clone, an edit); the future, or None."""
+def _start_warm_up(pool, say, notebook_dir=None):
+    """Submit :func:`hosekit.warmup.warm` (the jobs the notebooks of ``notebook_dir``
+    declare) to ``pool`` ahead of the notebook runs when this version's numba cache is empty
+    (a fresh clone, an edit); the future, or None."""
     from hosekit import warmup
 
     if os.environ.get(warmup.WARMUP_ENV, "").strip().lower() in ("0", "false", "no", "off"):
@@ -625,9 +626,9 @@ def _start_warm_up(pool, say):
             return None
     except Exception:  # a warm-up must never stop a run
         return None
-    say("[hosekit.run] numba's cache is empty: compiling the chapter 5-6 kernels once, beside "
-        "the first notebook run (hosekit.warmup)")
-    return pool.submit(warmup.warm)
+    say("[hosekit.run] numba's cache is empty: compiling the learning notebooks' kernels once, "
+        "beside the first notebook run (hosekit.warmup)")
+    return pool.submit(warmup.warm, notebook_dir)
 
 
 def _report_warm_up(future, say):
@@ -669,7 +670,7 @@ def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
     pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
     try:
         futures = {}
-        warming = _start_warm_up(pool, say)
+        warming = _start_warm_up(pool, say, args.notebook_dir)
         for number, name, label, extra, params in runs:
             futures[pool.submit(_execute_run, *call(number, name, label, extra, params,
                                                     False))] = (number, name, label, params)

@@ -57,3 +57,39 @@ def rate_ci(rates, n_per_seed, confidence: float = 0.95) -> tuple[float, float, 
         low, high = wilson_interval(round(rates[0] * n_per_seed), n_per_seed, confidence)
         return float(rates[0]), low, high
     return math.nan, math.nan, math.nan
+
+
+OUTCOME_RATES = ("success", "failure", "inconclusive")
+"""The outcome rates of a learning run's greedy test (thesis §5.3: S_G, S_F, the step limit in
+S_I), the columns :func:`summarise` summarises unless told others."""
+
+RATE_COLUMNS = OUTCOME_RATES + ("blocked", "refused_episodes")
+"""Result columns that are shares of a seed's ``n_validation`` test episodes: given rate
+intervals (:func:`rate_ci`) by :func:`summarise`."""
+
+
+def summarise(frame, by, columns=OUTCOME_RATES, rates=RATE_COLUMNS, confidence: float = 0.95,
+              sort: bool = True, n_column: str = "n_validation"):
+    """Mean and interval over seeds of ``columns`` per group of the ``by`` columns of
+    ``frame`` (a pandas DataFrame, one row per seed and group): :func:`rate_ci` for the columns
+    in ``rates`` (shares of the ``n_column`` test episodes of each seed), :func:`mean_ci`
+    (Student t) for the others. One row per group (sorted by ``by`` unless ``sort`` is False):
+    the ``by`` values, ``n_seeds``, then ``<column>``, ``<column>_low`` and ``<column>_high``
+    for each column."""
+    import pandas as pd
+
+    by = list(by)
+    rows = []
+    for key, group in frame.groupby(by, sort=sort):
+        key = key if isinstance(key, tuple) else (key,)
+        row = dict(zip(by, key, strict=True))
+        row["n_seeds"] = len(group)
+        for column in columns:
+            if column in rates:
+                mean, low, high = rate_ci(group[column], int(group[n_column].iloc[0]),
+                                          confidence)
+            else:
+                mean, low, high = mean_ci(group[column], confidence)
+            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
+        rows.append(row)
+    return pd.DataFrame(rows)

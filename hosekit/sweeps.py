@@ -456,7 +456,9 @@ def _available_cores() -> int:
         return os.cpu_count() or 1
 
 
-def _worker_count(workers) -> int:
+def worker_count(workers) -> int:
+    """The local worker processes of a sweep: ``workers`` if given, else ``$HOSEKIT_WORKERS``,
+    else the cores this process may run on; ``ValueError`` unless a positive integer."""
     workers = workers if workers is not None else os.environ.get(WORKERS_ENV) or None
     if workers is None:
         return _available_cores()
@@ -553,7 +555,7 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
         raise ValueError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
     mode = _choose_executor(executor, scheduler)
     if mode[0] == "processes":
-        mode = ("processes", _worker_count(workers))
+        mode = ("processes", worker_count(workers))
     folder = cache_folder(cache_dir)
 
     results: dict[str, Any] = {}

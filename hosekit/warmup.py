@@ -1,4 +1,4 @@
-"""Compile the numba kernels of chapters 5 and 6 once, before a batch of notebook runs.
+"""Compile the numba kernels of the learning notebooks once, before a batch of notebook runs.
 
 Numba compiles a kernel in the first process that calls it and caches it on disk (one cache
 folder per version of the library's sources, see :mod:`hosekit`). After a fresh clone or any
@@ -6,9 +6,14 @@ edit that cache is empty, and every process that starts at once compiles the sam
 again: the two workers of a sweep, and with ``python -m hosekit.run --jobs 2`` the workers of
 two notebook runs, so that up to four processes spend their first minute compiling the GEDS
 step, the task's perception and the agents' kernels side by side. :func:`warm` runs one
-tiny job of each kind in one process (Q-learning and TRQ-learning on the single-robot task, the
-ceiling planner, the team task, the simple chain and a transfer run); the runner starts it
-first when the cache is empty, beside the first notebook run. Nothing it computes is kept.
+tiny job of each kind in one process; the runner starts it first when the cache is empty,
+beside the first notebook run. Nothing it computes is kept.
+
+Which jobs: each notebook that wants its kernels compiled ahead names a function in its
+metadata, ``"hosekit": {"warmup": "package.module:function"}``, returning ``[(name,
+function, config)]`` (chapter 5's single-robot runs and ceiling planner, its team task,
+chapter 6's simple chain and transfer run); this module reads those names and imports no
+chapter.
 """
 
 from __future__ import annotations
@@ -30,36 +35,40 @@ def cache_is_cold() -> bool:
     return not folder.is_dir() or not any(folder.rglob("*.nbi"))
 
 
-def workloads():
+def declared(notebook_dir) -> list[str]:
+    """The warm-up functions the notebooks of ``notebook_dir`` name in their metadata
+    (``hosekit.warmup``), in the notebooks' order, each once."""
+    import nbformat
+
+    references = []
+    for path in sorted(Path(notebook_dir).glob("*.ipynb")):
+        reference = nbformat.read(str(path), as_version=4).metadata.get("hosekit", {}).get(
+            "warmup")
+        if reference and reference not in references:
+            references.append(reference)
+    return references
+
+
+def workloads(notebook_dir=None):
     """``[(name, function, config)]``: the tiny jobs :func:`warm` runs, in order (each
-    reuses what the ones before it compiled)."""
-    from hosekit.ch5 import single, team
-    from hosekit.ch6 import layered
-    from hosekit.deploy.planner import CeilingRun, ceiling_job
+    reuses what the ones before it compiled), from the functions the notebooks of
+    ``notebook_dir`` (default: the checkout's ``notebooks/``) declare."""
+    from hosekit.costs import plan_function
+    from hosekit.run import notebook_folder
 
-    base = single.DeployRun.for_reading("thesis")
-    runs = [(f"{run.state_model} {run.algorithm}", single.train_and_test,
-             run.replace(n_episodes=3, test_every=3, n_curve_tests=1, n_validation=2))
-            for run in single.table_5_3_configs(single.STUDY_SIZES["smoke"], base)[:3]]
-    runs.append(("ceiling", ceiling_job,
-                 CeilingRun(task=base.task, hose=base.hose, n_configurations=1, max_nodes=30)))
-    runs.append(("team", team.train_and_test,
-                 team.TeamRun.for_reading("thesis").replace(n_episodes=3, n_validation=2)))
-    transfer = [c for c in layered.transfer_configs(layered.LAYERED_SIZES["smoke"])
-                if c.protocol == "simple_then_trq"][0]
-    runs.append(("simple chain, transfer", layered.transfer_job,
-                 transfer.replace(pretrain_episodes=3, n_episodes=3, n_curve_tests=1,
-                                  n_validation=2)))
-    return runs
+    jobs = []
+    for reference in declared(notebook_folder(notebook_dir)):
+        jobs += plan_function(reference, key="warmup")()
+    return jobs
 
 
-def warm() -> list[tuple[str, float]]:
+def warm(notebook_dir=None) -> list[tuple[str, float]]:
     """Run :func:`workloads` in this process; return ``[(name, seconds)]``. A workload that
     fails is skipped (its kernels are then compiled by the notebook that needs them)."""
     import numpy as np
 
     done = []
-    for name, function, config in workloads():
+    for name, function, config in workloads(notebook_dir):
         start = time.perf_counter()
         try:
             function(config, np.random.default_rng(0))

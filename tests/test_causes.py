@@ -6,7 +6,7 @@ import pytest
 from hosekit.agents import QLearning
 from hosekit.ch5 import causes
 from hosekit.ch5 import single as ex
-from hosekit.ch5.protocol import OUTCOMES
+from hosekit.experiment.protocol import OUTCOMES
 from hosekit.sweeps import job_rng
 
 TINY = {"n_episodes": 30, "test_every": 15, "n_curve_tests": 0, "n_validation": 8,

@@ -8,11 +8,11 @@ import pandas as pd
 import pytest
 
 from hosekit.ch5 import tables
-from hosekit.ch5.protocol import notebook_base, tag_rows
 from hosekit.ch5.single import DeployRun
 from hosekit.ch5.team import TeamRun, length_study
 from hosekit.deploy import TaskConfig, TeamConfig
 from hosekit.deploy.planner import CeilingRun, ceiling_job
+from hosekit.experiment.protocol import notebook_base, tag_rows
 from hosekit.geds import HoseParams
 
 NO_CHANGE = {"robot_max_force": 0.0, "youngs_modulus": 0.0, "hose_length": 0.0,

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from hosekit.ch5 import single, tables, team, team_scale
-from hosekit.ch5.protocol import notebook_base
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS
+from hosekit.experiment.protocol import notebook_base
 
 SIZES = team.TEAM_SIZES["smoke"]
 

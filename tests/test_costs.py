@@ -20,7 +20,8 @@ from hosekit.ch3.experiments import (
 from hosekit.ch4 import costs as ch4_costs
 from hosekit.ch4.comparison import notebook_configs
 from hosekit.ch5 import costs as ch5_costs
-from hosekit.ch5.single import STUDY_SIZES, table_5_3_configs
+from hosekit.ch5.single import STUDY_SIZES, DeployRun, table_5_3_configs
+from hosekit.experiment import pricing
 from hosekit.run import RunBar, list_notebooks, main, plan_reference
 
 
@@ -52,11 +53,11 @@ def test_estimate_adds_counts_and_schedules_each_sweep():
 
 def test_trq_calls_interpolate_the_records_and_stay_below_every_step():
     points = [(1, 4.0), (20_000, 2_855.0), (17_390_000, 5_072.0)]
-    assert ch5_costs.trq_calls(17_390_000, points, 10) == pytest.approx(5_072.0)
-    values = [ch5_costs.trq_calls(n, points, 10) for n in (10, 1000, 20_000, 10**6, 10**8)]
+    assert pricing.trq_calls(17_390_000, points, 10) == pytest.approx(5_072.0)
+    values = [pricing.trq_calls(n, points, 10) for n in (10, 1000, 20_000, 10**6, 10**8)]
     assert values == sorted(values)
-    assert ch5_costs.trq_calls(10, points, 1) <= 10
-    assert ch5_costs.trq_calls(1000, [], 10) == 10_000  # no record: every step a call
+    assert pricing.trq_calls(10, points, 1) <= 10
+    assert pricing.trq_calls(1000, [], 10) == 10_000  # no record: every step a call
 
 
 @pytest.mark.parametrize("plan", [ch5_costs.single_robot_plan, ch5_costs.two_robots_plan])
@@ -120,11 +121,11 @@ def test_bad_estimate_arguments_stop_with_a_message(argv, message, capsys):
 
 
 def test_a_real_probe_times_a_positive_cost():
-    config = ch5_costs._probe_config(ch5_costs.single.DeployRun(), "q_learning", "thesis")
-    sample = ch5_costs.q_episode_sample(config, budget=0.05)
+    config = pricing.probe_config(DeployRun(), "q_learning", "thesis")
+    sample = pricing.q_episode_sample(config, budget=0.05)
     assert sample.seconds > 0 and sample.sim_steps > 0 and "Q-learning" in sample.note
-    served, call = (ch5_costs.trq_episode_sample(config, budget=0.05),
-                    ch5_costs.trq_call_sample(config, budget=0.05))
+    served, call = (pricing.trq_episode_sample(config, budget=0.05),
+                    pricing.trq_call_sample(config, budget=0.05))
     assert served.seconds > 0 and call.seconds > 0 and call.sim_steps == 1.0
 
 

@@ -22,11 +22,11 @@ import numpy as np
 import pytest
 
 from hosekit.bspline import uniform_samples
-from hosekit.ch5.protocol import notebook_base
 from hosekit.ch5.single import DeployRun
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
 from hosekit.deploy.initial import random_polyline, rounded_centerline
 from hosekit.deploy.settings import EARLIER_SOLVER, TeamConfig
+from hosekit.experiment.protocol import notebook_base
 
 REFERENCE = Path(__file__).parent / "data" / "deploy_episodes.npz"
 TOLERANCE = 1e-12

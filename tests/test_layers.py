@@ -65,4 +65,4 @@ def test_imports_follow_the_layers():
 
 def test_the_test_sees_a_crossing():
     importers = {(importer, target) for _, importer, target in _imports()}
-    assert ("deploy", "geds") in importers and ("ch6", "ch5") in importers
+    assert ("deploy", "geds") in importers and ("ch6", "experiment") in importers

@@ -50,8 +50,8 @@ import pandas as pd
 from hosekit import REPO_ROOT, validate
 from hosekit.agents import make_agent
 from hosekit.ch5 import single
-from hosekit.ch5.protocol import OUTCOMES, RATES, notebook_base, summarise, validation_seeds
 from hosekit.deploy.env import HoseDeployEnv
+from hosekit.experiment.protocol import OUTCOMES, RATES, notebook_base, summarise, validation_seeds
 from hosekit.stats import mean_ci
 from hosekit.sweeps import jobs, run_sweep
 
@@ -210,8 +210,8 @@ class GreedyPolicy:
 
 def greedy_test(env: HoseDeployEnv, policy: GreedyPolicy, n_episodes: int, seed) -> dict:
     """``n_episodes`` greedy test episodes of ``policy`` from the reset seeds of
-    :func:`~hosekit.ch5.protocol.validation_seeds` (those of
-    :func:`~hosekit.ch5.protocol.greedy_outcomes`, so the first-maximum rule reproduces it), each
+    :func:`~hosekit.experiment.validation_seeds` (those of
+    :func:`~hosekit.experiment.greedy_outcomes`, so the first-maximum rule reproduces it), each
     until S_G, S_F or the environment's step limit (§5.3, §5.6).
 
     Returns the counts ``goal``, ``failure``, ``inconclusive``, ``steps``; ``tied_steps`` and
@@ -219,7 +219,7 @@ def greedy_test(env: HoseDeployEnv, policy: GreedyPolicy, n_episodes: int, seed)
     episodes, ``revisits`` (a state met twice), ``cell_revisits`` (the robot's cell Pr met twice),
     ``tied_inconclusive`` (one tied step or more) and ``positive_inconclusive`` (every step from
     a state whose maximal Q value is positive); and ``outcomes``, the outcome of each
-    episode as an index into :data:`~hosekit.ch5.protocol.OUTCOMES` (int8).
+    episode as an index into :data:`~hosekit.experiment.protocol.OUTCOMES` (int8).
     """
     validate.integer("n_episodes", n_episodes, 1)
     if not isinstance(policy, GreedyPolicy):
@@ -427,7 +427,7 @@ def causes_frame(sweep) -> pd.DataFrame:
 def summarise_causes(frame: pd.DataFrame, confidence: float = 0.95) -> pd.DataFrame:
     """The table of :func:`run_causes` from :func:`causes_frame`: one row per Table 5.3 row and
     counterfactual, the rates as means over seeds with intervals
-    (:func:`~hosekit.ch5.protocol.summarise`), the paired change against ``unchanged`` (mean over
+    (:func:`~hosekit.stats.summarise`), the paired change against ``unchanged`` (mean over
     seeds of the per-seed differences, Student-t interval for the inconclusive rate), the
     unchanged run's and the thesis's rates, and the diagnostics' means."""
     keys = ["state_model", "algorithm", "counterfactual"]
@@ -589,7 +589,7 @@ def record_thesis_scale(data_dir=REPO_ROOT / "data") -> list[dict]:
     """Replication rows (profile ``full``, thesis reading) of the test-time rules other than the
     first maximum in ``<data_dir>/ch5_inconclusive_causes_thesis_scale.csv``, written to
     ``<data_dir>/replication.csv``: each rate of each row under each rule."""
-    from hosekit.ch5.protocol import ALGORITHM_LABELS, tag_rows
+    from hosekit.experiment.protocol import ALGORITHM_LABELS, tag_rows
     from hosekit.report import replication_row, update_replication
 
     path = Path(data_dir) / f"{THESIS_SCALE_TABLE}.csv"

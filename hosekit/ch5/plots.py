@@ -4,7 +4,7 @@ failure and step-limit rates of the sweeps.
 
 Every function returns ``(fig, ax)`` or ``(fig, axes)``; saving is
 :func:`hosekit.report.savefig`. Rates are drawn in percent, with the confidence intervals of
-:func:`hosekit.ch5.single.summarise` as error bars.
+:func:`hosekit.stats.summarise` as error bars.
 """
 
 from __future__ import annotations

@@ -38,8 +38,11 @@ import pandas as pd
 
 from hosekit import validate
 from hosekit.agents import make_agent
-from hosekit.ch5 import protocol
-from hosekit.ch5.protocol import (  # noqa: F401 (re-exported for the notebooks)
+from hosekit.deploy.env import HoseDeployEnv
+from hosekit.deploy.rewards import DISTANCE_FREE
+from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
+from hosekit.experiment import protocol
+from hosekit.experiment.protocol import (  # noqa: F401 (re-exported for the notebooks)
     ALGORITHM_LABELS,
     OUTCOMES,
     LearningRun,
@@ -49,9 +52,6 @@ from hosekit.ch5.protocol import (  # noqa: F401 (re-exported for the notebooks)
     summarise,
     tag_rows,
 )
-from hosekit.deploy.env import HoseDeployEnv
-from hosekit.deploy.rewards import DISTANCE_FREE
-from hosekit.deploy.settings import ACTION_STEPS, ACTIONS, REWARD_CODES, TaskConfig
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
 
@@ -533,3 +533,18 @@ def diagnostic_configs(size: StudySize, base: DeployRun | None = None) -> list[D
                          alpha=DIAGNOSTIC_ALPHA, n_episodes=episodes, test_every=size.test_every,
                          n_curve_tests=0, n_validation=size.n_validation)
             for model in size.diagnostic_models]
+
+
+def warmup_jobs() -> list:
+    """The tiny jobs that compile this notebook's kernels ahead of a batch
+    (:mod:`hosekit.warmup`; named in ``ch5_single_robot``'s metadata): Q-learning and
+    TRQ-learning on the single-robot task and the ceiling planner."""
+    from hosekit.deploy.planner import CeilingRun, ceiling_job
+
+    base = DeployRun.for_reading("thesis")
+    jobs = [(f"{run.state_model} {run.algorithm}", train_and_test,
+             run.replace(n_episodes=3, test_every=3, n_curve_tests=1, n_validation=2))
+            for run in table_5_3_configs(STUDY_SIZES["smoke"], base)[:3]]
+    jobs.append(("ceiling", ceiling_job,
+                 CeilingRun(task=base.task, hose=base.hose, n_configurations=1, max_nodes=30)))
+    return jobs

@@ -283,7 +283,7 @@ def table_5_3_summary(table_5_3: pd.DataFrame, diagnostic: pd.DataFrame,
                       ceiling: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
     """Table 5.3 with what explains it: each row's success beside the task's ceiling at 0.5 m
     (success as a fraction of it), the reference controller's success, and our α = 0.1
-    Q-learning rows (from ``diagnostic``, :func:`~hosekit.ch5.protocol.summarise` by state
+    Q-learning rows (from ``diagnostic``, :func:`~hosekit.stats.summarise` by state
     model, algorithm and α)."""
     coarse = ceiling[(ceiling.cell_size == 0.5) & (ceiling.n_robots == 1)].iloc[0]
     reference_success = float(reference.loc[

@@ -14,7 +14,7 @@ protocol); :func:`train_and_test` is the job that :func:`hosekit.sweeps.run_swee
 The generator handed to the job is split once into independent ``SeedSequence`` children
 (training, validation). :func:`results_frame` and :func:`summarise` turn a sweep into tables
 with confidence intervals over seeds (Student t; Wilson for a single seed), both from
-:mod:`hosekit.ch5.protocol`.
+:mod:`hosekit.experiment.protocol`.
 """
 
 from __future__ import annotations
@@ -31,8 +31,6 @@ import pandas as pd
 
 from hosekit import validate
 from hosekit.agents import make_agent
-from hosekit.ch5 import protocol
-from hosekit.ch5.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
 from hosekit.deploy.base import (
     FORCE_LIMIT,
     HOSE_OUT,
@@ -43,8 +41,10 @@ from hosekit.deploy.base import (
 )
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
+from hosekit.experiment import protocol
+from hosekit.experiment.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
 from hosekit.geds import HoseParams
-from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
+from hosekit.stats import RATE_COLUMNS, mean_ci, rate_ci, summarise, wilson_interval  # noqa: F401
 from hosekit.sweeps import grid
 
 FAILURE_KINDS = {
@@ -431,7 +431,6 @@ def length_study(task: TeamConfig, lengths, cells, n_configurations: int,
 
 CONFIG_COLUMNS = ("n_robots", "cell_size", "reward_code", "algorithm", "n_episodes",
                   "robot_max_force")
-RATE_COLUMNS = ("success", "failure", "inconclusive", "blocked", "refused_episodes")
 
 
 def results_frame(sweep, reading_columns: bool = False, base: TeamRun | None = None
@@ -447,12 +446,6 @@ def results_frame(sweep, reading_columns: bool = False, base: TeamRun | None = N
     return frame
 
 
-def summarise(frame: pd.DataFrame, by, columns=RATE_COLUMNS,
-              confidence: float = 0.95) -> pd.DataFrame:
-    """Mean and CI of ``columns`` over seeds per group ``by`` (rate intervals for the rates)."""
-    return protocol.summarise(frame, by, columns, RATE_COLUMNS, confidence)
-
-
 def best_reward_share(frame: pd.DataFrame, reward_code: int,
                       within=("cell_size", "algorithm")) -> np.ndarray:
     """Per replicate, the fraction of combinations ``within`` in which ``reward_code`` has the
@@ -462,6 +455,13 @@ def best_reward_share(frame: pd.DataFrame, reward_code: int,
     chosen = frame[frame["reward_code"] == reward_code]
     is_best = (chosen["success"] >= best.loc[chosen.index] - 1e-12).astype(float)
     return is_best.groupby(chosen["replicate"]).mean().to_numpy()
+
+
+def warmup_jobs() -> list:
+    """The tiny job that compiles the team task's kernels ahead of a batch
+    (:mod:`hosekit.warmup`; named in ``ch5_two_robots``'s metadata)."""
+    return [("team", train_and_test,
+             TeamRun.for_reading("thesis").replace(n_episodes=3, n_validation=2))]
 
 
 __all__ = ["ALGORITHM_LABELS", "OUTCOMES", "TeamRun", "best_reward_share", "example_episode",

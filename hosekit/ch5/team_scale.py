@@ -161,8 +161,8 @@ def long_table(data_dir) -> pd.DataFrame | None:
 def record_replication(data_dir) -> list[dict]:
     """Replication rows (profile ``full``, thesis reading in the quantity) of the long runs in
     ``data_dir/ch5_two_robots_long.csv``, written to ``data_dir/replication.csv``."""
-    from hosekit.ch5.protocol import tag_rows
     from hosekit.ch5.tables import FIG_5_20_BEST, reading_label
+    from hosekit.experiment.protocol import tag_rows
     from hosekit.report import replication_row, update_replication
 
     table = long_table(data_dir)
@@ -185,8 +185,8 @@ def record_replication(data_dir) -> list[dict]:
 def record_tabular_ceiling(data_dir) -> list[dict]:
     """Replication rows (profile ``full``) of ``data_dir/ch5_two_robots_tabular_ceiling_full.csv``
     (the ``--tabular-ceiling`` command's table), written to ``data_dir/replication.csv``."""
-    from hosekit.ch5.protocol import tag_rows
     from hosekit.ch5.tables import tabular_ceiling_rows
+    from hosekit.experiment.protocol import tag_rows
     from hosekit.report import update_replication
 
     path = Path(data_dir) / "ch5_two_robots_tabular_ceiling_full.csv"

@@ -32,9 +32,9 @@ from tqdm.auto import tqdm
 
 from hosekit import REPO_ROOT, validate
 from hosekit.agents import TabularAgent, make_agent
-from hosekit.ch5.protocol import greedy_outcomes
 from hosekit.ch5.single import THESIS_TABLE_5_3, DeployRun
 from hosekit.deploy import HoseDeployEnv
+from hosekit.experiment.protocol import greedy_outcomes
 from hosekit.stats import wilson_interval
 from hosekit.sweeps import default_cache_dir
 
@@ -122,7 +122,7 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
 
 def validation_rates(counts: dict, n: int) -> dict:
     """The success, failure and inconclusive rates of ``n`` greedy test episodes
-    (:func:`~hosekit.ch5.protocol.greedy_outcomes`'s counts) and ``ci``, their Wilson
+    (:func:`~hosekit.experiment.protocol.greedy_outcomes`'s counts) and ``ci``, their Wilson
     intervals."""
     rates = {outcome: counts[key] / n for outcome, key in
              (("success", "goal"), ("failure", "failure"), ("inconclusive", "inconclusive"))}
@@ -167,7 +167,7 @@ def _append(path: Path, rows: pd.DataFrame, keys: list[str]) -> None:
 def record_replication(data_dir) -> list[dict]:
     """Replication rows (profile ``full``, reading in the quantity) of every complete run in
     ``data_dir/ch5_thesis_scale.csv``, written to ``data_dir/replication.csv``; returns them."""
-    from hosekit.ch5.protocol import ALGORITHM_LABELS, tag_rows
+    from hosekit.experiment.protocol import ALGORITHM_LABELS, tag_rows
     from hosekit.report import replication_row, update_replication
 
     path = Path(data_dir) / "ch5_thesis_scale.csv"

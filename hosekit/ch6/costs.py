@@ -4,10 +4,10 @@
 functions the notebook runs (:data:`~hosekit.ch6.layered.LAYERED_SIZES`,
 :func:`~hosekit.ch6.layered.transfer_configs`, :func:`~hosekit.ch6.layered.agreement_configs`,
 :func:`~hosekit.ch6.layered.ceiling_configs`) as :class:`hosekit.costs.Work` items, priced by
-chapter 5's probes (:mod:`hosekit.ch5.costs`) on the same task:
+the experiment core's probes (:mod:`hosekit.experiment.pricing`) on the same task:
 
-- the GEDS phase of a transfer run as a chapter 5 training run of its algorithm, episodes and
-  test protocol (TRQ-learning's simulator calls modeled from chapter 5's records);
+- the GEDS phase of a transfer run as a training run of its algorithm, episodes and test
+  protocol (TRQ-learning's simulator calls modeled from chapter 5's recorded runs);
 - the simple-model phase as TRQ-learning episodes *on GEDS*: an upper bound (the chain's action
   costs about 1/2 to 1/5 of GEDS's, ``benchmarks/bench_simple_model.py``), with its GEDS
   learning-curve tests;
@@ -18,22 +18,26 @@ chapter 5's probes (:mod:`hosekit.ch5.costs`) on the same task:
 
 from __future__ import annotations
 
+import math
+
 from hosekit import check_profile
-from hosekit.ch5 import costs as ch5_costs
-from hosekit.ch5.single import DeployRun
 from hosekit.ch6 import layered
 from hosekit.costs import Probe, Work
+from hosekit.deploy.settings import TaskConfig
+from hosekit.experiment import pricing
+from hosekit.experiment.protocol import LearningRun
 
 
-def _deploy_view(config: layered.TransferRun, *, algorithm: str, n_episodes: int,
-                 test_every: int, n_validation: int, task=None, hose=None) -> DeployRun:
-    """The chapter 5 run with the same task, hose and test protocol (what the probes price);
+def _phase_view(config: layered.TransferRun, *, algorithm: str, n_episodes: int,
+                test_every: int, n_validation: int, task=None, hose=None):
+    """One phase of a transfer run as a plain learning run of the same task and hose (what the
+    probes price) and its greedy test episodes (learning-curve points and validation);
     ``task`` and ``hose`` stand in for the run's own (a single-robot task pricing a team's)."""
-    return DeployRun(task=config.task if task is None else task,
-                     hose=config.hose if hose is None else hose, algorithm=algorithm,
-                     n_episodes=n_episodes, test_every=test_every,
-                     n_curve_tests=config.n_curve_tests, n_validation=n_validation,
-                     mismatch_samples=0)
+    view = LearningRun(task=config.task if task is None else task,
+                       hose=config.hose if hose is None else hose, algorithm=algorithm,
+                       n_episodes=n_episodes, n_validation=n_validation)
+    points = 1 + math.ceil(n_episodes / test_every)
+    return view, points * config.n_curve_tests + n_validation
 
 
 def _transfer_work(label: str, config: layered.TransferRun, seeds: int, sweep: str,
@@ -43,19 +47,19 @@ def _transfer_work(label: str, config: layered.TransferRun, seeds: int, sweep: s
     carries the GEDS validation episodes. ``model`` replaces the notes of what is modeled."""
     phases = []
     if config.pretrain_episodes:
-        phases.append(_deploy_view(config, algorithm=config.pretrain_algorithm,
-                                   n_episodes=config.pretrain_episodes,
-                                   test_every=config.pretrain_test_every, n_validation=1,
-                                   task=task, hose=hose))
+        last = config.n_validation if not config.n_episodes else 1
+        phases.append(_phase_view(config, algorithm=config.pretrain_algorithm,
+                                  n_episodes=config.pretrain_episodes,
+                                  test_every=config.pretrain_test_every, n_validation=last,
+                                  task=task, hose=hose))
     if config.n_episodes:
-        phases.append(_deploy_view(config, algorithm=config.algorithm,
-                                   n_episodes=config.n_episodes, test_every=config.test_every,
-                                   n_validation=config.n_validation, task=task, hose=hose))
-    else:
-        phases[-1] = phases[-1].replace(n_validation=config.n_validation)
+        phases.append(_phase_view(config, algorithm=config.algorithm,
+                                  n_episodes=config.n_episodes, test_every=config.test_every,
+                                  n_validation=config.n_validation, task=task, hose=hose))
     parts, episodes, tests, notes = [], 0, 0, []
-    for phase in phases:
-        work = ch5_costs._run_work(label, phase, seeds, sweep, calls_model, reading)
+    for phase, phase_tests in phases:
+        work = pricing.run_work(label, phase, seeds, sweep, calls_model, reading,
+                                tests=phase_tests)
         parts += list(work.parts)
         episodes += work.episodes
         tests += work.tests
@@ -73,14 +77,14 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
     size = layered.LAYERED_SIZES[profile]
     seeds = n_seeds if n_seeds > 0 else size.n_seeds
     items: list[Work] = []
-    models = {reading: ch5_costs._single_trq_model(reading, data_dir)
+    models = {reading: pricing.single_robot_trq_model(reading, data_dir)
               for reading in layered.READINGS}
 
     def calls_model_of(reading):
         points, tail, note = models[reading]
 
         def calls_model(run):
-            return ch5_costs.trq_calls(run.n_episodes, points.get(run.state_model, []),
+            return pricing.trq_calls(run.n_episodes, points.get(run.state_model, []),
                                        run.task.step_limit, tail), note
         return calls_model
 
@@ -94,8 +98,8 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
     team_seeds = n_seeds if n_seeds > 0 else size.team_n_seeds
     for config in layered.team_transfer_configs(size):
         reading = config.task.reading
-        proxy = DeployRun.for_reading(reading, cell_size=config.task.cell_size,
-                                      state_model="X1", reward_code=10)
+        proxy = LearningRun(task=TaskConfig.for_reading(reading, cell_size=config.task.cell_size,
+                                                        state_model="X1", reward_code=10))
         label = (f"two-robot transfer {layered.PROTOCOL_LABELS[config.protocol]}, "
                  f"{config.task.cell_size:g} m ({reading} reading)")
         items.append(_transfer_work(
@@ -106,9 +110,9 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
 
     for config in layered.agreement_configs(size):
         reading = config.task.reading
-        probe_run = DeployRun(task=config.task, algorithm="q_learning")
-        q_probe = Probe(ch5_costs.q_episode_sample,
-                        (ch5_costs._probe_config(probe_run, "q_learning", reading),))
+        probe_run = LearningRun(task=config.task, algorithm="q_learning")
+        q_probe = Probe(pricing.q_episode_sample,
+                        (pricing.probe_config(probe_run, "q_learning", reading),))
         items.append(Work(f"model agreement, {config.task.cell_size:g} m ({reading} reading)",
                           ((q_probe, 2 * config.n_configurations),), 1, "agreement",
                           tests=config.n_configurations,
@@ -116,9 +120,9 @@ def future_work_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list
 
     for config in layered.ceiling_configs(size):
         reading = config.task.reading
-        probe_run = DeployRun(task=config.task.replace(hose_model="geds"), algorithm="trq")
+        probe_run = LearningRun(task=config.task.replace(hose_model="geds"), algorithm="trq")
         nodes = getattr(config, "max_nodes", size.ceiling_nodes)
-        work = ch5_costs._search_work(
+        work = pricing.search_work(
             f"ceiling, {config.task.cell_size:g} m, {config.task.hose_model} model "
             f"({reading} reading)", probe_run, config.n_configurations, nodes, "ceilings",
             reading)

@@ -32,11 +32,11 @@ import pandas as pd
 
 from hosekit import validate
 from hosekit.agents import make_agent
-from hosekit.ch5.protocol import OUTCOMES, RATES, LearningRun, greedy_outcomes, summarise
 from hosekit.deploy import HoseDeployEnv, TaskConfig
 from hosekit.deploy.base import REFUSED
 from hosekit.deploy.settings import ComposedRun, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
+from hosekit.experiment.protocol import OUTCOMES, RATES, LearningRun, greedy_outcomes, summarise
 from hosekit.geds import HoseParams
 from hosekit.report import replication_row
 from hosekit.stats import mean_ci, wilson_interval
@@ -619,3 +619,13 @@ def replication_rows(summary: pd.DataFrame, reach: pd.DataFrame, profile: str,
                 r["geds_steps"], np.clip(r["geds_steps_low"], 0.0, None), r["geds_steps_high"],
                 int(r["n_seeds"]), profile))  # a count: its t-interval is cut at 0 (NaN stays)
     return rows
+
+
+def warmup_jobs() -> list:
+    """The tiny job that compiles the simple chain's and the transfer's kernels ahead of a
+    batch (:mod:`hosekit.warmup`; named in ``ch6_future_work``'s metadata)."""
+    transfer = [c for c in transfer_configs(LAYERED_SIZES["smoke"])
+                if c.protocol == "simple_then_trq"][0]
+    return [("simple chain, transfer", transfer_job,
+             transfer.replace(pretrain_episodes=3, n_episodes=3, n_curve_tests=1,
+                              n_validation=2))]

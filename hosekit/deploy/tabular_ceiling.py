@@ -66,7 +66,7 @@ still arrives in time ties), and on the aliased task every extra step is another
 the hidden hose differs from the sampled one."""
 
 _SEED_BOUND = 2**63 - 1
-"""Reset seeds are drawn from [0, _SEED_BOUND), as :func:`hosekit.ch5.protocol.validation_seeds`
+"""Reset seeds are drawn from [0, _SEED_BOUND), as :func:`hosekit.experiment.validation_seeds`
 does."""
 
 
@@ -401,7 +401,7 @@ def test_policy(env, solution: TabularSolution, n_episodes: int, seed, *,
     n_episodes : int
         Test episodes, >= 1, each from ``env.reset(seed=...)`` with the seeds
         ``np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)``, those of
-        :func:`hosekit.ch5.protocol.validation_seeds` (fresh configurations, §5.2).
+        :func:`hosekit.experiment.validation_seeds` (fresh configurations, §5.2).
     seed : int or numpy.random.SeedSequence
         Seed of the reset seeds.
 

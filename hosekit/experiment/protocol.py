@@ -1,12 +1,14 @@
-"""What the single-robot and the team experiments of chapter 5 share: the run settings composed of
-the task settings and the hose parameters, greedy testing, and tables over seeds.
+"""What every learning experiment of chapters 5 and 6 shares: the run settings composed of the
+task settings and the hose parameters, greedy testing, the recorded episode and the tables over
+seeds.
 
 :class:`LearningRun` holds a task's settings (``task``), the hose (``hose``) and the learning
 fields; the task's and the hose's fields are read through it (``run.cell_size``) and changed with
 :meth:`LearningRun.replace` (``run.replace(cell_size=0.2, youngs_modulus=1e6)``), so every
 default lives once, in :mod:`hosekit.deploy.settings` or :class:`hosekit.geds.HoseParams`.
 Sweep seeds hash each class's declared ``seed_name`` (see :func:`hosekit.sweeps.canonical`), never
-its module path, so moving code never changes a result.
+its module path, so moving code never changes a result (the chapter 5 names the classes had when
+their results were first committed stay their seed names).
 """
 
 from __future__ import annotations
@@ -25,13 +27,11 @@ from hosekit.deploy import TaskSettings
 from hosekit.deploy.base import REFUSED
 from hosekit.deploy.settings import ComposedRun
 from hosekit.geds import HoseParams
-from hosekit.stats import mean_ci, rate_ci
+from hosekit.stats import OUTCOME_RATES as RATES  # noqa: F401 (the outcome rates' columns)
+from hosekit.stats import summarise  # noqa: F401 (the experiments' summary over seeds)
 
 OUTCOMES = ("goal", "failure", "inconclusive")
 """Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
-
-RATES = ("success", "failure", "inconclusive")
-"""Result columns that are rates over the validation episodes (success is reaching S_G)."""
 
 ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
 """Display names of the algorithms used in chapter 5."""
@@ -188,30 +188,9 @@ def results_frame(sweep, config_columns, scalar_columns=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def summarise(frame: pd.DataFrame, by, columns=RATES, rates=RATES,
-              confidence: float = 0.95) -> pd.DataFrame:
-    """Mean and CI of ``columns`` over seeds per group ``by``: :func:`~hosekit.stats.rate_ci`
-    for the columns in ``rates`` (rates over ``n_validation`` episodes), Student t otherwise."""
-    by = list(by)
-    rows = []
-    for key, group in frame.groupby(by, sort=True):
-        key = key if isinstance(key, tuple) else (key,)
-        row = dict(zip(by, key, strict=True))
-        row["n_seeds"] = len(group)
-        for column in columns:
-            if column in rates:
-                mean, low, high = rate_ci(group[column], int(group["n_validation"].iloc[0]),
-                                          confidence)
-            else:
-                mean, low, high = mean_ci(group[column], confidence)
-            row[column], row[f"{column}_low"], row[f"{column}_high"] = mean, low, high
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
 def check_common_parameters(profile, seed, n_seeds) -> None:
-    """Check the parameters every chapter 5 notebook declares; ``ValueError`` naming the one
-    that is wrong (papermill passes them unchecked)."""
+    """Check the parameters every learning notebook declares (chapters 5 and 6);
+    ``ValueError`` naming the one that is wrong (papermill passes them unchecked)."""
     from hosekit import PROFILES
 
     validate.choice("profile", profile, PROFILES)
