@@ -119,3 +119,25 @@ def test_a_complete_thesis_scale_run_becomes_full_profile_rows(tmp_path):
     written = pd.read_csv(tmp_path / "replication.csv")
     success = written[written.quantity == "success rate (%) [thesis reading]"].iloc[0]
     assert success.ours == pytest.approx(80.0) and success.thesis == pytest.approx(79.0)
+
+
+def test_the_gap_table_is_read_from_the_committed_tables(tmp_path):
+    """The commentary's Table 5.3 gap table comes from the data files: a changed number in
+    ``table_5_3_summary_<reading>.csv`` shows in it, and the thesis value inside our interval
+    is set in bold."""
+    import pandas as pd
+
+    from hosekit.ch5.tables import gap_table
+
+    assert gap_table(tmp_path) is None  # nothing run yet
+    keys = {"state_model": ["X1", "X0"], "algorithm": ["trq", "trq"], "alpha": [1.0, 1.0]}
+    for reading, success in (("thesis", [0.775, 0.5]), ("physical", [0.536, 0.4])):
+        pd.DataFrame({**keys, "thesis_success": [0.79, None], "success": success,
+                      "success_low": [s - 0.03 for s in success],
+                      "success_high": [s + 0.03 for s in success], "ceiling": [1.0, 1.0],
+                      "success_over_ceiling": success, "reference_success": [0.792, 0.792]}
+                     ).to_csv(tmp_path / f"table_5_3_summary_{reading}.csv", index=False)
+    lines = gap_table(tmp_path).splitlines()
+    assert lines[2].startswith("| X1, TRQ-learning | 79.0 | **77.5** [74.5, 80.5] | 53.6")
+    assert lines[3].startswith("| X0, TRQ-learning (ours) | – | 50.0 [47.0, 53.0]")
+    assert lines[3].endswith("| 100.0 / 100.0 | – / – | 79.2 / 79.2 |")

@@ -352,6 +352,63 @@ def readings_side_by_side(data_dir) -> pd.DataFrame | None:
     return both
 
 
+def _percent(value, low=None, high=None, bold=False) -> str:
+    if value is None or pd.isna(value):
+        return "–"
+    text = f"**{100 * value:.1f}**" if bold else f"{100 * value:.1f}"
+    if low is not None and pd.notna(low) and pd.notna(high):
+        text += f" [{100 * low:.1f}, {100 * high:.1f}]"
+    return text
+
+
+def gap_table(data_dir) -> str | None:
+    """Table 5.3 row by row with where its gap goes, as Markdown, from the committed tables
+    of ``data_dir`` (None until both readings have run): per row the thesis's success, ours
+    under each reading with its 95 % interval over seeds (in bold where the thesis's value
+    lies inside the thesis reading's interval), the task's ceiling, the tabular ceiling
+    estimate's stationary policy (``ch5_tabular_ceiling_<reading>.csv``) and the reference
+    controller under each reading, all in %."""
+    from pathlib import Path
+
+    both = readings_side_by_side(data_dir)
+    if both is None:
+        return None
+    order = pd.read_csv(Path(data_dir) / "table_5_3_summary_thesis.csv")[
+        ["state_model", "algorithm", "alpha"]]
+    both = order.merge(both, on=["state_model", "algorithm", "alpha"], how="left")
+    tabular = {}
+    for reading in ("thesis", "physical"):
+        path = Path(data_dir) / f"ch5_tabular_ceiling_{reading}.csv"
+        if path.exists():
+            frame = pd.read_csv(path)
+            tabular[reading] = dict(zip(frame["state_model"], frame["stationary_success"],
+                                        strict=True))
+    lines = ["| row | thesis | thesis reading | physical reading | ceiling thesis / physical "
+             "| tabular ceiling (stationary) thesis / physical | reference thesis / physical |",
+             "|---|---|---|---|---|---|---|"]
+    for row in both.itertuples():
+        algorithm = ex.ALGORITHM_LABELS[row.algorithm]
+        label = f"{row.state_model}, {algorithm}"
+        if row.algorithm == "q_learning":
+            label += f", α = {row.alpha:g}"
+        if pd.isna(row.thesis_success):
+            label += " (ours)"
+        inside = pd.notna(row.thesis_success) and \
+            row.success_low_thesis <= row.thesis_success <= row.success_high_thesis
+        cells = [label, _percent(row.thesis_success),
+                 _percent(row.success_thesis, row.success_low_thesis, row.success_high_thesis,
+                          bold=inside),
+                 _percent(row.success_physical, row.success_low_physical,
+                          row.success_high_physical),
+                 f"{_percent(row.ceiling_thesis)} / {_percent(row.ceiling_physical)}",
+                 " / ".join(_percent(tabular.get(r, {}).get(row.state_model))
+                            for r in ("thesis", "physical")),
+                 f"{_percent(row.reference_success_thesis)} / "
+                 f"{_percent(row.reference_success_physical)}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def thesis_scale_table(data_dir) -> pd.DataFrame | None:
     """The runs of :mod:`hosekit.ch5.thesis_scale` (profile ``full``) recorded in ``data_dir``:
     our success beside the thesis's at the thesis's own episode counts, with wall times; None if
