@@ -160,11 +160,16 @@ def _canonical(value, where: str, seed: bool = False) -> str:
         digest = hashlib.sha256(data.tobytes()).hexdigest()
         return f"ndarray({data.dtype.str},{data.shape},{digest})"
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        kept = [f.name for f in dataclasses.fields(value)
-                if not (seed and f.metadata.get("seed") is False)]
-        fields = ",".join(f"{name}=" + _canonical(getattr(value, name), f"{where}.{name}", seed)
-                          for name in kept)
-        return f"{stable_name(type(value))}({fields})"
+        parts = []
+        for f in dataclasses.fields(value):
+            if seed and f.metadata.get("seed") is False:
+                continue
+            held = getattr(value, f.name)
+            if f.metadata.get("inline"):
+                parts += _inline(f, held, f"{where}.{f.name}", seed)
+            else:
+                parts.append(f"{f.name}=" + _canonical(held, f"{where}.{f.name}", seed))
+        return f"{stable_name(type(value))}({','.join(parts)})"
     if isinstance(value, Mapping):
         if not all(isinstance(k, str) for k in value):
             raise ValueError(f"{where}: mapping keys must be strings, got {list(value)!r}")
@@ -176,6 +181,24 @@ def _canonical(value, where: str, seed: bool = False) -> str:
                               for i, v in enumerate(value)) + "]"
     raise ValueError(f"{where}: cannot build a stable key from {type(value).__name__} "
                      f"value {value!r}; use plain values, dataclasses, dicts, lists or arrays")
+
+
+def _inline(spec, held, where: str, seed: bool) -> list[str]:
+    """The text of a dataclass field whose metadata ``{"inline": names}`` says that the
+    settings object it holds replaced flat fields of those names: those fields as if they were
+    the holder's own (``alpha=1.0``), then each other field of the held object that differs
+    from the field's default (``agent.q_init=1.0``), so that the configurations that existed
+    before keep their text, seeds and cache keys, and a new variant gets its own."""
+    parts = [f"{name}=" + _canonical(getattr(held, name), f"{where}.{name}", seed)
+             for name in spec.metadata["inline"]]
+    default = spec.default if spec.default is not dataclasses.MISSING else spec.default_factory()
+    for f in dataclasses.fields(held):
+        if f.name in spec.metadata["inline"] or (seed and f.metadata.get("seed") is False):
+            continue
+        if getattr(held, f.name) != getattr(default, f.name):
+            parts.append(f"{spec.name}.{f.name}=" +
+                         _canonical(getattr(held, f.name), f"{where}.{f.name}", seed))
+    return parts
 
 
 def _progress_bar():

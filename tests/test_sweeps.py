@@ -383,3 +383,27 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     saved = checkpoint.load()
     assert saved.step == 1 and np.array_equal(saved.arrays["table"], np.arange(3))
     assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]
+
+
+def test_a_run_holding_the_agents_settings_keeps_the_flat_text_of_its_seed():
+    """LearningRun holds an AgentSettings; its α, γ, ε enter the seed text where the run's flat
+    fields of those names stood, other agent fields only when changed (a new variant, a new
+    text)."""
+    import dataclasses
+
+    from hosekit.agents import AgentSettings
+    from hosekit.deploy import TaskConfig
+    from hosekit.experiment import LearningRun
+
+    run = LearningRun(task=TaskConfig())
+    text = canonical(run)
+    assert "n_validation=1000,alpha=1.0,gamma=0.9,epsilon=0.2)" in text
+    assert "agent" not in text
+    assert run.replace(alpha=0.1).alpha == 0.1 and run.replace(alpha=0.1).agent.alpha == 0.1
+    assert "alpha=0.1," in canonical(run.replace(alpha=0.1))
+    other = canonical(run.replace(q_init=1.0))
+    assert other != text and other.endswith("epsilon=0.2,agent.q_init=1.0)")
+    assert run.settings() == dataclasses.replace(run.agent, max_steps=run.task.step_limit)
+    with pytest.raises(ValueError, match="agent must be an AgentSettings"):
+        LearningRun(task=TaskConfig(), agent={"alpha": 1.0})
+    assert isinstance(run.agent, AgentSettings)

@@ -13,6 +13,7 @@ their results were first committed stay their seed names).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from dataclasses import dataclass, field
@@ -36,6 +37,14 @@ OUTCOMES = ("goal", "failure", "inconclusive")
 ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
 """Display names of the algorithms used in chapter 5."""
 
+THESIS_AGENT = AgentSettings(alpha=1.0, gamma=0.9, policy="epsilon_greedy", epsilon=0.2)
+"""The agents' settings of thesis §5.3 and §5.6: α = 1 (a deterministic environment assumed),
+γ = 0.9, ε-greedy with ε = 0.2; the other fields keep :class:`AgentSettings`' defaults."""
+
+AGENT_FIELDS = frozenset(f.name for f in dataclasses.fields(AgentSettings)) - {"max_steps"}
+"""The agents' settings a run reads through (``run.alpha``) and changes with
+:meth:`LearningRun.replace`; the step limit is the task's."""
+
 
 @dataclass(frozen=True)
 class LearningRun(ComposedRun):
@@ -54,12 +63,28 @@ class LearningRun(ComposedRun):
     """Training episodes; thesis Tables 5.2–5.3 use millions (our profiles: fewer)."""
     n_validation: int = 1000
     """Fresh greedy validation episodes after training; thesis §5.3, §5.6 (1000)."""
-    alpha: float = 1.0
-    """Step size α, dimensionless; thesis §5.3 (1: deterministic environment assumed)."""
-    gamma: float = 0.9
-    """Discount rate γ, dimensionless; thesis §5.3 (0.9)."""
-    epsilon: float = 0.2
-    """Exploration probability of ε-greedy, dimensionless; thesis §5.3, §5.6 (0.2)."""
+    agent: AgentSettings = field(default=THESIS_AGENT,
+                                 metadata={"inline": ("alpha", "gamma", "epsilon")})
+    """The agents' settings (:class:`hosekit.agents.AgentSettings`; default
+    :data:`THESIS_AGENT`); their fields read through the run (``run.alpha``) and change with
+    :meth:`replace` (``run.replace(alpha=0.1)``); the step limit is the task's
+    (:meth:`settings`). Its α, γ and ε enter the seeds as the run's own fields, in the place
+    the run's flat fields of the same names had (:func:`hosekit.sweeps.canonical`), so the
+    committed runs keep their random streams."""
+
+    def __getattr__(self, name):
+        # only called for names the run itself does not have: the agents' settings first
+        if name in AGENT_FIELDS and "agent" in self.__dict__:
+            return getattr(self.agent, name)
+        return super().__getattr__(name)
+
+    def replace(self, **changes):
+        """A copy with some fields changed: the run's own, the agents' settings' (``alpha``,
+        ``gamma``, ``epsilon``, ...), the task's and the hose's (validated again)."""
+        agent = {k: changes.pop(k) for k in list(changes) if k in AGENT_FIELDS}
+        if agent:
+            changes["agent"] = dataclasses.replace(changes.get("agent", self.agent), **agent)
+        return super().replace(**changes)
 
     def __post_init__(self):
         if self.task is None:
@@ -72,6 +97,8 @@ class LearningRun(ComposedRun):
         validate.choice("algorithm", self.algorithm, sorted(ALGORITHM_LABELS))
         validate.integer("n_episodes", self.n_episodes, 0)
         validate.integer("n_validation", self.n_validation, 1)
+        if not isinstance(self.agent, AgentSettings):
+            raise ValueError(f"agent must be an AgentSettings, got {type(self.agent).__name__}")
         self.settings()
 
     @classmethod
@@ -98,9 +125,9 @@ class LearningRun(ComposedRun):
         return cls().replace(**fields)
 
     def settings(self) -> AgentSettings:
-        """The agent's settings; its step limit is the task's."""
-        return AgentSettings(alpha=self.alpha, gamma=self.gamma, policy="epsilon_greedy",
-                             epsilon=self.epsilon, max_steps=self.task.step_limit)
+        """The agents' settings the run trains with: :attr:`agent`, its step limit the
+        task's."""
+        return dataclasses.replace(self.agent, max_steps=self.task.step_limit)
 
 
 def validation_seeds(seed, n_episodes: int) -> np.ndarray:
