@@ -16,8 +16,7 @@ import time
 
 import numpy as np
 
-from hosekit.agents import AgentSettings, TRQLearning
-from hosekit.agents import _kernels as kernels
+from hosekit.agents import AgentSettings, TRQLearning, kernels
 
 
 def torus_agent(width: int, height: int, seed: int) -> TRQLearning:
@@ -37,13 +36,14 @@ def run_cached(agent: TRQLearning, n_steps: int) -> float:
     s = agent.settings
     totals = np.zeros(2)
     path = np.empty(n_steps + 1, dtype=np.int64)
+    tables = (agent.next_state, agent.reward, agent.terminal)
+    rule = (kernels.EPSILON_GREEDY, s.epsilon, s.tau, s.alpha, s.gamma)
     state, steps = 0, 0
     tic = time.perf_counter()
     while steps < n_steps:
-        state, _, steps, reason = kernels._trq_cached_steps(
-            agent.q, agent.next_state, agent.reward, agent.terminal, state, steps, n_steps,
-            kernels.EPSILON_GREEDY, s.epsilon, s.tau, s.alpha, s.gamma, agent._uniforms,
-            agent._cursor, totals, path)
+        state, _, steps, reason = kernels.trq_cached_steps(
+            agent.q, tables, state, steps, n_steps, rule, agent._uniforms, agent._cursor,
+            totals, path)
         if reason == kernels.STOP_REFILL:
             agent._refill()
         elif reason != kernels.STOP_STEP_LIMIT:

@@ -79,12 +79,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def kernel_share(warmup: int, episodes: int, seed: int) -> dict:
-    """Q-learning X(0) once more, the GEDS move kernel (``dynamics._move``, with its numba
+    """Q-learning X(0) once more, the GEDS move kernel (``dynamics.move``, with its numba
     dispatch) timed call by call over the timed episodes: how much of an episode the kernel
     alone takes, a floor no cut in the Python around it can lower."""
     from hosekit.geds import hose as hose_module
 
-    kernel = hose_module._move
+    kernel = hose_module.move
     spent = {"seconds": 0.0, "calls": 0, "iterations": 0}
 
     def timed(*args):
@@ -96,13 +96,13 @@ def kernel_share(warmup: int, episodes: int, seed: int) -> dict:
         return result
 
     env, agent = _trainer("hosekit", RUNS["Q-learning, X0"], warmup, seed)
-    hose_module._move = timed
+    hose_module.move = timed
     try:
         tic = time.perf_counter()
         agent.train(env, episodes, deterministic=True, progress=False)
         seconds = time.perf_counter() - tic
     finally:
-        hose_module._move = kernel
+        hose_module.move = kernel
     return {"episode_s": seconds / episodes, **spent}
 
 

@@ -11,7 +11,8 @@ side at 10 control points: time per action, shape error, and the peak robot forc
 action (a move from rest, where the lagged law overstates friction) against the 0.002 s one.
 
 The last table (target: one action in at most 60 us) puts the speed levers side by side:
-each opt-in ``SolverParams`` field alone and in combination, timed interleaved (every round runs
+``SolverParams`` fields alone and in combination, the task's own (``TASK_SOLVER``) among them,
+against the earlier task solver (``EARLIER_SOLVER``), timed interleaved (every round runs
 each lever on the same start and action, in a rotating order) over chapter-5 actions on
 Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
 both accept, the median against the implicit friction law's dt = 0.002 s too, and the arc above
@@ -29,6 +30,7 @@ import time
 import numpy as np
 
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
+from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
 
 ACTIONS = [(-0.5, 0.0), (0.0, -0.5), (0.5, 0.0), (0.0, 0.5)]
 """A cycle of four cell moves of the tip robot: W, S, E, N (m), all within reach."""
@@ -97,18 +99,14 @@ LEVER_TARGET_US = 60.0
 FORCE_LIMIT = 10.0
 """The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
 is whether its peak robot force exceeds it (or the simulator refuses the move)."""
-EARLIER = {"dt": 0.2}
-"""The earlier chapter-5 solver (``hosekit.deploy.settings.EARLIER_SOLVER``):
-SolverParams defaults at dt 0.2 s; every lever is timed against it. The task's solver now is
-the row marked ``(task)``."""
+EARLIER = EARLIER_SOLVER
+"""The earlier chapter-5 solver (SolverParams' defaults at dt 0.2 s); every lever is timed
+against it. The task's solver is the row marked ``(task)``."""
 LEVERS = {
     "earlier (dt 0.2)": {},
     "newton_tol 1e-6": {"newton_tol": 1e-6},
     "newton_tol 1e-5": {"newton_tol": 1e-5},
     "newton_tol 1e-4": {"newton_tol": 1e-4},
-    "chord": {"newton_matrix": "chord"},
-    "chord_move": {"newton_matrix": "chord_move"},
-    "predictor scaled": {"predictor": "scaled"},
     "newton_stop predicted": {"newton_stop": "predicted"},
     "n_quad 3": {"n_quad": 3},
     "n_quad 2": {"n_quad": 2},
@@ -122,9 +120,7 @@ LEVERS = {
                                              "newton_tol": 1e-4, "n_quad": 3},
     "implicit, dt 0.5, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 0.5,
                                              "newton_tol": 1e-4, "n_quad": 2},
-    "(task) implicit, dt 0.5, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 0.5,
-                                                        "newton_tol": 1e-4, "n_quad": 2,
-                                                        "newton_stop": "predicted"},
+    "(task) implicit, dt 0.5, tol 1e-4, n_quad 2, predicted": TASK_SOLVER,
     "implicit, dt 1, tol 1e-4, n_quad 2": {"friction": "implicit", "dt": 1.0,
                                            "newton_tol": 1e-4, "n_quad": 2},
     "implicit, dt 1, tol 1e-4, n_quad 2, predicted": {"friction": "implicit", "dt": 1.0,
@@ -132,8 +128,6 @@ LEVERS = {
                                                       "newton_stop": "predicted"},
     "implicit, dt 1/3, tol 1e-4, n_quad 3": {"friction": "implicit", "dt": 1 / 3,
                                              "newton_tol": 1e-4, "n_quad": 3},
-    "chord, scaled, tol 1e-4": {"newton_matrix": "chord", "predictor": "scaled",
-                                "newton_tol": 1e-4},
 }
 """Each lever alone (SolverParams fields on top of :data:`EARLIER`), then combinations."""
 

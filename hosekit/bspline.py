@@ -31,7 +31,7 @@ def clamped_knots(n_control: int, length: float, degree: int = DEGREE) -> np.nda
 
 
 @njit(cache=True)
-def _find_span(knots, n_control, u):
+def find_span(knots, n_control, u):
     """Index k with knots[k] <= u < knots[k+1]; u at the right end maps to the last span."""
     if u >= knots[n_control]:
         return n_control - 1
@@ -49,7 +49,7 @@ def _find_span(knots, n_control, u):
 
 
 @njit(cache=True)
-def _basis_derivatives(knots, span, u, n_deriv, out):
+def basis_derivatives(knots, span, u, n_deriv, out):
     """Cox–de Boor basis functions and derivatives (Piegl & Tiller, algorithm A2.3).
 
     Writes ``out[k, a]`` = k-th derivative of ``N_{span-3+a}`` at ``u`` for k <= n_deriv.
@@ -105,8 +105,8 @@ def _collocation(knots, n_control, u_values, deriv, out):
     values = np.empty((deriv + 1, DEGREE + 1))
     out[:, :] = 0.0
     for j in range(u_values.shape[0]):
-        span = _find_span(knots, n_control, u_values[j])
-        _basis_derivatives(knots, span, u_values[j], deriv, values)
+        span = find_span(knots, n_control, u_values[j])
+        basis_derivatives(knots, span, u_values[j], deriv, values)
         for a in range(DEGREE + 1):
             out[j, span - DEGREE + a] = values[deriv, a]
 

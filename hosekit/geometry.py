@@ -1,7 +1,9 @@
 """Planar geometry on hose polylines (what chapter 5's states and terminal tests need, §5.2–5.3).
 
 A hose is handled as a polyline ``(m, 2)`` (see :meth:`hosekit.geds.Hose.points`). All kernels
-are numba functions; the public wrappers validate their arguments once.
+are numba functions; the public wrappers validate their arguments once. Numba code elsewhere
+(the task's perception and terminal tests) calls the kernels themselves: ``*_kernel`` for those
+behind a wrapper of the same name, :func:`all_within` and :func:`any_beyond`.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ def _on_segment(ax, ay, bx, by, cx, cy):
 
 
 @njit(cache=True)
-def _segments_intersect(ax, ay, bx, by, cx, cy, dx, dy):
+def segments_intersect_kernel(ax, ay, bx, by, cx, cy, dx, dy):
     """Do the closed segments ab and cd share a point."""
     o1 = _orientation(ax, ay, bx, by, cx, cy)
     o2 = _orientation(ax, ay, bx, by, dx, dy)
@@ -49,42 +51,42 @@ def _segments_intersect(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 @njit(cache=True)
-def _segment_hits_polyline(ax, ay, bx, by, poly, start, stop):
+def segment_hits_polyline_kernel(ax, ay, bx, by, poly, start, stop):
     """Does segment ab meet any polyline segment ``poly[k], poly[k+1]`` with start <= k < stop."""
     for k in range(start, stop):
-        if _segments_intersect(ax, ay, bx, by, poly[k, 0], poly[k, 1], poly[k + 1, 0],
-                               poly[k + 1, 1]):
+        if segments_intersect_kernel(ax, ay, bx, by, poly[k, 0], poly[k, 1], poly[k + 1, 0],
+                                     poly[k + 1, 1]):
             return True
     return False
 
 
 @njit(cache=True)
-def _box_hits_polyline(x0, y0, x1, y1, poly, start, stop):
+def box_hits_polyline_kernel(x0, y0, x1, y1, poly, start, stop):
     """Does the axis-aligned box [x0, x1] x [y0, y1] meet polyline segments start..stop-1."""
     for k in range(start, stop + 1):
         if x0 <= poly[k, 0] <= x1 and y0 <= poly[k, 1] <= y1:
             return True
     corners = ((x0, y0, x1, y0), (x1, y0, x1, y1), (x1, y1, x0, y1), (x0, y1, x0, y0))
     for edge in corners:
-        if _segment_hits_polyline(edge[0], edge[1], edge[2], edge[3], poly, start, stop):
+        if segment_hits_polyline_kernel(edge[0], edge[1], edge[2], edge[3], poly, start, stop):
             return True
     return False
 
 
 @njit(cache=True)
-def _self_intersects(poly):
+def self_intersects_kernel(poly):
     """Do two non-adjacent segments of the polyline meet."""
     m = poly.shape[0] - 1
     for i in range(m):
         for j in range(i + 2, m):
-            if _segments_intersect(poly[i, 0], poly[i, 1], poly[i + 1, 0], poly[i + 1, 1],
-                                   poly[j, 0], poly[j, 1], poly[j + 1, 0], poly[j + 1, 1]):
+            if segments_intersect_kernel(poly[i, 0], poly[i, 1], poly[i + 1, 0], poly[i + 1, 1],
+                                         poly[j, 0], poly[j, 1], poly[j + 1, 0], poly[j + 1, 1]):
                 return True
     return False
 
 
 @njit(cache=True)
-def _all_within(points, half):
+def all_within(points, half):
     """Is every coordinate of ``points`` within ``[-half, half]`` (``abs(x) <= half``: a NaN
     counts as outside), the workspace test of a laid hose."""
     flat = points.ravel()
@@ -95,7 +97,7 @@ def _all_within(points, half):
 
 
 @njit(cache=True)
-def _any_beyond(points, half):
+def any_beyond(points, half):
     """Is some coordinate of ``points`` beyond ``half`` in magnitude (``abs(x) > half``: a NaN
     counts as inside), the workspace test of a move."""
     flat = points.ravel()
@@ -122,6 +124,7 @@ def _distance_to_polyline(px, py, poly, start, stop):
     return best
 
 
+
 def _as_polyline(polyline) -> np.ndarray:
     poly = np.ascontiguousarray(polyline, dtype=float)
     if poly.ndim != 2 or poly.shape[1] != 2 or poly.shape[0] < 2:
@@ -139,15 +142,15 @@ def _segment_range(poly, skip_first, skip_last):
 
 def segments_intersect(a, b, c, d) -> bool:
     """Do the closed segments ``ab`` and ``cd`` share a point (touching counts)."""
-    return bool(_segments_intersect(*map(float, (*a, *b, *c, *d))))
+    return bool(segments_intersect_kernel(*map(float, (*a, *b, *c, *d))))
 
 
 def segment_hits_polyline(a, b, polyline, skip_first: int = 0, skip_last: int = 0) -> bool:
     """Does segment ``ab`` meet the polyline, ignoring its first/last ``skip_*`` segments."""
     poly = _as_polyline(polyline)
     start, stop = _segment_range(poly, skip_first, skip_last)
-    return bool(_segment_hits_polyline(float(a[0]), float(a[1]), float(b[0]), float(b[1]), poly,
-                                       start, stop))
+    return bool(segment_hits_polyline_kernel(float(a[0]), float(a[1]), float(b[0]),
+                                             float(b[1]), poly, start, stop))
 
 
 def box_hits_polyline(corner_a, corner_b, polyline, skip_first: int = 0,
@@ -158,12 +161,12 @@ def box_hits_polyline(corner_a, corner_b, polyline, skip_first: int = 0,
     start, stop = _segment_range(poly, skip_first, skip_last)
     x0, x1 = sorted((float(corner_a[0]), float(corner_b[0])))
     y0, y1 = sorted((float(corner_a[1]), float(corner_b[1])))
-    return bool(_box_hits_polyline(x0, y0, x1, y1, poly, start, stop))
+    return bool(box_hits_polyline_kernel(x0, y0, x1, y1, poly, start, stop))
 
 
 def self_intersects(polyline) -> bool:
     """Does the polyline cross itself (non-adjacent segments meet)."""
-    return bool(_self_intersects(_as_polyline(polyline)))
+    return bool(self_intersects_kernel(_as_polyline(polyline)))
 
 
 def distance_to_polyline(point, polyline, skip_first: int = 0, skip_last: int = 0) -> float:

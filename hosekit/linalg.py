@@ -21,8 +21,9 @@ from numba import njit
 
 
 @njit(cache=True)
-def _matmul(a, b, out):
-    """``out = a @ b`` for 2-D ``a`` (m, k) and ``b`` (k, n): each entry summed over k in order."""
+def matmul_into(a, b, out):
+    """``out = a @ b`` for 2-D ``a`` (m, k) and ``b`` (k, n): each entry summed over k in order
+    (the kernel behind :func:`matmul`, for callers that keep ``out``)."""
     for i in range(a.shape[0]):
         for j in range(b.shape[1]):
             acc = 0.0
@@ -32,10 +33,10 @@ def _matmul(a, b, out):
 
 
 @njit(cache=True)
-def _lu_solve(a, b):
+def lu_solve(a, b):
     """Solve ``a x = b`` in place (``b`` (n, m) becomes x) by Gaussian elimination with partial
     pivoting; ``a`` is overwritten. Returns False if ``a`` is singular. The GEDS Newton solve
-    uses it too (``geds.dynamics._solve_dense``)."""
+    uses it too (:mod:`hosekit.geds.dynamics`)."""
     n = a.shape[0]
     m = b.shape[1]
     for k in range(n):
@@ -84,7 +85,7 @@ def matmul(a, b) -> np.ndarray:
     if a2.shape[1] != b2.shape[0]:
         raise ValueError(f"matmul: shapes {a.shape} and {b.shape} do not align")
     out = np.empty((a2.shape[0], b2.shape[1]))
-    _matmul(a2, b2, out)
+    matmul_into(a2, b2, out)
     if a.ndim == 1 and b.ndim == 1:
         return out[0, 0]
     if a.ndim == 1:
@@ -105,7 +106,7 @@ def solve(a, b) -> np.ndarray:
         raise ValueError(f"solve takes a square matrix and a matching right-hand side, got "
                          f"shapes {a.shape} and {x.shape}")
     rhs = x.reshape(x.shape[0], -1)
-    if not _lu_solve(a, rhs):
+    if not lu_solve(a, rhs):
         raise np.linalg.LinAlgError("solve: singular matrix")
     return rhs.reshape(x.shape)
 

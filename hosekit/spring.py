@@ -117,8 +117,8 @@ def _integrate(positions, velocities, drive, hose, mass, drag, dt):
 
 
 @njit(cache=True)
-def _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
-                tractions, hose, bound_net, model):
+def chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
+               tractions, hose, bound_net, model):
     """Advance the chain by ``dt`` under commanded ``forces``, overwritten with the robots' own
     (drive) forces actually applied; ``hose`` receives the hose's forces.
 
@@ -343,7 +343,7 @@ class SpringChain:
             raise ValueError(f"forces must have shape {self.positions.shape}, got {forces.shape}")
         dt = validate.positive("dt", dt, "s")
         self._forces[:] = forces
-        _chain_step(self.positions, self.velocities, self._forces, self.fmax, self.spacing,
-                    self.stiffness, self.mass, self.drag, dt, self._tractions, self._hose,
-                    self.force_bound == "net", self._model)
+        chain_step(self.positions, self.velocities, self._forces, self.fmax, self.spacing,
+                   self.stiffness, self.mass, self.drag, dt, self._tractions, self._hose,
+                   self.force_bound == "net", self._model)
         return self._forces.copy()

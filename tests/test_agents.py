@@ -15,11 +15,11 @@ from hosekit.agents import (
     QLearning,
     TabularAgent,
     TRQLearning,
+    kernels,
     make_agent,
     optimal_q_values,
     resolve_deterministic,
 )
-from hosekit.agents import _kernels as kernels
 
 
 class Corridor(gym.Env):
@@ -227,7 +227,7 @@ def test_softmax_selection_follows_eq_4_2():
     tau = 0.7
     uniforms = np.random.default_rng(0).random(200_001)
     cursor = np.zeros(1, dtype=np.int64)
-    picks = [kernels._select_action(q, 0, kernels.SOFTMAX, 0.0, tau, uniforms, cursor)
+    picks = [kernels.select_action(q, 0, kernels.SOFTMAX, 0.0, tau, uniforms, cursor)
              for _ in range(200_000)]
     expected = np.exp(q[0] / tau) / np.exp(q[0] / tau).sum()
     np.testing.assert_allclose(np.bincount(picks, minlength=4) / 200_000, expected, atol=0.005)
@@ -237,7 +237,7 @@ def test_epsilon_greedy_explores_with_probability_epsilon_and_breaks_ties_unifor
     q = np.array([[0.0, 3.0, 3.0, 1.0]])
     uniforms = np.random.default_rng(1).random(400_002)
     cursor = np.zeros(1, dtype=np.int64)
-    picks = [kernels._select_action(q, 0, kernels.EPSILON_GREEDY, 0.2, 1.0, uniforms, cursor)
+    picks = [kernels.select_action(q, 0, kernels.EPSILON_GREEDY, 0.2, 1.0, uniforms, cursor)
              for _ in range(200_000)]
     frequency = np.bincount(picks, minlength=4) / 200_000
     np.testing.assert_allclose(frequency, [0.05, 0.45, 0.45, 0.05], atol=0.005)

@@ -1,7 +1,7 @@
-"""The GEDS speed levers: every one is an opt-in ``SolverParams`` field
-whose default keeps the integrator bit for bit as it was (the chapter-5 results were computed
-with it), and each, switched on, keeps the chapter-2 validation cases within their tolerances
-(``benchmarks/bench_geds.py`` measures what each one buys)."""
+"""The GEDS speed levers: ``SolverParams`` fields whose defaults keep the integrator as the
+chapter-2 results computed it, and each of which, switched on, keeps the chapter-2 validation
+cases within their tolerances (``benchmarks/bench_geds.py`` measures what each one buys); the
+task's combination is the preset ``TASK_SOLVER``."""
 
 from pathlib import Path
 
@@ -10,6 +10,7 @@ import pytest
 
 from hosekit.ch2 import validation
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
+from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
 
 PARAMS = HoseParams()
 REFERENCE = Path(__file__).parent / "data" / "geds_default_sequence.npz"
@@ -23,15 +24,11 @@ TOLERANCE = 1e-9
 as the same path: far below the Newton tolerance (1e-8 m), far above rounding (1e-15 m)."""
 LEVERS = {
     "newton_tol 1e-4": {"newton_tol": 1e-4},
-    "chord": {"newton_matrix": "chord"},
-    "chord_move": {"newton_matrix": "chord_move"},
-    "predictor scaled": {"predictor": "scaled"},
     "newton_stop predicted": {"newton_stop": "predicted"},
     "n_quad 3": {"n_quad": 3},
     "n_quad 2": {"n_quad": 2},
     "implicit friction": {"friction": "implicit"},
-    "best combination": {"friction": "implicit", "newton_tol": 1e-4, "n_quad": 2,
-                         "newton_stop": "predicted"},
+    "best combination": {k: v for k, v in TASK_SOLVER.items() if k != "dt"},
 }
 """Each lever the benchmark measures (the time step is a lever too, but every validation case
 sets its own)."""
@@ -65,9 +62,32 @@ def _same_path(sequence, reference) -> bool:
 
 def test_the_levers_are_off_by_default():
     solver = SolverParams()
-    assert (solver.newton_matrix, solver.predictor, solver.chord_ratio, solver.newton_stop) \
-        == ("exact", "velocity", 0.5, "update")
-    assert (solver.newton_tol, solver.n_quad, solver.friction) == (1e-8, 4, "lagged")
+    assert (solver.newton_tol, solver.n_quad, solver.friction, solver.newton_stop) \
+        == (1e-8, 4, "lagged", "update")
+    assert SolverParams(dt=0.2) == SolverParams(**EARLIER_SOLVER)
+
+
+def test_the_task_preset_is_the_tasks_default_solver():
+    """TaskSettings' solver fields default to TASK_SOLVER; the preset is a valid solver."""
+    from hosekit.deploy.settings import TaskSettings
+
+    task = TaskSettings()
+    assert {name: getattr(task, name) for name in TASK_SOLVER} == TASK_SOLVER
+    assert {name: getattr(task.replace(**EARLIER_SOLVER), name) for name in EARLIER_SOLVER} \
+        == EARLIER_SOLVER
+    solver = SolverParams(**TASK_SOLVER)
+    assert (solver.dt, solver.friction, solver.newton_tol, solver.n_quad, solver.newton_stop) \
+        == (0.5, "implicit", 1e-4, 2, "predicted")
+
+
+@pytest.mark.parametrize("field", ["newton_matrix", "chord_ratio", "predictor"])
+def test_the_removed_levers_are_no_fields(field):
+    """Chord Newton and the scaled predictor measured slower and were removed: the fields are
+    refused, by name."""
+    with pytest.raises(TypeError, match=field):
+        SolverParams(**{field: "chord"})
+    with pytest.raises(TypeError, match=field):
+        SolverParams().replace(**{field: 0.5})
 
 
 def test_the_default_path_is_the_integrator_before_the_levers():
@@ -80,7 +100,7 @@ def test_the_default_path_is_the_integrator_before_the_levers():
     assert _same_path(sequence, reference)
 
 
-@pytest.mark.parametrize("lever", [{"newton_matrix": "chord"}, {"newton_tol": 1e-4}])
+@pytest.mark.parametrize("lever", [{"newton_tol": 1e-4}, {"n_quad": 2}])
 def test_a_lever_changes_the_path(lever):
     """The comparison sees a lever: the default's test above is not vacuous."""
     sequence = _sequence(SolverParams(n_control=10, dt=0.2, **lever))
@@ -120,53 +140,22 @@ def _two_moves(**fields):
     return after_first, first.robot_forces, hose, fold
 
 
-@pytest.mark.parametrize("fields", [{"predictor": "scaled"}, {"newton_stop": "predicted"}])
-def test_the_scaled_predictor_and_the_predicted_stop_reach_the_same_steps(fields):
-    """The predictor changes Newton's start, the predicted stop its last iteration, not the
-    root, even through the fold."""
-    exact, scaled = _two_moves(), _two_moves(**fields)
-    assert np.abs(exact[0] - scaled[0]).max() < 1e-8
-    assert np.abs(exact[1] - scaled[1]).max() < 1e-5
-    assert np.abs(exact[2].control_points - scaled[2].control_points).max() < 1e-8
+def test_the_predicted_stop_reaches_the_same_steps():
+    """The predicted stop changes Newton's last iteration, not the root, even through the
+    fold."""
+    exact, predicted = _two_moves(), _two_moves(newton_stop="predicted")
+    assert np.abs(exact[0] - predicted[0]).max() < 1e-8
+    assert np.abs(exact[1] - predicted[1]).max() < 1e-5
+    assert np.abs(exact[2].control_points - predicted[2].control_points).max() < 1e-8
 
 
-@pytest.mark.parametrize("matrix", ["chord", "chord_move"])
-def test_chord_newton_moves_are_valid_but_may_take_another_path(matrix):
-    """Chord Newton contracts linearly: at a tight tolerance some steps run out of Newton
-    iterations and are split, which changes the discretisation (here 0.3 mm after one action),
-    and in the fold (a non-convex step) it may reach another of its solutions. The move stays
-    valid: constraints met, strain small."""
-    exact, chord = _two_moves(), _two_moves(newton_matrix=matrix)
-    assert np.abs(exact[0] - chord[0]).max() < 1e-3
-    hose, fold = chord[2], chord[3]
-    assert hose.constraint_residual() < 1e-9
-    assert fold.strain.max() < 0.03
-    assert abs(hose.arc_length() - PARAMS.length) < 0.01
-
-
-def test_chord_newton_on_interior_robots_matches_exact_newton():
-    """The reused factorisation's Schur complement (robots at interior knots, a clamp): with
-    Newton iterations enough that no step is split, chord Newton finds exact Newton's steps."""
-    ends = {}
-    for matrix in ("exact", "chord_move"):
-        solver = SolverParams(newton_tol=1e-10, newton_matrix=matrix, max_newton=200)
-        hose = Hose.straight(PARAMS, solver, robot_knots=[0.37, 0.81], source="clamped")
-        hose.move_robots([[0.3, 0.15], [0.7, 0.35]], 1.0)
-        ends[matrix] = hose.control_points.copy()
-    assert np.abs(ends["exact"] - ends["chord_move"]).max() < 1e-8
-
-
-@pytest.mark.parametrize("field, value", [("newton_matrix", "broyden"), ("predictor", "quad"),
-                                          ("chord_ratio", 0.0), ("chord_ratio", 1.0),
-                                          ("newton_stop", "never")])
-def test_invalid_lever_values_name_their_field(field, value):
-    with pytest.raises(ValueError, match=field):
+@pytest.mark.parametrize("field, value", [("newton_stop", "never"), ("friction", "wet"),
+                                          ("linear_solver", "sparse")])
+def test_invalid_lever_values_name_their_field_and_the_allowed_ones(field, value):
+    allowed = {"newton_stop": "'update', 'predicted'", "friction": "'lagged', 'implicit'",
+               "linear_solver": "'banded', 'dense'"}[field]
+    with pytest.raises(ValueError, match=f"{field} must be one of \\({allowed}\\)"):
         SolverParams(**{field: value})
-
-
-def test_chord_newton_needs_the_banded_solver():
-    with pytest.raises(ValueError, match="newton_matrix"):
-        SolverParams(newton_matrix="chord", linear_solver="dense")
 
 
 if __name__ == "__main__":  # rewrite the reference from the default path of this checkout

@@ -18,7 +18,7 @@ from hosekit.deploy.base import (
 from hosekit.deploy.initial import random_goal, random_polyline
 from hosekit.deploy.states import encode
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geometry import _segments_intersect
+from hosekit.geometry import segments_intersect_kernel
 
 
 def _task_hose(**solver_fields):
@@ -95,8 +95,8 @@ def _reference_random_polyline(rng, length, corners, max_turn_deg):
             if heading is not None:
                 turn = (angle - heading + math.pi) % (2.0 * math.pi) - math.pi
                 a = points[-1]
-                crosses = any(_segments_intersect(a[0], a[1], candidate[0], candidate[1],
-                                                  p[0], p[1], q[0], q[1])
+                crosses = any(segments_intersect_kernel(a[0], a[1], candidate[0], candidate[1],
+                                                        p[0], p[1], q[0], q[1])
                               for p, q in zip(points[:-2], points[1:-1], strict=True))
                 if abs(turn) > max_turn or crosses:
                     continue

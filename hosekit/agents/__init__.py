@@ -1,5 +1,5 @@
 """The learning agents of thesis chapter 4 (Q-learning, Dyna-Q, TRQ-learning) behind one small
-interface; their numba kernels are private (:mod:`hosekit.agents._kernels`)."""
+interface; their numba kernels are in :mod:`hosekit.agents.kernels`."""
 
 from hosekit.agents.tabular import (
     ALGORITHMS,

@@ -73,7 +73,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from hosekit import validate
-from hosekit.agents import _kernels as kernels
+from hosekit.agents import kernels
 
 FILE_FORMAT = "hosekit.agents/1"
 POLICIES = {"epsilon_greedy": kernels.EPSILON_GREEDY, "softmax": kernels.SOFTMAX}
@@ -219,7 +219,7 @@ class TabularAgent:
     def greedy_policy(self) -> np.ndarray:
         """argmax_a Q(s, a) for every state (first maximum), as int64."""
         policy = np.empty(self.n_states, dtype=np.int64)
-        kernels._greedy_policy(self.q, policy)
+        kernels.greedy_policy(self.q, policy)
         return policy
 
     def state_values(self) -> np.ndarray:
@@ -302,11 +302,11 @@ class TabularAgent:
         while steps < settings.max_steps:
             if self._cursor[0] > self._uniforms.shape[0] - need:
                 self._refill()
-            action = kernels._select_action(self.q, state, policy, settings.epsilon,
-                                            settings.tau, self._uniforms, self._cursor)
+            action = kernels.select_action(self.q, state, policy, settings.epsilon,
+                                           settings.tau, self._uniforms, self._cursor)
             next_state, reward, terminated, truncated = self._env_step(env, action)
-            kernels._q_update(self.q, state, action, reward, next_state, terminated,
-                              settings.alpha, settings.gamma)
+            kernels.q_update(self.q, state, action, reward, next_state, terminated,
+                             settings.alpha, settings.gamma)
             planned += self._after_real_step(state, action, reward, next_state, terminated)
             total_reward += reward
             steps += 1
@@ -497,9 +497,9 @@ class _ModelAgent(TabularAgent):
                 "n_taken": self.n_taken}
 
     def _record(self, state, action, reward, next_state, terminated) -> None:
-        kernels._record_transition(self.next_state, self.reward, self.terminal,
-                                   self.seen_states, self.n_seen, self.taken, self.n_taken,
-                                   state, action, next_state, reward, int(terminated))
+        kernels.record_transition(self.next_state, self.reward, self.terminal,
+                                  self.seen_states, self.n_seen, self.taken, self.n_taken,
+                                  state, action, next_state, reward, int(terminated))
 
     @property
     def known_pairs(self) -> int:
@@ -524,10 +524,10 @@ class DynaQ(_ModelAgent):
         self._record(state, action, reward, next_state, terminated)
         n = self.settings.planning_steps
         if n:
-            kernels._planning_updates(self.q, self.next_state, self.reward, self.terminal,
-                                      self.seen_states, self.n_seen, self.taken, self.n_taken,
-                                      n, self.settings.alpha, self.settings.gamma,
-                                      self._uniforms, self._cursor)
+            kernels.planning_updates(self.q, self.next_state, self.reward, self.terminal,
+                                     self.seen_states, self.n_seen, self.taken, self.n_taken,
+                                     n, self.settings.alpha, self.settings.gamma,
+                                     self._uniforms, self._cursor)
         return n
 
 
@@ -558,12 +558,13 @@ class TRQLearning(_ModelAgent):
         simulator_state = state
         path = np.empty(settings.max_steps, dtype=np.int64)
         totals = np.zeros(2)
+        tables = (self.next_state, self.reward, self.terminal)
+        rule = (policy, settings.epsilon, settings.tau, settings.alpha, settings.gamma)
         steps = real_steps = restores = replayed = 0
         while True:
-            state, action, steps, reason = kernels._trq_cached_steps(
-                self.q, self.next_state, self.reward, self.terminal, state, steps,
-                settings.max_steps, policy, settings.epsilon, settings.tau, settings.alpha,
-                settings.gamma, self._uniforms, self._cursor, totals, path)
+            state, action, steps, reason = kernels.trq_cached_steps(
+                self.q, tables, state, steps, settings.max_steps, rule, self._uniforms,
+                self._cursor, totals, path)
             if reason == kernels.STOP_REFILL:
                 self._refill()
                 continue
@@ -579,8 +580,8 @@ class TRQLearning(_ModelAgent):
             real_steps += 1
             path[steps] = action
             self._record(state, action, reward, next_state, terminated)
-            kernels._q_update(self.q, state, action, reward, next_state, terminated,
-                              settings.alpha, settings.gamma)
+            kernels.q_update(self.q, state, action, reward, next_state, terminated,
+                             settings.alpha, settings.gamma)
             totals[0] += reward
             steps += 1
             state = simulator_state = next_state

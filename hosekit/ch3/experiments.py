@@ -4,7 +4,7 @@ path, with and without the spring-chain hose (thesis §3.4, Tables 3.1 and 3.2).
 One closed-loop step (Fig. 3.4), for every robot ``i``:
 
 1. Consensus module (eq. 3.5): update the local estimate ``xi_i`` of the coordination variable
-   from whatever messages arrived (:func:`hosekit.control.consensus._consensus_step`).
+   from whatever messages arrived (:func:`hosekit.control.consensus.consensus_step`).
 2. Cooperation module (eq. 3.6): move the virtual robot ``s_i`` at
    ``u_i = v + Kp e_i + Ki int e_i``, ``e_i = psi_H(xi_i, L, i) - s_i``.
 3. Reference tracker: PI force towards ``H(s_i)``, clamped to ``Fmax_i`` (§3.4).
@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -36,15 +37,16 @@ from numba import njit
 
 from hosekit import validate
 from hosekit.control.consensus import (
-    _consensus_step,
     check_consensus_gain,
     check_loss_probability,
+    consensus_step,
     delivery_mask,
 )
-from hosekit.control.controllers import _cooperation_velocity, _tracker_force
-from hosekit.control.path import Path, _formation_position, _path_point
-from hosekit.spring import _chain_step, check_force_bound, hose_model_code
+from hosekit.control.controllers import cooperation_velocity_kernel, tracker_force_kernel
+from hosekit.control.path import Path, formation_position, path_point
+from hosekit.spring import chain_step, check_force_bound, hose_model_code
 from hosekit.stats import mean_ci
+from hosekit.stats import summarise as stats_summarise
 
 # Tables 3.1 and 3.2 of the thesis, in units of 1e-3 m^2 (reference values, never outputs). The
 # thesis prints four e_dis values per row, for the pairs i = 0..3; totals are in m^2.
@@ -260,18 +262,72 @@ class ExperimentResult:
         return float(self.e_pos.sum())
 
 
+class LoopParams(NamedTuple):
+    """The scalars of :func:`_closed_loop`, from :class:`ControlParams` and the
+    :class:`ExperimentConfig` (SI units as there)."""
+
+    spacing: float
+    """Segment length L, m (§3.4)."""
+    stiffness: float
+    """Hose spring constant Ks, N/m (eq. 3.2)."""
+    mass: float
+    """Robot mass m, kg (eq. 3.3)."""
+    drag: float
+    """Viscous drag b, N s/m."""
+    speed: float
+    """Formation speed v, m/s (eq. 3.5, 3.6)."""
+    dt: float
+    """Time step, s."""
+    gain: float
+    """Consensus weight a_ij of a delivered message, 1/s (eq. 3.5)."""
+    delay: int
+    """Communication delay, steps."""
+    coop_kp: float
+    """Kp of the cooperation law, 1/s (eq. 3.6)."""
+    coop_ki: float
+    """Ki of the cooperation law, 1/s^2 (eq. 3.6)."""
+    track_kp: float
+    """Proportional gain of the reference tracker, N/m (Fig. 3.4)."""
+    track_ki: float
+    """Integral gain of the reference tracker, N/(m s) (Fig. 3.4)."""
+    bound_net: bool
+    """Fmax bounds drive plus hose (``force_bound="net"``), else the drive alone."""
+    hose_model: int
+    """Code of the hose model (:func:`hosekit.spring.hose_model_code`)."""
+    cruise: bool
+    """Start moving at ``speed`` (``start="cruise"``), else at rest."""
+
+
+class LoopRecord(NamedTuple):
+    """The arrays :func:`_closed_loop` records into (those of :class:`Trace`; zero rows when
+    nothing is recorded)."""
+
+    positions: np.ndarray
+    """P_i, m, (k, n, 2)."""
+    references: np.ndarray
+    """H(s_i), m, (k, n, 2)."""
+    estimates: np.ndarray
+    """xi_i, m, (k, n)."""
+    forces: np.ndarray
+    """Norms of the drive forces applied, N, (k, n)."""
+    delivered: np.ndarray
+    """Messages delivered per step, (steps,)."""
+
+
 @njit(cache=True)
-def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, delay,
-                 coop_kp, coop_ki, track_kp, track_ki, bound_net, hose_model, cruise,
-                 estimates0, delivered, record_every,
-                 e_pos, e_dis, rec_positions, rec_references, rec_estimates, rec_forces,
-                 rec_delivered):
+def _closed_loop(pieces, fmax, params, estimates0, delivered, record_every, e_pos, e_dis,
+                 record):
     """Fig. 3.4 for all robots over ``delivered.shape[0]`` steps; accumulates §3.2.3 in place.
 
-    Virtual robots start on the ideal formation ``psi_H(0, L, i)``, physical robots on them, at
-    rest or (``cruise``) moving at ``speed`` along the path with the tracker integral holding
-    the drag force ``b v``. Recording happens when ``record_every > 0``.
+    ``params`` is a :class:`LoopParams`, ``record`` a :class:`LoopRecord`. Virtual robots start
+    on the ideal formation ``psi_H(0, L, i)``, physical robots on them, at rest or
+    (``params.cruise``) moving at ``params.speed`` along the path with the tracker integral
+    holding the drag force ``b v``. Recording happens when ``record_every > 0``.
     """
+    spacing = params.spacing
+    speed = params.speed
+    dt = params.dt
+    delay = params.delay
     n = estimates0.shape[0]
     steps = delivered.shape[0]
     history = np.empty((delay + 1, n))
@@ -289,23 +345,23 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
     tractions = np.zeros((n - 1, 2))
     hose = np.zeros((n, 2))
     for i in range(n):
-        virtual[i] = _formation_position(pieces, 0.0, spacing, i)
-        x, y, tx, ty = _path_point(pieces, virtual[i])
+        virtual[i] = formation_position(pieces, 0.0, spacing, i)
+        x, y, tx, ty = path_point(pieces, virtual[i])
         positions[i, 0] = x
         positions[i, 1] = y
-        if cruise:
+        if params.cruise:
             velocities[i, 0] = speed * tx
             velocities[i, 1] = speed * ty
-            if track_ki > 0.0:
-                track_integral[i, 0] = drag * speed * tx / track_ki
-                track_integral[i, 1] = drag * speed * ty / track_ki
+            if params.track_ki > 0.0:
+                track_integral[i, 0] = params.drag * speed * tx / params.track_ki
+                track_integral[i, 1] = params.drag * speed * ty / params.track_ki
     e_pos[:] = 0.0
     e_dis[:] = 0.0
     row = 0
     for step in range(steps):
         # the measures of §3.2.3 and the trace sample the state at time step * dt
         for i in range(n):
-            x, y, _, _ = _path_point(pieces, virtual[i])
+            x, y, _, _ = path_point(pieces, virtual[i])
             references[i, 0] = x
             references[i, 1] = y
             dx = positions[i, 0] - x
@@ -317,29 +373,30 @@ def _closed_loop(pieces, spacing, stiffness, mass, drag, fmax, speed, dt, gain, 
                 gap = math.sqrt(gx * gx + gy * gy) - spacing
                 e_dis[i] += gap * gap
         if record_every > 0 and step % record_every == 0:
-            rec_positions[row] = positions
-            rec_references[row] = references
-            rec_estimates[row] = estimates
+            record.positions[row] = positions
+            record.references[row] = references
+            record.estimates[row] = estimates
         # reference tracker (PI in x and y) on the current reference H(s_i)
         for i in range(n):
-            _tracker_force(references[i], positions[i], track_integral[i], track_kp, track_ki,
-                           dt, forces[i])
+            tracker_force_kernel(references[i], positions[i], track_integral[i],
+                                 params.track_kp, params.track_ki, dt, forces[i])
         # consensus module, eq. 3.5
         history[step % (delay + 1)] = estimates
-        rec_delivered[step] = _consensus_step(estimates, history, delivered[step], step, delay,
-                                              gain, speed, dt, updated)
+        record.delivered[step] = consensus_step(estimates, history, delivered[step], step,
+                                                delay, params.gain, speed, dt, updated)
         estimates[:] = updated
         # cooperation module, eq. 3.6; the path tracking module integrates s_i
         for i in range(n):
-            error = _formation_position(pieces, estimates[i], spacing, i) - virtual[i]
-            virtual[i] += dt * _cooperation_velocity(error, coop_integral[i], speed, coop_kp,
-                                                     coop_ki, dt)
+            error = formation_position(pieces, estimates[i], spacing, i) - virtual[i]
+            virtual[i] += dt * cooperation_velocity_kernel(error, coop_integral[i], speed,
+                                                           params.coop_kp, params.coop_ki, dt)
         # clamp (§3.4), spring chain (eq. 3.2) and dynamics (eq. 3.3) advance P_i
-        _chain_step(positions, velocities, forces, fmax, spacing, stiffness, mass, drag, dt,
-                    tractions, hose, bound_net, hose_model)
+        chain_step(positions, velocities, forces, fmax, spacing, params.stiffness,
+                   params.mass, params.drag, dt, tractions, hose, params.bound_net,
+                   params.hose_model)
         if record_every > 0 and step % record_every == 0:
             for i in range(n):
-                rec_forces[row, i] = math.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2)
+                record.forces[row, i] = math.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2)
             row += 1
     for i in range(n):
         e_pos[i] /= steps
@@ -383,12 +440,13 @@ def run_experiment(config: ExperimentConfig, rng, record_every: int = 0) -> Expe
     rec_delivered = np.zeros(steps, dtype=np.int64)
     e_pos = np.empty(n)
     e_dis = np.empty(n - 1)
-    _closed_loop(config.path.pieces, p.spacing, float(config.stiffness), p.mass, p.drag,
-                 np.array(config.fmax), p.speed, p.dt, p.consensus_gain, int(p.delay_steps),
-                 p.cooperation_kp, p.cooperation_ki, p.tracker_kp, p.tracker_ki,
-                 p.force_bound == "net", hose_model_code(p.hose_model), p.start == "cruise",
-                 estimates0, delivered, int(record_every), e_pos, e_dis, rec_positions,
-                 rec_references, rec_estimates, rec_forces, rec_delivered)
+    params = LoopParams(p.spacing, float(config.stiffness), p.mass, p.drag, p.speed, p.dt,
+                        p.consensus_gain, int(p.delay_steps), p.cooperation_kp,
+                        p.cooperation_ki, p.tracker_kp, p.tracker_ki, p.force_bound == "net",
+                        hose_model_code(p.hose_model), p.start == "cruise")
+    record = LoopRecord(rec_positions, rec_references, rec_estimates, rec_forces, rec_delivered)
+    _closed_loop(config.path.pieces, np.array(config.fmax), params, estimates0, delivered,
+                 int(record_every), e_pos, e_dis, record)
     trace = None
     if record_every:
         times = np.arange(k) * record_every * p.dt
@@ -685,16 +743,13 @@ def summarise(frame: pd.DataFrame, by, measures=("growth_percent", "weak_change_
                                                   "healthy_increase", "damped", "weak_without",
                                                   "healthy_without")) -> pd.DataFrame:
     """Seed means of ``measures`` with Student-t 95 % intervals (``<measure>_low``/``_high``)
-    per group of ``by`` columns, and ``n_seeds``."""
-    rows = []
-    for key, group in frame.groupby(list(by), sort=False):
-        row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
-        for measure in measures:
-            mean, low, high = mean_ci(group[measure].to_numpy())
-            row.update({measure: mean, f"{measure}_low": low, f"{measure}_high": high})
-        row["n_seeds"] = len(group)
-        rows.append(row)
-    return pd.DataFrame(rows)
+    per group of ``by`` columns (in the frame's order), and ``n_seeds``:
+    :func:`hosekit.stats.summarise` with no rate columns."""
+    table = stats_summarise(frame, by, measures, rates=(), sort=False)
+    if table.empty:
+        return table
+    measure_columns = [c for m in measures for c in (m, f"{m}_low", f"{m}_high")]
+    return table[[*by, *measure_columns, "n_seeds"]]
 
 
 def thesis_measures(thesis: dict, weak_robot: int) -> dict:

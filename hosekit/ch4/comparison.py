@@ -22,7 +22,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from hosekit.agents import ALGORITHMS, AgentSettings, QLearning, make_agent, optimal_q_values
-from hosekit.agents import _kernels as _agent_kernels
+from hosekit.agents import kernels as agent_kernels
 from hosekit.stats import mean_ci
 
 LABELS = {"q_learning": "Q-learning", "dyna_q": "Dyna-Q", "trq": "TRQ-learning"}
@@ -95,7 +95,7 @@ def make_env(config: ComparisonConfig):
 def run_comparison(config: ComparisonConfig, seed: int = 0, progress: bool = True
                    ) -> ComparisonResult:
     """Train and test every algorithm of ``config`` for ``config.n_seeds`` seeds."""
-    _agent_kernels.warm_up()  # compile outside the timed episodes
+    agent_kernels.warm_up()  # compile outside the timed episodes
     train_root, test_root = np.random.SeedSequence(seed).spawn(2)
     train_seeds = train_root.spawn(config.n_seeds)
     test_seeds = test_root.spawn(config.n_seeds)

@@ -31,7 +31,7 @@ import pandas as pd
 
 from hosekit import REPO_ROOT, check_profile
 from hosekit.agents import QLearning, make_agent, optimal_q_values
-from hosekit.agents import _kernels as _agent_kernels
+from hosekit.agents import kernels as agent_kernels
 from hosekit.ch4 import comparison
 from hosekit.costs import Probe, Sample, Work, timed, timed_on_free_core
 
@@ -53,7 +53,7 @@ def _fit(env_id: str, algorithm: str, budget: float) -> tuple[float, float, floa
     key = (env_id, algorithm, budget)
     if key in _FITS:
         return _FITS[key]
-    _agent_kernels.warm_up()  # as run_comparison does: compile outside the sample
+    agent_kernels.warm_up()  # as run_comparison does: compile outside the sample
     env = comparison.make_env(_config(env_id))
     agent = make_agent(algorithm, env, comparison.NOTEBOOK_SETTINGS, rng=0)
     # warm up outside the sample; TRQ-learning until its cache serves part of the steps, so

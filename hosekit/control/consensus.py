@@ -1,7 +1,7 @@
 """The consensus estimator of the formation's progress (thesis §3.3).
 
 :func:`simulate_consensus` runs the consensus estimator of eq. 3.5 over a lossy, optionally
-delayed, all-to-all network (Figs. 3.2, 3.3). The same kernel, :func:`_consensus_step`, runs
+delayed, all-to-all network (Figs. 3.2, 3.3). The same kernel, :func:`consensus_step`, runs
 inside the closed-loop simulation of :mod:`hosekit.ch3.experiments`. The path ``H(s)`` is
 :class:`hosekit.control.path.Path`.
 """
@@ -15,7 +15,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def _consensus_step(estimates, history, delivered, step, delay, gain, speed, dt, out):
+def consensus_step(estimates, history, delivered, step, delay, gain, speed, dt, out):
     """Eq. 3.5 discretised by explicit Euler, for every robot ``i``:
 
         xi_i <- xi_i + dt * (v - gain * sum_j delivered[i, j] * (xi_i - xi_j(t - delay)))
@@ -48,8 +48,8 @@ def _run_consensus(initial, delivered, delay, gain, speed, dt, estimates_out, co
     estimates_out[0] = current
     for step in range(delivered.shape[0]):
         history[step % (delay + 1)] = current
-        counts_out[step] = _consensus_step(current, history, delivered[step], step, delay,
-                                           gain, speed, dt, estimates_out[step + 1])
+        counts_out[step] = consensus_step(current, history, delivered[step], step, delay,
+                                          gain, speed, dt, estimates_out[step + 1])
         current[:] = estimates_out[step + 1]
 
 

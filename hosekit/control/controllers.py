@@ -8,8 +8,9 @@
   ``F_i = Kp (H(s_i) - P_i) + Ki int (H(s_i) - P_i)`` in x and y (Fig. 3.4; the thesis names it
   a PI controller and gives no gains, so the gains are ours).
 
-Both update their integral state in place; the kernels are called from the closed loop of
-:mod:`hosekit.ch3.experiments`, the Python wrappers serve tests and exploration.
+Both update their integral state in place; the kernels (:func:`cooperation_velocity_kernel`,
+:func:`tracker_force_kernel`) are called from the closed loop of :mod:`hosekit.ch3.experiments`,
+the Python wrappers of the same names without ``_kernel`` serve tests and exploration.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def _cooperation_velocity(error, integral, speed, kp, ki, dt):
+def cooperation_velocity_kernel(error, integral, speed, kp, ki, dt):
     """Eq. 3.6 for one virtual robot: integrate ``error`` (m) and return ``u_i`` (m/s).
 
     ``integral`` is a length-1 array holding ``int e dt`` (m s), updated in place.
@@ -29,7 +30,7 @@ def _cooperation_velocity(error, integral, speed, kp, ki, dt):
 
 
 @njit(cache=True)
-def _tracker_force(reference, position, integral, kp, ki, dt, out):
+def tracker_force_kernel(reference, position, integral, kp, ki, dt, out):
     """The PI reference tracker for one robot: ``out = Kp e + Ki int e`` with
     ``e = reference - position`` (2-vectors, m); ``integral`` (m s) is updated in place."""
     for axis in range(2):
@@ -67,7 +68,7 @@ def cooperation_velocity(error: float, integral: np.ndarray, speed: float, kp: f
     if not (isinstance(integral, np.ndarray) and integral.shape == (1,)
             and integral.dtype == np.float64):
         raise ValueError("integral must be a float64 array of shape (1,)")
-    return float(_cooperation_velocity(float(error), integral, float(speed), kp, ki, dt))
+    return float(cooperation_velocity_kernel(float(error), integral, float(speed), kp, ki, dt))
 
 
 def tracker_force(reference, position, integral: np.ndarray, kp: float, ki: float,
@@ -82,6 +83,6 @@ def tracker_force(reference, position, integral: np.ndarray, kp: float, ki: floa
             and integral.dtype == np.float64):
         raise ValueError("integral must be a float64 array of shape (2,)")
     out = np.empty(2)
-    _tracker_force(np.asarray(reference, dtype=np.float64), np.asarray(position, dtype=np.float64),
-                   integral, kp, ki, dt, out)
+    tracker_force_kernel(np.asarray(reference, dtype=np.float64),
+                         np.asarray(position, dtype=np.float64), integral, kp, ki, dt, out)
     return out

@@ -35,7 +35,7 @@ def _piece_index(pieces, s):
 
 
 @njit(cache=True)
-def _path_point(pieces, s):
+def path_point(pieces, s):
     """``H(s)`` and the unit tangent ``H'(s)`` as a 4-tuple ``(x, y, tx, ty)``."""
     k = _piece_index(pieces, s)
     ds = s - pieces[k, _S0]
@@ -56,7 +56,7 @@ def _path_point(pieces, s):
 @njit(cache=True)
 def _chord_residual(pieces, x0, y0, s_ahead, spacing):
     """``|H(s_ahead) - (x0, y0)| - L`` and its derivative in ``s_ahead``."""
-    x, y, tx, ty = _path_point(pieces, s_ahead)
+    x, y, tx, ty = path_point(pieces, s_ahead)
     dx, dy = x - x0, y - y0
     chord = math.sqrt(dx * dx + dy * dy)
     if chord > 0.0:
@@ -72,7 +72,7 @@ def _lookahead(pieces, s, spacing):
     from there in steps of ``L / 4`` to bracket the first sign change, then refine with Newton
     steps safeguarded by bisection (tolerance 1e-13 m).
     """
-    x0, y0, _, _ = _path_point(pieces, s)
+    x0, y0, _, _ = path_point(pieces, s)
     low = s + spacing
     f_low, _ = _chord_residual(pieces, x0, y0, low, spacing)
     if f_low >= -1e-13:
@@ -105,7 +105,7 @@ def _lookahead(pieces, s, spacing):
 
 
 @njit(cache=True)
-def _formation_position(pieces, s, spacing, index):
+def formation_position(pieces, s, spacing, index):
     """Eq. 3.1: ``psi_H(s, L, i)``, ``i`` applications of ``phi_H`` to ``s``."""
     for _ in range(index):
         s = _lookahead(pieces, s, spacing)
@@ -115,7 +115,7 @@ def _formation_position(pieces, s, spacing, index):
 @njit(cache=True)
 def _points(pieces, arc_lengths, out):
     for k in range(arc_lengths.shape[0]):
-        x, y, _, _ = _path_point(pieces, arc_lengths[k])
+        x, y, _, _ = path_point(pieces, arc_lengths[k])
         out[k, 0] = x
         out[k, 1] = y
 
@@ -123,7 +123,7 @@ def _points(pieces, arc_lengths, out):
 @njit(cache=True)
 def _headings(pieces, arc_lengths, out):
     for k in range(arc_lengths.shape[0]):
-        _, _, tx, ty = _path_point(pieces, arc_lengths[k])
+        _, _, tx, ty = path_point(pieces, arc_lengths[k])
         out[k] = math.atan2(ty, tx)
 
 

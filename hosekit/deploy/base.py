@@ -33,9 +33,9 @@ from hosekit.deploy.initial import (
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geometry import _all_within, _any_beyond, _self_intersects
+from hosekit.geometry import all_within, any_beyond, self_intersects_kernel
 from hosekit.hose_model import HoseModel
-from hosekit.linalg import _matmul
+from hosekit.linalg import matmul_into
 
 N_POLYLINE = 51
 """Points of the hose polyline used by perception and terminal tests (2 cm apart at 1 m)."""
@@ -90,9 +90,9 @@ def _after_move(poly, half, crossing_fails, robot, goal, grid_half, size, n):
     """The terminal tests of a move the hose made, in their order, as one compiled call: 1 if
     the hose leaves the workspace (``half``, tolerance included), 2 if it crosses itself
     (when ``crossing_fails``), 3 if the lead robot is in the goal's cell, else 0."""
-    if _any_beyond(poly, half):
+    if any_beyond(poly, half):
         return 1
-    if crossing_fails and _self_intersects(poly):
+    if crossing_fails and self_intersects_kernel(poly):
         return 2
     if _cell(robot[0], robot[1], grid_half, size, n) == _cell(goal[0], goal[1], grid_half, size,
                                                               n):
@@ -209,7 +209,7 @@ class HoseTaskEnv(gym.Env):
     def polyline(self) -> np.ndarray:
         """The hose as ``N_POLYLINE`` points, m."""
         poly = np.empty((N_POLYLINE, 2))
-        _matmul(self._polyline_basis, self.hose.control_points, poly)  # not BLAS: hosekit.linalg
+        matmul_into(self._polyline_basis, self.hose.control_points, poly)  # not BLAS: linalg
         return poly
 
     def reward_distance(self, a, b) -> float:
@@ -239,7 +239,7 @@ class HoseTaskEnv(gym.Env):
                                    samples):
             return False
         control = np.empty_like(samples)
-        _matmul(self._interpolation, samples, control)
+        matmul_into(self._interpolation, samples, control)
         self.hose.reset_shape(control)
         held = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2)
         try:  # hose.settle(SETTLE_TIME), the same move without its checks and result
@@ -249,7 +249,7 @@ class HoseTaskEnv(gym.Env):
         self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
         poly = self.polyline()
         half = 0.5 * self.config.workspace + BOUNDARY_TOLERANCE
-        return bool(_all_within(poly, half) and not _self_intersects(poly))
+        return bool(all_within(poly, half) and not self_intersects_kernel(poly))
 
     def new_configuration(self, rng: np.random.Generator) -> None:
         """Algorithm 5.1: a fresh hose, robots on it and a goal whose cell is not the tip's
@@ -292,24 +292,31 @@ class HoseTaskEnv(gym.Env):
         self.turn = 0
         self.steps = 0
         self.trajectory = [self.robots.copy()]
-        return self._observe()
+        return self.observe()
 
-    def _snapshot(self) -> dict:
+    def snapshot(self) -> dict:
+        """The task's physical configuration: the hose's state, the robots, the goal and whose
+        turn it is (for :meth:`load_snapshot`; the hose's arrays are its own copies)."""
         return {"hose": self.hose.get_state(), "robots": self.robots.copy(),
                 "goal": self.goal.copy(), "turn": self.turn}
 
-    def _load(self, snapshot: dict) -> None:
+    def load_snapshot(self, snapshot: dict) -> None:
+        """Put the task in the configuration of a :meth:`snapshot` (copied: the snapshot is
+        never changed); call :meth:`observe` after it to recompute the state."""
         self.hose.set_state(snapshot["hose"])
         self.robots = snapshot["robots"].copy()
         self.goal = snapshot["goal"].copy()
         self.turn = int(snapshot["turn"])
 
-    def _observe(self, poly=None) -> int:
+    def observe(self, poly=None) -> int:
+        """Encode the current configuration (its hose polyline ``poly``, default the hose's)
+        as the tabular state, store it as ``self.state`` and return it; a state met for the
+        first time keeps this configuration as its representative."""
         if poly is None:
             poly = self.polyline()
         self.state = self._encode(poly)
         if self.state not in self.representatives:
-            self.representatives[self.state] = self._snapshot()
+            self.representatives[self.state] = self.snapshot()
         return self.state
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -321,12 +328,12 @@ class HoseTaskEnv(gym.Env):
         use_pool = self.state_pool and self.pool and rng.random() >= \
             self.config.new_configuration_rate
         if use_pool:
-            self._load(self.pool[int(rng.integers(len(self.pool)))])
+            self.load_snapshot(self.pool[int(rng.integers(len(self.pool)))])
         else:
             self.new_configuration(rng)
         self.steps = 0
         self.trajectory = [self.robots.copy()]
-        state = self._observe()
+        state = self.observe()
         return state, self._info("inconclusive", "reset", self.turn)
 
     def step(self, action):
@@ -344,9 +351,9 @@ class HoseTaskEnv(gym.Env):
         self.steps += 1
         self.turn = (self.turn + 1) % self.n_robots
         self.trajectory.append(self.robots.copy())
-        state = self._observe(poly)
+        state = self.observe(poly)
         if outcome == "inconclusive":
-            snapshot = self._snapshot()  # never mutated: _load copies what it reads
+            snapshot = self.snapshot()  # never mutated: load_snapshot copies what it reads
             self.latest[state] = snapshot
             if self.state_pool:
                 self._add_to_pool(snapshot)
@@ -361,7 +368,7 @@ class HoseTaskEnv(gym.Env):
         half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
             return "failure", f"{self._label(robot)[0]} runs into the hose", None
-        if _any_beyond(targets[robot], half):
+        if any_beyond(targets[robot], half):
             return "failure", f"{self._label(robot)[1]} leaves the workspace", None
         try:
             forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
@@ -398,8 +405,8 @@ class HoseTaskEnv(gym.Env):
     def restore_state(self, state: int) -> None:
         """Put the simulator into the representative configuration of ``state`` (the first one
         observed in it); raises ``KeyError`` for a state never observed."""
-        self._load(self.representatives[int(state)])
-        self._observe()
+        self.load_snapshot(self.representatives[int(state)])
+        self.observe()
 
     def transition_mismatch(self, transitions, rng: np.random.Generator,
                             n_samples: int = 200) -> dict:
@@ -422,17 +429,17 @@ class HoseTaskEnv(gym.Env):
             return {"compared": 0, "without_alternative": without,
                     "mismatch_fraction": math.nan}
         picks = rng.choice(len(candidates), size=min(n_samples, len(candidates)), replace=False)
-        saved = (self._snapshot(), self.steps, dict(self.variables), self.state,
+        saved = (self.snapshot(), self.steps, dict(self.variables), self.state,
                  list(self.trajectory), dict(self.latest), list(self.pool),
                  dict(self.representatives), dict(self.sources))
         differ = 0
         for pick in picks:
             state, action = candidates[pick]
-            self._load(self.latest[state])
-            self._observe()
+            self.load_snapshot(self.latest[state])
+            self.observe()
             next_state, *_ = self.step(action)
             differ += int(next_state != int(transitions[state, action]))
-        self._load(saved[0])
+        self.load_snapshot(saved[0])
         (self.steps, self.variables, self.state, self.trajectory, self.latest, self.pool,
          self.representatives, self.sources) = saved[1:]
         return {"compared": len(picks), "without_alternative": without,

@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from hosekit.bspline import uniform_samples
-from hosekit.geometry import _segments_intersect
+from hosekit.geometry import segments_intersect_kernel
 
 MAX_ATTEMPTS = 10_000
 
@@ -61,8 +61,8 @@ def _crosses_points(points, count, cx, cy):
     ax = points[count - 1, 0]
     ay = points[count - 1, 1]
     for k in range(count - 2):
-        if _segments_intersect(ax, ay, cx, cy, points[k, 0], points[k, 1], points[k + 1, 0],
-                               points[k + 1, 1]):
+        if segments_intersect_kernel(ax, ay, cx, cy, points[k, 0], points[k, 1],
+                                     points[k + 1, 0], points[k + 1, 1]):
             return True
     return False
 

@@ -10,7 +10,8 @@ import math
 from dataclasses import dataclass, field
 
 from hosekit import validate
-from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, HoseParams
+from hosekit.geds.params import EARLIER_SOLVER as EARLIER_SOLVER  # re-exported
+from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, TASK_SOLVER, HoseParams
 
 STATE_MODELS = {
     "X0": ("Pr", "Pd", "i"),
@@ -97,13 +98,6 @@ HOSE_MODELS = ("geds", "simple")
 or the simple inextensible chain of its control points (:class:`hosekit.chain.ChainHose`,
 thesis ch. 6's future work)."""
 
-EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
-                  "newton_stop": "update"}
-"""The GEDS solver fields of :class:`TaskSettings` behind the earlier committed results
-(``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them; CHANGELOG.md says which): a 0.2 s
-step, the lagged friction law, SolverParams' own tolerance and quadrature; 2.0x slower per
-action."""
-
 REWARD_DISTANCES = ("unit", "cells", "cell_centres")
 """How the distances d(., .) of the reward formulas are measured (``TaskSettings.reward_distance``):
 "unit": the continuous distance in ``distance_unit`` (centimetres by default, metres with 1.0);
@@ -169,24 +163,16 @@ class TaskSettings:
     for the team, each robot holding the control point nearest its knot, the same state space
     and actions as on GEDS; it has no forces, so ``robot_max_force`` never refuses a move on
     it, see :attr:`chain_max_stretch`)."""
-    dt: float = 0.5
-    """GEDS time step during a move, s (our choice: two steps per 0.5 m action; with the
-    solver fields below, benchmarks/bench_geds.py measures 2.0x the speed of the 0.2 s step of
-    earlier results at a median shape error of 10.4 mm against a 0.002 s reference, 11.3 mm
-    before, and 10 N force verdicts equal to the reference's on 100 of 100 moves, 93 before)."""
-    friction: str = "implicit"
-    """Ground friction law of the GEDS step (``SolverParams.friction``): "implicit" takes the
-    Coulomb law at the step's own velocity (our choice: the "lagged" law of earlier results
-    overstates the first step of a move from rest, and with it the robot's force)."""
-    newton_tol: float = 1e-4
-    """Newton tolerance of the GEDS step on the control-point update, m
-    (``SolverParams.newton_tol``; our choice: shapes equal to those at 1e-8 m within 0.01 mm)."""
-    n_quad: int = 2
-    """Gauss points per knot span of the GEDS energy integrals (``SolverParams.n_quad``; our
-    choice: the shape error against the fine reference is no larger than at 4)."""
-    newton_stop: str = "predicted"
-    """When Newton ends a GEDS move step (``SolverParams.newton_stop``; our choice: one
-    confirming iteration fewer once the contraction predicts convergence)."""
+    dt: float = TASK_SOLVER["dt"]
+    """GEDS time step during a move, s (``SolverParams.dt``; :data:`TASK_SOLVER`)."""
+    friction: str = TASK_SOLVER["friction"]
+    """GEDS ground friction law (``SolverParams.friction``; :data:`TASK_SOLVER`)."""
+    newton_tol: float = TASK_SOLVER["newton_tol"]
+    """GEDS Newton tolerance, m (``SolverParams.newton_tol``; :data:`TASK_SOLVER`)."""
+    n_quad: int = TASK_SOLVER["n_quad"]
+    """GEDS Gauss points per knot span (``SolverParams.n_quad``; :data:`TASK_SOLVER`)."""
+    newton_stop: str = TASK_SOLVER["newton_stop"]
+    """When Newton ends a GEDS step (``SolverParams.newton_stop``; :data:`TASK_SOLVER`)."""
     n_control: int = 10
     """Control points of the GEDS hose (thesis §2.3.6 and §5.3: 10)."""
     hose_corners: int = 3

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from hosekit.deploy.settings import TaskSettings
-from hosekit.geometry import _box_hits_polyline, _segment_hits_polyline
+from hosekit.geometry import box_hits_polyline_kernel, segment_hits_polyline_kernel
 
 
 @njit(cache=True)
@@ -35,8 +35,8 @@ def _move_flags(poly, a, b, rx, ry, cell, steps, n_moves):
     for k in range(n_moves):
         tx = rx + cell * steps[k, 0]
         ty = ry + cell * steps[k, 1]
-        if _segment_hits_polyline(rx, ry, tx, ty, poly, 0, a) or \
-                _segment_hits_polyline(rx, ry, tx, ty, poly, b, m):
+        if segment_hits_polyline_kernel(rx, ry, tx, ty, poly, 0, a) or \
+                segment_hits_polyline_kernel(rx, ry, tx, ty, poly, b, m):
             v |= 1 << k
     return v
 
@@ -46,9 +46,9 @@ def _goal_flags(poly, a, rx, ry, gx, gy):
     """(i, c) of the lead robot (rx, ry) and goal (gx, gy), hose segments [0, a) only."""
     if a <= 0:
         return 0, 0
-    i = 1 if _segment_hits_polyline(rx, ry, gx, gy, poly, 0, a) else 0
-    c = 1 if _box_hits_polyline(min(rx, gx), min(ry, gy), max(rx, gx), max(ry, gy), poly, 0,
-                                a - 1) else 0
+    i = 1 if segment_hits_polyline_kernel(rx, ry, gx, gy, poly, 0, a) else 0
+    c = 1 if box_hits_polyline_kernel(min(rx, gx), min(ry, gy), max(rx, gx), max(ry, gy), poly,
+                                      0, a - 1) else 0
     return i, c
 
 

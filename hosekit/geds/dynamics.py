@@ -23,16 +23,25 @@ step's own velocity instead (the gradient of a convex dissipation potential).
 Each step is the stationary point of an incremental potential (inertia, U, dissipation, external
 work) on the constraints, and Newton's method is globalised on it (:func:`_step`): a line search
 on a merit function, and a positive definite Newton matrix where the exact one is not. A step that
-still fails, or that exceeds the strain cap, is split in halves (:func:`_move`).
+still fails, or that exceeds the strain cap, is split in halves (:func:`move`).
+
+The kernels take three structures besides the state and the constraints, built once per hose by
+:class:`hosekit.geds.Hose`: :class:`Physics` (mass, quadrature, stiffnesses, friction law),
+:class:`Numerics` (the scheme and Newton's settings of :class:`~hosekit.geds.SolverParams`) and
+:class:`Work` (every work array, from :func:`allocate_work`). The entry points :func:`move` and
+:func:`solve_static` receive them as plain tuples (``tuple(physics)``), which numba's dispatcher
+types in compiled code, and rebuild the named tuples inside.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from hosekit.geds.energy import _potential
-from hosekit.linalg import _lu_solve
+from hosekit.geds.energy import potential
+from hosekit.linalg import lu_solve
 
 # status codes returned by the kernels
 OK = 0
@@ -41,10 +50,142 @@ NOT_FINITE = -2
 OVERSTRETCHED = -3
 
 
+class Physics(NamedTuple):
+    """What the equations of motion take from the hose (eq. 2.11, 2.18, 2.25)."""
+
+    mass: np.ndarray
+    """Consistent mass matrix M with the point masses, kg, ``(2n, 2n)`` (eq. 2.18)."""
+    lumped: np.ndarray
+    """Lumped mass of each control point (the hose's own, no point masses), kg, ``(n,)``."""
+    first: np.ndarray
+    """First control point of each Gauss point's span (:class:`~hosekit.geds.energy.Quadrature`)."""
+    d1: np.ndarray
+    """First basis derivatives at the Gauss points, ``(n_gauss, 4)``."""
+    d2: np.ndarray
+    """Second basis derivatives at the Gauss points, ``(n_gauss, 4)``."""
+    weights: np.ndarray
+    """Gauss weights, m, ``(n_gauss,)``."""
+    stretch_k: float
+    """Stretching stiffness Es = E A, N (eq. 2.9)."""
+    bend_k: float
+    """Bending stiffness Eb = E I, N m^2 (eq. 2.9)."""
+    kappa0: float
+    """Rest curvature, 1/m (0: a straight hose at rest)."""
+    coulomb_g: float
+    """Coulomb coefficient times gravity, mu_c g, m/s^2 (eq. 2.25)."""
+    viscous_per_mass: float
+    """Viscous ground drag per unit mass, 1/s (eq. 2.25)."""
+    v_reg: float
+    """Speed below which Coulomb friction is regularised, m/s."""
+
+
+class Numerics(NamedTuple):
+    """The scheme and Newton's settings of a move or an equilibrium (from ``SolverParams``)."""
+
+    theta: float
+    """1 backward Euler, 1/2 implicit midpoint (1 for an equilibrium)."""
+    implicit_friction: bool
+    """Friction at the step's own velocity (``friction="implicit"``), else lagged."""
+    tol: float
+    """Newton tolerance on the control-point update, m."""
+    max_iter: int
+    """Newton iterations allowed per step."""
+    max_strain: float
+    """Largest axial strain accepted (``math.inf``: no cap)."""
+    banded: bool
+    """Banded Cholesky and Schur complement (``linear_solver="banded"``), else dense LU."""
+    max_split: int
+    """A failing step is split into up to ``2**max_split`` sub-steps."""
+    predicted_stop: bool
+    """End Newton once the contraction predicts convergence (``newton_stop="predicted"``)."""
+    static: bool
+    """Solve the static equilibrium ``P = F_e`` (eq. 2.20 with ``A = 0``), not a time step."""
+
+
+class Work(NamedTuple):
+    """The work arrays of :func:`move` and :func:`solve_static` for ``n`` control points and
+    ``nc`` constraint rows (:func:`allocate_work`); their contents between calls mean nothing,
+    but ``lam`` (the last step's constraint forces) and ``parts`` (the last evaluation's energies
+    and strain)."""
+
+    kkt: np.ndarray
+    """KKT matrix, ``(2n + nc, 2n + nc)``."""
+    rhs: np.ndarray
+    """KKT right-hand side ``[-R; b - C p]``, then the solution, ``(2n + nc,)``."""
+    grad: np.ndarray
+    """Gradient of U, ``(2n,)``."""
+    hess: np.ndarray
+    """Hessian of U (band), ``(2n, 2n)``."""
+    p_theta: np.ndarray
+    """Control points where U is evaluated, ``(n, 2)``."""
+    parts: np.ndarray
+    """Stretching energy, bending energy, largest |eps_s| of the last evaluation, ``(3,)``."""
+    p_new: np.ndarray
+    """The step's control points, ``(n, 2)``."""
+    v_new: np.ndarray
+    """The step's control-point velocities, ``(n, 2)``."""
+    lam: np.ndarray
+    """Constraint forces on the hose after the last step, N, ``(nc,)``."""
+    damping: np.ndarray
+    """Lagged friction coefficients of the control points, N s/m, ``(n,)``."""
+    b: np.ndarray
+    """The constraint targets of the current sub-step, ``(nc,)``."""
+    p_save: np.ndarray
+    """Control points at the start of a step (restored to split it), ``(n, 2)``."""
+    v_save: np.ndarray
+    """Velocities at the start of a step, ``(n, 2)``."""
+    fixed: np.ndarray
+    """Coordinate fixed by each single-coordinate constraint, else -1, int, ``(nc,)``."""
+    general: np.ndarray
+    """Indices of the other (general) constraints, int, ``(nc,)``."""
+    value: np.ndarray
+    """Value each single-coordinate constraint fixes its coordinate to, ``(nc,)``."""
+    saved_r: np.ndarray
+    """Residual rows the fixed coordinates' equations replace, ``(nc,)``."""
+    target: np.ndarray
+    """Right-hand side of the Schur complement system, ``(nc,)``."""
+    mu: np.ndarray
+    """Multipliers of the general constraints, ``(nc,)``."""
+    schur: np.ndarray
+    """Schur complement ``C K^-1 C^T`` of the general constraints, ``(nc, nc)``."""
+    is_fixed: np.ndarray
+    """Whether each coordinate is fixed by a constraint, bool, ``(2n,)``."""
+    friction_force: np.ndarray
+    """Friction force on each control point, N, ``(n, 2)``."""
+    friction_jac: np.ndarray
+    """Its Jacobian in the step's control points, ``(n, 2, 2)``."""
+    p_base: np.ndarray
+    """The line search's base point, ``(n, 2)``."""
+    residual: np.ndarray
+    """-R before the solve, ``(2n,)``."""
+    inertia: np.ndarray
+    """``M / (theta h^2)`` on the band, ``(2n, 2n)``."""
+    inertia_of: np.ndarray
+    """The ``theta h^2`` ``inertia`` was computed for (0: not yet), ``(1,)``."""
+
+
+def allocate_work(n_ctrl: int, nc: int) -> Work:
+    """The :class:`Work` arrays for a hose of ``n_ctrl`` control points and ``nc`` constraint
+    rows, allocated once per hose."""
+    n = 2 * n_ctrl
+    size = n + nc
+    return Work(kkt=np.zeros((size, size)), rhs=np.zeros(size), grad=np.zeros(n),
+                hess=np.zeros((n, n)), p_theta=np.zeros((n_ctrl, 2)), parts=np.zeros(3),
+                p_new=np.zeros((n_ctrl, 2)), v_new=np.zeros((n_ctrl, 2)), lam=np.zeros(nc),
+                damping=np.zeros(n_ctrl), b=np.zeros(nc), p_save=np.zeros((n_ctrl, 2)),
+                v_save=np.zeros((n_ctrl, 2)), fixed=np.empty(nc, dtype=np.int64),
+                general=np.empty(nc, dtype=np.int64), value=np.empty(nc),
+                saved_r=np.empty(nc), target=np.empty(nc), mu=np.empty(nc),
+                schur=np.empty((nc, nc)), is_fixed=np.empty(n, dtype=np.bool_),
+                friction_force=np.zeros((n_ctrl, 2)), friction_jac=np.zeros((n_ctrl, 2, 2)),
+                p_base=np.empty((n_ctrl, 2)), residual=np.empty(n), inertia=np.zeros((n, n)),
+                inertia_of=np.zeros(1))
+
+
 @njit(cache=True)
 def _solve_dense(a, rhs, n):
     """Gaussian elimination with partial pivoting on ``a[:n, :n] x = rhs[:n]`` (in place)."""
-    return _lu_solve(a[:n, :n], rhs[:n].reshape((n, 1)))
+    return lu_solve(a[:n, :n], rhs[:n].reshape((n, 1)))
 
 
 BAND = 7
@@ -105,12 +246,12 @@ def _single_coordinate_constraints(cons, rhs, n, nc, fixed, value, saved_r):
 
 
 @njit(cache=True)
-def _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_general,
-                           is_fixed, target, schur, mu):
-    """The common end of :func:`_schur_solve` and :func:`_schur_resolve`: solve with the banded
-    factor held in ``factor[:n]`` (columns ``factor[n + g]`` for the general constraints), the
-    Schur complement of the general constraints, and the multipliers of the fixed ones."""
-    _band_solve(factor, n, BAND, rhs[:n])
+def _schur_back_substitute(kkt, rhs, cons, n, nc, fixed, saved_r, general, n_general, is_fixed,
+                           target, schur, mu):
+    """The end of :func:`_schur_solve`: solve with the banded factor held in ``kkt[:n]`` (rows
+    ``kkt[n + g]`` for the general constraints), the Schur complement of the general
+    constraints, and the multipliers of the fixed ones."""
+    _band_solve(kkt, n, BAND, rhs[:n])
     if n_general > 0:
         for gi in range(n_general):
             g = general[gi]
@@ -123,14 +264,14 @@ def _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_
                 dot = 0.0
                 for s in range(n):
                     if not is_fixed[s]:
-                        dot += cons[g, s] * factor[n + general[hi], s]
+                        dot += cons[g, s] * kkt[n + general[hi], s]
                 schur[gi, hi] = dot
         if not _solve_dense(schur[:n_general, :n_general], mu[:n_general], n_general):
             return False
         for gi in range(n_general):
             g = general[gi]
             for s in range(n):
-                rhs[s] -= factor[n + g, s] * mu[gi]
+                rhs[s] -= kkt[n + g, s] * mu[gi]
             rhs[n + g] = mu[gi]
     for k in range(nc):
         d = fixed[k]
@@ -138,7 +279,7 @@ def _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_
             continue
         acc = saved_r[k]
         for s in range(n):
-            acc -= factor[n + k, s] * rhs[s]
+            acc -= kkt[n + k, s] * rhs[s]
         for gi in range(n_general):
             acc -= cons[general[gi], d] * rhs[n + general[gi]]
         rhs[n + k] = acc / cons[k, d]
@@ -154,7 +295,7 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
     clamped spline) are eliminated by substitution; the others (robots at interior knots, the
     clamp) by the small Schur complement ``C K^-1 C^T``. ``kkt[:n, :n]`` must hold the band of K,
     ``rhs`` the vector ``[-R; b - C p]``. Returns False if K is not positive definite. The
-    arguments after ``nc`` are work arrays, allocated once per time step by :func:`_step`.
+    arguments after ``nc`` are work arrays of :class:`Work`.
     """
     fixed[:] = -1
     value[:] = 0.0
@@ -203,97 +344,6 @@ def _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed
         _band_solve(kkt, n, BAND, kkt[n + g, :n])
     return _schur_back_substitute(kkt, rhs, cons, n, nc, fixed, saved_r, general, n_general,
                                   is_fixed, target, schur, mu)
-
-
-@njit(cache=True)
-def _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general, is_fixed, target,
-                   schur, mu):
-    """Solve the KKT system again with the factorisation :func:`_schur_solve` left in
-    ``factor`` (a copy of its ``kkt`` after the solve), for a new ``rhs = [-R; b - C p]``.
-
-    The Newton matrix is the one factorised then (a chord, or modified, Newton step): the
-    substituted coordinates take K's rows kept in ``factor[n + k]`` (K is symmetric up to
-    rounding, so the result differs from a fresh solve of the same matrix in the last digits),
-    the Schur complement is rebuilt from the stored ``K^-1 C^T`` rows. Returns False if the
-    small Schur system is singular.
-    """
-    fixed[:] = -1
-    _single_coordinate_constraints(cons, rhs, n, nc, fixed, value, saved_r)
-    is_fixed[:] = False
-    for k in range(nc):
-        d = fixed[k]
-        if d < 0:
-            continue
-        is_fixed[d] = True
-        for r in range(max(0, d - BAND), min(n, d + BAND + 1)):
-            rhs[r] -= factor[n + k, r] * value[k]
-    for k in range(nc):
-        if fixed[k] >= 0:
-            rhs[fixed[k]] = value[k]
-    n_general = 0
-    for k in range(nc):
-        if fixed[k] < 0:
-            general[n_general] = k
-            n_general += 1
-    for gi in range(n_general):
-        g = general[gi]
-        acc = rhs[n + g]
-        for s in range(n):
-            if is_fixed[s]:
-                acc -= cons[g, s] * rhs[s]
-        target[gi] = acc
-    return _schur_back_substitute(factor, rhs, cons, n, nc, fixed, saved_r, general, n_general,
-                                  is_fixed, target, schur, mu)
-
-
-@njit(cache=True)
-def _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b, f_ext,
-              theta, h, static, grad, hess, shift, kkt, rhs, dense):
-    """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system.
-
-    ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20 linearised), plus ``shift`` on the
-    diagonal when Newton's matrix has to be made positive definite. Only the band of K is written
-    unless ``dense``, which also fills the rest of the dense KKT matrix (zeros outside the band
-    and the constraint blocks) for the LU solve. ``inertia`` holds ``M / (theta h^2)`` on the
-    band (:func:`_step` divides once per step, not once per Newton iteration: the same bits).
-    """
-    n = 2 * p.shape[0]
-    nc = cons.shape[0]
-    for r in range(n):
-        i = r // 2
-        c = r % 2
-        low = max(0, r - BAND)
-        high = min(n, r + BAND + 1)
-        if dense:
-            for s in range(n + nc):
-                kkt[r, s] = 0.0
-        if static:
-            res = grad[r] - f_ext[r]
-            for s in range(low, high):
-                kkt[r, s] = hess[r, s]
-        else:
-            res = grad[r] - f_ext[r] + friction_force[i, c]
-            for s in range(low, high):
-                res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
-                kkt[r, s] = inertia[r, s] + theta * hess[r, s]
-            kkt[r, 2 * i] += friction_jac[i, c, 0]
-            kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
-        if shift > 0.0:
-            kkt[r, r] += shift
-        rhs[r] = -res
-        if dense:
-            for k in range(nc):
-                kkt[r, n + k] = cons[k, r]
-    for k in range(nc):
-        acc = b[k]
-        for s in range(n):
-            acc -= cons[k, s] * p_new[s // 2, s % 2]
-            if dense:
-                kkt[n + k, s] = cons[k, s]
-        rhs[n + k] = acc
-        if dense:
-            for s in range(nc):
-                kkt[n + k, n + s] = 0.0
 
 
 @njit(cache=True)
@@ -346,62 +396,6 @@ def _friction_terms(p, p_new, h, lumped, damping, coulomb_g, viscous_per_mass, v
     return total
 
 
-@njit(cache=True)
-def _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static, first, d1,
-              d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
-              implicit_friction, exact, grad, hess, p_theta, parts, friction_force,
-              friction_jac, mode):
-    """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and ``parts``
-    of U at ``p_theta``, the friction terms, and the merit of the line search.
-
-    ``mode`` 2 evaluates the Hessian too, 1 leaves ``hess`` zero (a reused Newton matrix needs
-    only the residual: :func:`_step` with ``chord``).
-
-    Returns ``(phi, violation)``: the incremental potential
-
-        phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new) - f . p_new
-
-    whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
-    :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``.
-    """
-    n_ctrl = p.shape[0]
-    n = 2 * n_ctrl
-    for i in range(n_ctrl):
-        for c in range(2):
-            p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
-    grad[:] = 0.0
-    for r in range(n):
-        for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-            hess[r, s] = 0.0
-    energy = _potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad,
-                        hess, parts, exact)
-    phi = energy / theta
-    if not static:
-        dissipation = _friction_terms(p, p_new, h, lumped, damping, coulomb_g,
-                                      viscous_per_mass, v_reg, implicit_friction,
-                                      friction_force, friction_jac)
-        # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
-        # neighbouring control points (eq. 2.18), and is symmetric
-        inertia = 0.0
-        for i in range(n_ctrl):
-            for c in range(2):
-                di = p_new[i, c] - p[i, c] - h * v[i, c]
-                acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
-                for j in range(i + 1, min(n_ctrl, i + 4)):
-                    acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
-                inertia += di * acc
-        phi += inertia / (theta * h * h) + dissipation
-    for r in range(n):
-        phi -= f_ext[r] * p_new[r // 2, r % 2]
-    violation = 0.0
-    for k in range(cons.shape[0]):
-        acc = -b[k]
-        for s in range(n):
-            acc += cons[k, s] * p_new[s // 2, s % 2]
-        violation += abs(acc)
-    return phi, violation
-
-
 ARMIJO = 1e-4
 """Sufficient decrease asked of a Newton step, as a share of the merit's predicted decrease."""
 MIN_STEP = 1.0 / 4096.0
@@ -412,69 +406,23 @@ then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
 
 
 @njit(cache=True)
-def _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights, stretch_k, bend_k,
-                 kappa0, grad, hess, parts, max_strain, iterations):
-    """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
-    strain check; returns ``iterations``, or ``OVERSTRETCHED``."""
-    if not static:
-        for i in range(p.shape[0]):
-            for c in range(2):
-                v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
-    # the strain of the last evaluation stands for the converged state when it was evaluated
-    # there (backward Euler, static); the midpoint scheme evaluated the midpoint, so check the
-    # end state itself
-    if theta != 1.0:
-        _potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
-                   parts, True)
-    if parts[2] > max_strain:
-        return OVERSTRETCHED
-    return iterations
+def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
+    """One implicit step from ``(p, v)`` to ``(work.p_new, work.v_new)`` with
+    ``cons @ p_new = b``; with ``numerics.static``, the static equilibrium ``P = F_e`` instead.
 
-
-@njit(cache=True)
-def _step_scratch(n_ctrl, nc):
-    """Work arrays of :func:`_step` for a hose of ``n_ctrl`` control points and ``nc``
-    constraint rows, allocated once per move (:func:`_move`) rather than once per step:
-    the Schur solve's index and value arrays, the friction force and Jacobian, the line
-    search's base point, the residual, and ``M / (theta h^2)`` on the band with the
-    ``theta h^2`` it was computed for (0: not yet)."""
-    n = 2 * n_ctrl
-    return (np.empty(nc, dtype=np.int64), np.empty(nc, dtype=np.int64), np.empty(nc),
-            np.empty(nc), np.empty(nc), np.empty(nc), np.empty((nc, nc)),
-            np.empty(n, dtype=np.bool_), np.zeros((n_ctrl, 2)), np.zeros((n_ctrl, 2, 2)),
-            np.empty((n_ctrl, 2)), np.empty(n), np.zeros((n, n)), np.zeros(1))
-
-
-@njit(cache=True)
-def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta, h, static,
-          first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
-          implicit_friction, tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
-          parts, chord, chord_ratio, factor, factor_state, guess, use_guess, predicted_stop,
-          scratch):
-    """One implicit step from ``(p, v)`` to ``(p_new, v_new)`` with ``cons @ p_new = b``.
-
-    ``lam`` receives the constraint forces on the hose, ``damping`` the lagged friction
-    coefficients of the control points (N s/m). ``static=True`` solves the equilibrium
-    ``P = F_e`` instead. Returns the number of Newton iterations, or a negative status code.
-    ``scratch`` holds the work arrays of :func:`_step_scratch` (a move reuses them across its
-    steps).
-
-    Opt-in speed levers (all off: the default Newton bit for bit): ``use_guess`` starts Newton from
-    ``guess`` instead of the predictor ``p + h v``; ``chord`` 1 reuses the factorised Newton
-    matrix of the step's first iteration in the later ones (chord, or modified, Newton: a
-    residual and a resolve instead of a Hessian and a factorisation), refreshing it whenever an
-    update shrinks by less than ``chord_ratio`` or does not descend; ``chord`` 2 also keeps it
-    from the previous step (``factor_state[0]`` 1: ``factor`` holds a usable factorisation).
-    ``predicted_stop`` ends Newton one iteration earlier: when the update ``dp_k``, contracting
-    at the rate ``r = |dp_k| / |dp_(k-1)|``, predicts a next update ``r |dp_k|`` below ``tol``,
-    the full step is taken and checked with a gradient-only evaluation, without the Hessian,
+    ``work.lam`` receives the constraint forces on the hose, ``work.damping`` the lagged
+    friction coefficients of the control points (N s/m). Returns the number of Newton
+    iterations, or a negative status code. With ``numerics.predicted_stop`` Newton ends one
+    iteration earlier: when the update ``dp_k``, contracting at the rate
+    ``r = |dp_k| / |dp_(k-1)|``, predicts a next update ``r |dp_k|`` below ``tol``, the full
+    step is taken and checked with a gradient-only evaluation, without the Hessian,
     factorisation and solve that would only confirm it.
 
     Notes
     -----
-    The step is the stationary point of the incremental potential ``phi`` of :func:`_evaluate`
-    on ``C p = b``, and Newton's method is globalised on it: a Newton step is taken in full only
-    if it decreases the merit ``phi + rho |C p - b|_1`` (``rho`` twice the largest constraint
+    The step is the stationary point of the incremental potential ``phi`` of ``evaluate`` on
+    ``C p = b``, and Newton's method is globalised on it: a Newton step is taken in full only if
+    it decreases the merit ``phi + rho |C p - b|_1`` (``rho`` twice the largest constraint
     force, so that the KKT direction descends), and is halved until it does. A direction that
     does not descend (Newton's matrix not positive definite: the hose under compression or
     sharply bent) is recomputed with the projected geometric stiffness, then with a growing
@@ -482,30 +430,144 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
     stretched root: the chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s
     reached 76 % strain in its second step and was refused. Where the exact Newton matrix is
     positive definite and every full step decreases the merit, the iterates are those of plain
-    Newton bit for bit (the merit comes from the evaluation the next iteration needs anyway):
-    the dynamic validation cases of chapter 2 are unchanged to the last digit, the static ones
-    moved by less than 1e-12.
+    Newton bit for bit (the merit comes from the evaluation the next iteration needs anyway).
 
-    With ``banded`` the KKT system is solved by banded Cholesky of K, substitution of the
-    single-coordinate constraints and a Schur complement on the others; without it, by dense LU
-    of the whole KKT matrix (the reference). ``benchmarks/bench_geds.py`` measures both side by
-    side: at 10 control points the banded solve makes a chapter-5 action 1.4x faster, at 50
-    about 2.6x (201 us against 280 us per action at 10 control points and dt = 0.2 s; plain
-    Newton without the line search took 186 us).
+    With ``numerics.banded`` the KKT system is solved by banded Cholesky of K, substitution of
+    the single-coordinate constraints and a Schur complement on the others; without it, by
+    dense LU of the whole KKT matrix (the reference). ``benchmarks/bench_geds.py`` measures
+    both side by side.
 
-    Speed levers (``benchmarks/bench_geds.py --levers``; the measurements in
-    ``docs/speed.md``): a Newton step costs about 5.5 us, 3.8 of them the Hessian; the chapter-5
-    task's combination (implicit friction at dt = 0.5 s, tolerance 1e-4 m, ``n_quad`` 2, the
-    predicted stop) measured 2.00x the earlier settings per action, at a median shape error of
-    10.4 mm against a dt = 0.002 s reference; chord Newton measured slower (0.77x, 0.59x across
-    steps) and the scaled predictor no faster (1.00x).
+    ``evaluate``, ``assemble`` and ``finish`` are closures, which numba inlines where they are
+    called: they read the step's arrays, bound once here, where a function would take them as
+    arguments (numba updates an array argument's reference count on every call, and a Newton
+    iteration makes several).
     """
     n_ctrl = p.shape[0]
     n = 2 * n_ctrl
     nc = cons.shape[0]
     size = n + nc
-    (fixed, general, value, saved_r, target, mu, schur, is_fixed, friction_force, friction_jac,
-     p_base, residual, inertia, inertia_of) = scratch
+    mass, lumped = physics.mass, physics.lumped
+    first, d1, d2, weights = physics.first, physics.d1, physics.d2, physics.weights
+    stretch_k, bend_k, kappa0 = physics.stretch_k, physics.bend_k, physics.kappa0
+    coulomb_g, viscous_per_mass, v_reg = physics.coulomb_g, physics.viscous_per_mass, physics.v_reg
+    theta, tol, static = numerics.theta, numerics.tol, numerics.static
+    implicit_friction = numerics.implicit_friction
+    kkt, rhs, grad, hess, parts = work.kkt, work.rhs, work.grad, work.hess, work.parts
+    p_theta, p_new, v_new, lam, damping = (work.p_theta, work.p_new, work.v_new, work.lam,
+                                           work.damping)
+    fixed, general, value, saved_r = work.fixed, work.general, work.value, work.saved_r
+    target, mu, schur, is_fixed = work.target, work.mu, work.schur, work.is_fixed
+    friction_force, friction_jac = work.friction_force, work.friction_jac
+    p_base, residual, inertia, inertia_of = work.p_base, work.residual, work.inertia, \
+        work.inertia_of
+
+    def evaluate(exact, mode):
+        """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and
+        ``parts`` of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
+        :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
+        search: ``(phi, violation)``, the incremental potential
+
+            phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new)
+                  - f . p_new
+
+        whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
+        :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``."""
+        for i in range(n_ctrl):
+            for c in range(2):
+                p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
+        grad[:] = 0.0
+        for r in range(n):
+            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                hess[r, s] = 0.0
+        energy = potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode,
+                           grad, hess, parts, exact)
+        phi = energy / theta
+        if not static:
+            dissipation = _friction_terms(p, p_new, h, lumped, damping, coulomb_g,
+                                          viscous_per_mass, v_reg, implicit_friction,
+                                          friction_force, friction_jac)
+            # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
+            # neighbouring control points (eq. 2.18), and is symmetric
+            kinetic = 0.0
+            for i in range(n_ctrl):
+                for c in range(2):
+                    di = p_new[i, c] - p[i, c] - h * v[i, c]
+                    acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
+                    for j in range(i + 1, min(n_ctrl, i + 4)):
+                        acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
+                    kinetic += di * acc
+            phi += kinetic / (theta * h * h) + dissipation
+        for r in range(n):
+            phi -= f_ext[r] * p_new[r // 2, r % 2]
+        violation = 0.0
+        for k in range(nc):
+            acc = -b[k]
+            for s in range(n):
+                acc += cons[k, s] * p_new[s // 2, s % 2]
+            violation += abs(acc)
+        return phi, violation
+
+    def assemble(shift, dense):
+        """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system into
+        ``kkt`` and ``rhs``: ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20
+        linearised), plus ``shift`` on the diagonal when Newton's matrix has to be made positive
+        definite. Only the band of K is written unless ``dense``, which also fills the rest of
+        the dense KKT matrix (zeros outside the band and the constraint blocks) for the LU
+        solve. ``inertia`` holds ``M / (theta h^2)`` on the band (divided once per step, not
+        once per Newton iteration: the same bits)."""
+        for r in range(n):
+            i = r // 2
+            c = r % 2
+            low = max(0, r - BAND)
+            high = min(n, r + BAND + 1)
+            if dense:
+                for s in range(n + nc):
+                    kkt[r, s] = 0.0
+            if static:
+                res = grad[r] - f_ext[r]
+                for s in range(low, high):
+                    kkt[r, s] = hess[r, s]
+            else:
+                res = grad[r] - f_ext[r] + friction_force[i, c]
+                for s in range(low, high):
+                    res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
+                    kkt[r, s] = inertia[r, s] + theta * hess[r, s]
+                kkt[r, 2 * i] += friction_jac[i, c, 0]
+                kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
+            if shift > 0.0:
+                kkt[r, r] += shift
+            rhs[r] = -res
+            if dense:
+                for k in range(nc):
+                    kkt[r, n + k] = cons[k, r]
+        for k in range(nc):
+            acc = b[k]
+            for s in range(n):
+                acc -= cons[k, s] * p_new[s // 2, s % 2]
+                if dense:
+                    kkt[n + k, s] = cons[k, s]
+            rhs[n + k] = acc
+            if dense:
+                for s in range(nc):
+                    kkt[n + k, n + s] = 0.0
+
+    def finish(iterations):
+        """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
+        strain check; ``iterations``, or ``OVERSTRETCHED``."""
+        if not static:
+            for i in range(n_ctrl):
+                for c in range(2):
+                    v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
+        # the strain of the last evaluation stands for the converged state when it was
+        # evaluated there (backward Euler, static); the midpoint scheme evaluated the midpoint,
+        # so check the end state itself
+        if theta != 1.0:
+            potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
+                      parts, True)
+        if parts[2] > numerics.max_strain:
+            return OVERSTRETCHED
+        return iterations
+
     friction_force[:, :] = 0.0
     friction_jac[:, :, :] = 0.0
     if not static:
@@ -521,29 +583,19 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
                 return NOT_FINITE
     if static:
         p_new[:, :] = p
-    elif use_guess:
-        p_new[:, :] = guess
     else:
         for i in range(n_ctrl):
             for c in range(2):
                 p_new[i, c] = p[i, c] + h * v[i, c]
     if not static and not implicit_friction:
         _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
-    if chord < 2:
-        factor_state[0] = 0
-    # with a reused matrix the evaluations need no Hessian, until the matrix is refreshed
-    mode = 1 if chord > 0 else 2
-    hessian_here = factor_state[0] != 1
-    first_mode = 2 if hessian_here else 1
-    phi, violation = _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h,
-                               static, first, d1, d2, weights, stretch_k, bend_k, kappa0,
-                               coulomb_g, viscous_per_mass, v_reg, implicit_friction, True, grad,
-                               hess, p_theta, parts, friction_force, friction_jac, first_mode)
+    phi, violation = evaluate(True, 2)
     if not np.isfinite(phi):
         return NEWTON_FAILED
+    hessian_here = True
     rho = 0.0
     previous = np.inf
-    for it in range(max_iter):
+    for it in range(numerics.max_iter):
         if not static:
             for i in range(n_ctrl):
                 for c in range(2):
@@ -554,54 +606,24 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         slope = 0.0
         largest = 0.0
         found = False
-        if chord > 0 and factor_state[0] == 1:  # the reused matrix, if it still contracts
-            _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
-                      f_ext, theta, h, static, grad, hess, 0.0, kkt, rhs, False)
-            residual[:] = rhs[:n]
-            if _schur_resolve(factor, rhs, cons, n, nc, fixed, value, saved_r, general,
-                              is_fixed, target, schur, mu):
-                largest = 0.0
-                slope = 0.0
-                for r in range(n):
-                    slope -= residual[r] * rhs[r]
-                    largest = max(largest, abs(rhs[r]))
-                force = 0.0
-                for k in range(nc):
-                    force = max(force, abs(rhs[n + k]))
-                weight = max(rho, 2.0 * force)
-                slope -= weight * violation
-                if np.isfinite(largest) and np.isfinite(force) and (
-                        largest < tol or (slope < 0.0 and largest <= chord_ratio * previous)):
-                    rho = weight
-                    found = True
-        if not found and not hessian_here:
-            _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static,
-                      first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g,
-                      viscous_per_mass, v_reg, implicit_friction, True, grad, hess, p_theta,
-                      parts, friction_force, friction_jac, 2)
+        if not hessian_here:  # the last trial of a predicted stop evaluated no Hessian
+            evaluate(True, 2)
             hessian_here = True
         for attempt in range(N_MODIFY):
-            if found:
-                break
             if attempt == 1:
-                _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta, h, static,
-                          first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g,
-                          viscous_per_mass, v_reg, implicit_friction, False, grad, hess, p_theta,
-                          parts, friction_force, friction_jac, 2)
+                evaluate(False, 2)
             elif attempt > 1:
                 shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
-            _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
-                      f_ext, theta, h, static, grad, hess, shift, kkt, rhs, False)
+            assemble(shift, False)
             if attempt == 0:
                 for r in range(n):
                     scale = max(scale, abs(kkt[r, r]))
             residual[:] = rhs[:n]
-            if banded:
+            if numerics.banded:
                 solved = _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general,
                                       is_fixed, target, schur, mu)
             else:
-                _assemble(p, v, p_new, v_new, mass, inertia, friction_force, friction_jac, cons, b,
-                          f_ext, theta, h, static, grad, hess, shift, kkt, rhs, True)
+                assemble(shift, True)
                 solved = _solve_dense(kkt, rhs, size)
             if not solved:
                 continue
@@ -620,13 +642,10 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
             if largest < tol or slope < 0.0:
                 rho = weight
                 found = True
-                if chord > 0:
-                    factor[:, :] = kkt
-                    factor_state[0] = 1
                 break
         if not found:
             return NEWTON_FAILED
-        finishing = predicted_stop and previous < np.inf and largest < previous \
+        finishing = numerics.predicted_stop and previous < np.inf and largest < previous \
             and largest * largest < tol * previous
         previous = largest
         for k in range(nc):
@@ -634,21 +653,16 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
         if largest < tol:
             for r in range(n):
                 p_new[r // 2, r % 2] += rhs[r]
-            return _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights,
-                                stretch_k, bend_k, kappa0, grad, hess, parts, max_strain, it + 1)
+            return finish(it + 1)
         # backtracking line search along dp (rhs[:n]) on the merit phi + rho |C p - b|_1
         p_base[:, :] = p_new
         base = phi + rho * violation
         alpha = 1.0
-        trial_mode = 1 if finishing else mode
+        trial_mode = 1 if finishing else 2
         while True:
             for r in range(n):
                 p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
-            phi, violation = _evaluate(p, v, p_new, mass, lumped, damping, cons, b, f_ext, theta,
-                                       h, static, first, d1, d2, weights, stretch_k, bend_k,
-                                       kappa0, coulomb_g, viscous_per_mass, v_reg,
-                                       implicit_friction, True, grad, hess, p_theta, parts,
-                                       friction_force, friction_jac, trial_mode)
+            phi, violation = evaluate(True, trial_mode)
             hessian_here = trial_mode == 2
             merit = phi + rho * violation
             if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
@@ -658,88 +672,64 @@ def _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext, theta,
             if alpha < MIN_STEP:
                 return NEWTON_FAILED
         if finishing and alpha == 1.0:  # the predicted last update, taken in full
-            return _finish_step(p, v, p_new, v_new, h, theta, static, first, d1, d2, weights,
-                                stretch_k, bend_k, kappa0, grad, hess, parts, max_strain, it + 1)
+            return finish(it + 1)
     return NEWTON_FAILED
 
 
 @njit(cache=True)
-def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration, n_steps, smooth,
-          first, d1, d2, weights, stretch_k, bend_k, kappa0, coulomb_g, viscous_per_mass, v_reg,
-          implicit_friction, tol, max_iter, max_strain, banded, max_split, forces_out,
-          strains_out, snapshots, kkt, rhs, grad, hess, p_theta, parts, p_new, v_new, damping, b,
-          p_save, v_save, chord, chord_ratio, factor, factor_state, scaled_predictor, guess,
-          displacement, predicted_stop):
+def move(p, v, cons, b_start, b_end, f_ext, duration, n_steps, smooth, forces_out, strains_out,
+         snapshots, physics_fields, numerics_fields, work_fields):
     """Move the constraint targets from ``b_start`` to ``b_end`` over ``duration`` seconds in
-    ``n_steps`` steps (smoothstep profile if ``smooth``, else linear), updating ``p, v`` in place.
+    ``n_steps`` steps (smoothstep profile if ``smooth``, else linear), updating ``p, v`` in place
+    under the constraints ``cons`` and the generalised forces ``f_ext``.
 
-    ``forces_out[k]`` receives the constraint forces after step k, ``strains_out[k]`` the largest
-    axial strain |eps_s| at the ends of its sub-steps; ``snapshots[k + 1]`` the control points if
+    ``physics_fields``, ``numerics_fields`` and ``work_fields`` are a :class:`Physics`, a
+    :class:`Numerics` (``static`` False) and a :class:`Work` as plain tuples. ``forces_out[k]``
+    receives the constraint forces after step k, ``strains_out[k]`` the largest axial strain
+    |eps_s| at the ends of its sub-steps; ``snapshots[k + 1]`` the control points if
     ``snapshots`` has ``n_steps + 1`` rows. A step that fails (Newton does not converge, or the
     strain cap is exceeded, perhaps only by the large step's transient) is retried split into
     2, 4, ... ``2**max_split`` sub-steps; the finest attempt's status is the verdict.
     Returns (status, total Newton iterations, index of the failed step or ``n_steps``).
-
-    ``chord``, ``chord_ratio`` and ``predicted_stop`` are :func:`_step`'s (a matrix kept across
-    steps is dropped at the move's start and whenever a step is split). With
-    ``scaled_predictor`` each sub-step after the first starts Newton from the previous
-    sub-step's displacement scaled by the ratio of the targets' increments,
-    ``p + (ds_k / ds_(k-1)) (p - p_prev)``, instead of ``p + h v`` (the smoothstep profile
-    decelerates the robots, and the velocity predictor overshoots a move's last step by the
-    whole previous displacement; measured, it saves no Newton iteration: the error Newton
-    spends its iterations on is the hose's nonlinear response, not the robots' schedule).
-    ``guess`` and ``displacement`` are work arrays of the control points' shape.
     """
+    physics = Physics(*physics_fields)
+    numerics = Numerics(*numerics_fields)
+    work = Work(*work_fields)
     nc = cons.shape[0]
     h = duration / n_steps
-    scratch = _step_scratch(p.shape[0], nc)
+    p_new = work.p_new
+    v_new = work.v_new
+    p_save = work.p_save
+    v_save = work.v_save
+    b = work.b
+    lam = work.lam
+    parts = work.parts
     record = snapshots.shape[0] == n_steps + 1
     if record:
         snapshots[0] = p
     total_iter = 0
-    factor_state[0] = 0
-    last_ds = 0.0  # increment of the profile over the last sub-step (0: none yet)
+    work.inertia_of[0] = 0.0  # M / (theta h^2) computed afresh: the mass may have changed
     for k in range(n_steps):
         p_save[:, :] = p
         v_save[:, :] = v
         status = NEWTON_FAILED
         strain = 0.0
-        for split in range(max_split + 1):
+        for split in range(numerics.max_split + 1):
             n_sub = 2**split
             hs = h / n_sub
             p[:, :] = p_save
             v[:, :] = v_save
             strain = 0.0
-            if split > 0:
-                factor_state[0] = 0
-                last_ds = 0.0
             for sub in range(n_sub):
                 x = (k + (sub + 1.0) / n_sub) / n_steps
                 s = x * x * (3.0 - 2.0 * x) if smooth else x
-                x0 = (k + sub / n_sub) / n_steps
-                ds = s - (x0 * x0 * (3.0 - 2.0 * x0) if smooth else x0)
                 for m in range(nc):
                     b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
-                use_guess = scaled_predictor and last_ds > 0.0
-                if use_guess:
-                    for i in range(p.shape[0]):
-                        for c in range(2):
-                            guess[i, c] = p[i, c] + ds / last_ds * displacement[i, c]
-                status = _step(p, v, p_new, v_new, lam, mass, lumped, damping, cons, b, f_ext,
-                               theta, hs, False, first, d1, d2, weights, stretch_k, bend_k,
-                               kappa0, coulomb_g, viscous_per_mass, v_reg, implicit_friction,
-                               tol, max_iter, max_strain, banded, kkt, rhs, grad, hess, p_theta,
-                               parts, chord, chord_ratio, factor, factor_state, guess,
-                               use_guess, predicted_stop, scratch)
+                status = _step(p, v, cons, b, f_ext, hs, physics, numerics, work)
                 if status < 0:
                     break
                 total_iter += status
                 strain = max(strain, parts[2])
-                if scaled_predictor:
-                    for i in range(p.shape[0]):
-                        for c in range(2):
-                            displacement[i, c] = p_new[i, c] - p[i, c]
-                    last_ds = ds
                 p[:, :] = p_new
                 v[:, :] = v_new
             if status >= 0 or status == NOT_FINITE:
@@ -754,3 +744,14 @@ def _move(p, v, lam, mass, lumped, cons, b_start, b_end, f_ext, theta, duration,
         if record:
             snapshots[k + 1] = p
     return OK, total_iter, n_steps
+
+
+@njit(cache=True)
+def solve_static(p, v, cons, b, f_ext, physics_fields, numerics_fields, work_fields):
+    """The static equilibrium ``P = F_e`` (eq. 2.20 with ``A = 0``) on ``cons @ p = b`` under
+    the generalised forces ``f_ext``, from the start ``p`` (``v`` must be finite, and is not
+    used otherwise): into ``work.p_new``, the constraint forces into ``work.lam``. The
+    arguments after ``f_ext`` as in :func:`move`, with ``numerics.static`` True and
+    ``numerics.theta`` 1. Returns the Newton iterations, or a negative status code."""
+    return _step(p, v, cons, b, f_ext, 1.0, Physics(*physics_fields), Numerics(*numerics_fields),
+                 Work(*work_fields))

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from hosekit import linalg
-from hosekit.bspline import DEGREE, _basis_derivatives, _find_span, gauss_points
+from hosekit.bspline import DEGREE, basis_derivatives, find_span, gauss_points
 
 
 @dataclass(frozen=True)
@@ -47,16 +47,16 @@ class Quadrature:
         ders = np.empty((nodes.size, 3, DEGREE + 1))
         values = np.empty((3, DEGREE + 1))
         for j, u in enumerate(nodes):
-            span = _find_span(knots, n_control, u)
-            _basis_derivatives(knots, span, u, 2, values)
+            span = find_span(knots, n_control, u)
+            basis_derivatives(knots, span, u, 2, values)
             first[j] = span - DEGREE
             ders[j] = values
         return cls(nodes, weights, first, ders[:, 0].copy(), ders[:, 1].copy(), ders[:, 2].copy())
 
 
 @njit(cache=True)
-def _potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, hess, parts,
-               exact):
+def potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, hess, parts,
+              exact):
     """Energy ``U`` (returned), and into ``grad``/``hess`` (added) its derivatives.
 
     mode 0: energy only; 1: + gradient ``P = dU/dp`` (eq. 2.17); 2: + Hessian.

@@ -10,8 +10,8 @@ import numpy as np
 
 from hosekit import bspline, linalg
 from hosekit.geds import dynamics
-from hosekit.geds.dynamics import _move, _step
-from hosekit.geds.energy import Quadrature, _potential, add_point_masses, mass_matrix
+from hosekit.geds.dynamics import Numerics, Physics, allocate_work, move, solve_static
+from hosekit.geds.energy import Quadrature, add_point_masses, mass_matrix, potential
 from hosekit.geds.params import HoseParams, SolverParams
 from hosekit.hose_model import HoseState
 
@@ -68,9 +68,6 @@ class NotFiniteError(SimulationError):
 
 KINDS = ("strain_limit", "not_converged", "not_finite")
 """The ``kind`` of each :class:`SimulationError` subclass."""
-
-_CHORD = {"exact": 0, "chord": 1, "chord_move": 2}
-"""``SolverParams.newton_matrix`` as the ``chord`` code of :func:`dynamics._step`."""
 
 _ERRORS = {dynamics.OVERSTRETCHED: StrainLimitError, dynamics.NEWTON_FAILED: NotConvergedError,
            dynamics.NOT_FINITE: NotFiniteError}
@@ -134,7 +131,8 @@ class Hose(HoseState):
     """
 
     _move_cache = None
-    """(key, arguments) of :meth:`_move_arguments`; None until the first move."""
+    """(key, (physics, numerics, work)) of :meth:`_move_arguments`; None until the first
+    move."""
 
     def __init__(self, control_points, params: HoseParams | None = None,
                  solver: SolverParams | None = None, robot_knots=(), source: str = "pinned",
@@ -324,24 +322,7 @@ class Hose(HoseState):
 
     def _allocate(self):
         n = self.control_points.shape[0]
-        size = 2 * n + self.constraints.shape[0]
-        self._kkt = np.zeros((size, size))
-        self._rhs = np.zeros(size)
-        self._grad = np.zeros(2 * n)
-        self._hess = np.zeros((2 * n, 2 * n))
-        self._p_theta = np.zeros((n, 2))
-        self._parts = np.zeros(3)
-        self._p_new = np.zeros((n, 2))
-        self._v_new = np.zeros((n, 2))
-        self._damping = np.zeros(n)
-        self._b = np.zeros(self.constraints.shape[0])
-        self._p_save = np.zeros((n, 2))
-        self._v_save = np.zeros((n, 2))
-        self._factor = np.zeros((size, size))
-        self._factor_state = np.zeros(1, dtype=np.int64)
-        self._guess = np.zeros((n, 2))
-        self._displacement = np.zeros((n, 2))
-        self._lam = np.zeros(self.constraints.shape[0])
+        self._work = allocate_work(n, self.constraints.shape[0])
         self._no_force = np.zeros(2 * n)
         self._no_snapshots = np.zeros((0, n, 2))
         self._drive_buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -394,12 +375,13 @@ class Hose(HoseState):
         if part not in ("total", "stretching", "bending"):
             raise ValueError(f"part must be 'total', 'stretching' or 'bending', got {part!r}")
         grad = np.zeros(2 * self.n_control)
-        hess = np.zeros((2 * self.n_control, 2 * self.n_control)) if mode == 2 else self._hess
+        hess = np.zeros((2 * self.n_control, 2 * self.n_control)) if mode == 2 \
+            else self._work.hess
         q = self.quadrature
         stretch = self.params.stretching_stiffness if part != "bending" else 0.0
         bend = self.params.bending_stiffness if part != "stretching" else 0.0
-        energy = _potential(self.control_points, q.first, q.d1, q.d2, q.weights, stretch, bend,
-                            0.0, mode, grad, hess, self._parts, exact)
+        energy = potential(self.control_points, q.first, q.d1, q.d2, q.weights, stretch, bend,
+                           0.0, mode, grad, hess, self._work.parts, exact)
         return energy, grad, hess
 
     def potential_energy(self) -> float:
@@ -409,7 +391,7 @@ class Hose(HoseState):
     def energies(self) -> dict:
         """Stretching, bending, kinetic and total energy, J, and the largest axial strain."""
         total, _, _ = self._evaluate_potential(0)
-        stretching, bending, strain = self._parts
+        stretching, bending, strain = self._work.parts
         kinetic = self.kinetic_energy()
         return {"stretching": stretching, "bending": bending, "kinetic": kinetic,
                 "total": total + kinetic, "max_strain": strain}
@@ -566,42 +548,36 @@ class Hose(HoseState):
 
     def _run_move(self, b_start, b_end, f_ext, duration, n_steps, smooth, forces, strains,
                   snapshots):
-        head, theta, middle, tail = self._move_arguments()
-        return _move(*head, b_start, b_end, f_ext, theta, float(duration), n_steps, smooth,
-                     *middle, forces, strains, snapshots, *tail)
+        physics, numerics, work = self._move_arguments()
+        return move(self.control_points, self.velocities, self.constraints, b_start, b_end,
+                    f_ext, float(duration), n_steps, smooth, forces, strains, snapshots, physics,
+                    numerics, work)
 
     def _move_arguments(self):
-        """The arguments of :func:`dynamics._move` that do not change from move to move, in
-        its order (before ``b_start``; ``theta``; from ``first`` to ``max_split``; after
-        ``snapshots``), built once and again only when an array or a parameter set they come
-        from has been replaced (a drive's Python part: 3.7 -> 1.0 us)."""
+        """The :class:`~hosekit.geds.dynamics.Physics`, :class:`~hosekit.geds.dynamics.Numerics`
+        and :class:`~hosekit.geds.dynamics.Work` of :func:`dynamics.move`, as the plain tuples it
+        takes; built once, and again only when the parameters, the solver, the quadrature or the
+        mass matrix they come from has been replaced."""
         cache = self._move_cache
         if cache is not None:
             key = cache[0]
             if key[0] is self.params and key[1] is self.solver and key[2] is self.quadrature \
-                    and key[3] is self.control_points and key[4] is self.velocities \
-                    and key[5] is self.mass and key[6] is self.constraints:
+                    and key[3] is self.mass and key[4] is self.lumped_mass:
                 return cache[1]
         s, p, q = self.solver, self.params, self.quadrature
-        theta = 1.0 if s.scheme == "backward_euler" else 0.5
-        head = (self.control_points, self.velocities, self._lam, self.mass, self.lumped_mass,
-                self.constraints)
-        middle = (q.first, q.d1, q.d2, q.weights, p.stretching_stiffness, p.bending_stiffness,
-                  0.0, p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
-                  p.friction_regularisation, s.friction == "implicit", s.newton_tol,
-                  s.max_newton, s.max_strain, s.linear_solver == "banded", s.max_split)
-        tail = (self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts,
-                self._p_new, self._v_new, self._damping, self._b, self._p_save, self._v_save,
-                _CHORD[s.newton_matrix], s.chord_ratio, self._factor, self._factor_state,
-                s.predictor == "scaled", self._guess, self._displacement,
-                s.newton_stop == "predicted")
-        key = (self.params, self.solver, self.quadrature, self.control_points, self.velocities,
-               self.mass, self.constraints)
-        self._move_cache = (key, (head, theta, middle, tail))
+        physics = Physics(self.mass, self.lumped_mass, q.first, q.d1, q.d2, q.weights,
+                          p.stretching_stiffness, p.bending_stiffness, 0.0,
+                          p.coulomb_friction * p.gravity, p.viscous_friction / p.linear_density,
+                          p.friction_regularisation)
+        numerics = Numerics(1.0 if s.scheme == "backward_euler" else 0.5, s.friction == "implicit",
+                            s.newton_tol, s.max_newton, s.max_strain, s.linear_solver == "banded",
+                            s.max_split, s.newton_stop == "predicted", False)
+        key = (self.params, self.solver, self.quadrature, self.mass, self.lumped_mass)
+        self._move_cache = (key, (tuple(physics), tuple(numerics), tuple(self._work)))
         return self._move_cache[1]
 
     def _raise(self, status, duration, time):
-        strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
+        strain = float(self._work.parts[2]) if status == dynamics.OVERSTRETCHED else None
         reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge even with "
                                           f"{2**self.solver.max_split} sub-steps",
                   dynamics.NOT_FINITE: "the state became non-finite (NaN or inf)",
@@ -626,18 +602,14 @@ class Hose(HoseState):
         targets = self.targets if robot_positions is None else self._robot_targets(
             robot_positions)
         f_ext = self._external_forces(external_forces)
-        s, p, q = self.solver, self.params, self.quadrature
-        p_start = self.control_points.copy()
-        status = _step(p_start, self.velocities, self._p_new, self._v_new, self._lam, self.mass,
-                       self.lumped_mass, self._damping, self.constraints, targets, f_ext, 1.0,
-                       1.0, True, q.first, q.d1, q.d2, q.weights, p.stretching_stiffness,
-                       p.bending_stiffness, 0.0, 0.0, 0.0, p.friction_regularisation, False,
-                       s.newton_tol, 200, s.max_strain, s.linear_solver == "banded",
-                       self._kkt, self._rhs, self._grad, self._hess, self._p_theta, self._parts,
-                       0, s.chord_ratio, self._factor, self._factor_state, self._guess, False,
-                       False, dynamics._step_scratch(self.n_control, self.constraints.shape[0]))
+        s = self.solver
+        physics, _, work = self._move_arguments()
+        numerics = Numerics(1.0, False, s.newton_tol, 200, s.max_strain,
+                            s.linear_solver == "banded", s.max_split, False, True)
+        status = solve_static(self.control_points.copy(), self.velocities, self.constraints,
+                              targets, f_ext, physics, tuple(numerics), work)
         if status < 0:
-            strain = float(self._parts[2]) if status == dynamics.OVERSTRETCHED else None
+            strain = float(self._work.parts[2]) if status == dynamics.OVERSTRETCHED else None
             reason = {dynamics.NEWTON_FAILED: "Newton's method did not converge; is the "
                                               "problem well posed?",
                       dynamics.NOT_FINITE: "the state is non-finite (NaN or inf)",
@@ -645,10 +617,10 @@ class Hose(HoseState):
                                               f"above max_strain={s.max_strain:g}"
                                               if strain is not None else ""}[status]
             raise _ERRORS[status](f"static equilibrium: {reason}", strain=strain)
-        self.control_points[:] = self._p_new
+        self.control_points[:] = self._work.p_new
         self.velocities[:] = 0.0
         self.targets = np.array(targets, dtype=float)
-        return self._lam.copy()
+        return self._work.lam.copy()
 
     # ----------------------------------------------------------------- state
     def reset_shape(self, control_points, velocities=None) -> None:

@@ -78,61 +78,38 @@ class HoseParams:
 
 
 SCHEMES = ("backward_euler", "midpoint")
+LINEAR_SOLVERS = ("banded", "dense")
 FRICTION_LAWS = ("lagged", "implicit")
-NEWTON_MATRICES = ("exact", "chord", "chord_move")
-PREDICTORS = ("velocity", "scaled")
 NEWTON_STOPS = ("update", "predicted")
 
 
 @dataclass(frozen=True)
 class SolverParams:
-    """Numerical settings of the GEDS integrator."""
+    """Numerical settings of the GEDS integrator; the defaults are those of the chapter-2
+    results (the hose-deployment task's are :data:`TASK_SOLVER`)."""
 
     n_control: int = 10
     """Number of B-spline control points n + 1 (thesis §2.3.6: 10)."""
     n_quad: int = 4
-    """Gauss–Legendre points per knot span for the energy integrals (our choice)."""
+    """Gauss–Legendre points per knot span of the energy integrals (eq. 2.11; our choice)."""
     dt: float = 0.05
-    """Time step, s (our choice: stable and accurate enough for 0.5 m/s robot moves)."""
+    """Time step, s (our choice: stable and accurate for the 0.5 m/s robot moves of ch. 2)."""
     scheme: str = "backward_euler"
-    """'backward_euler' (L-stable, dissipative: the default for the task) or 'midpoint'
-    (implicit midpoint: symplectic, conserves energy without friction)."""
+    """'backward_euler' (L-stable, dissipative) or 'midpoint' (symplectic, energy-conserving)."""
     newton_tol: float = 1e-8
     """Newton convergence tolerance on the control-point update, m."""
     max_newton: int = 25
     """Newton iterations allowed per step before the step is split in halves."""
     max_split: int = 4
-    """A step that fails (Newton does not converge or the strain cap is exceeded) is retried
-    split into 2, 4, ... ``2**max_split`` sub-steps before the move fails (our choice)."""
+    """A failing step is retried split into 2, 4, ... ``2**max_split`` sub-steps (our choice)."""
     linear_solver: str = "banded"
-    """'banded' (banded Cholesky and Schur complement, the fast default) or 'dense' (plain dense
-    LU of the whole KKT matrix, kept as the reference the benchmark compares against)."""
+    """'banded' (banded Cholesky and Schur complement) or 'dense' (dense LU, the reference)."""
     max_strain: float = 0.2
-    """Largest axial strain |eps_s| accepted before the state is declared invalid (a real hose
-    breaks or buckles long before 20 %; our choice). Any positive number; ``math.inf`` turns the
-    cap off (the hose stretches as the physics gives; compression is bounded by -1 anyway)."""
+    """Largest axial strain |eps_s| accepted, > 0 (our choice); ``math.inf`` for no cap."""
     friction: str = "lagged"
-    """Ground friction in the implicit step (eq. 2.25): 'lagged' takes the regularised Coulomb
-    coefficient at the step's start velocity (linear in the unknowns); 'implicit' takes the
-    friction law at the step's own velocity (more accurate at large steps: the lagged law
-    overstates the first step of a move from rest; our choice)."""
-    newton_matrix: str = "exact"
-    """Newton matrix of a move's steps: 'exact' (Hessian and factorisation at every iteration);
-    'chord' reuses a step's factorisation over its iterations, 'chord_move' also across the
-    steps of a move, refreshed whenever an update shrinks by less than ``chord_ratio`` (speed
-    lever, needs the banded solver; our choice, opt-in: default 'exact')."""
-    chord_ratio: float = 0.5
-    """Largest ratio |dp_k| / |dp_(k-1)| of successive Newton updates a reused matrix may give
-    before it is refreshed, dimensionless, in (0, 1) (our choice; only with a chord matrix)."""
-    predictor: str = "velocity"
-    """Newton's start in a move step: 'velocity' ``p + h v``; 'scaled' the previous step's
-    displacement scaled by the robots' path increments (speed lever; our choice, opt-in:
-    default 'velocity')."""
+    """Ground friction (eq. 2.25) at the step's start velocity ('lagged') or own ('implicit')."""
     newton_stop: str = "update"
-    """When a move step's Newton ends: 'update' once an update is below ``newton_tol``;
-    'predicted' one iteration earlier, once the contraction rate predicts the next one below it
-    (saves the confirming Hessian and factorisation; speed lever, our choice, opt-in: default
-    'update')."""
+    """Stop Newton at an update below newton_tol ('update') or an iteration sooner ('predicted')."""
 
     def __post_init__(self):
         if int(self.n_control) != self.n_control or self.n_control < 4:
@@ -145,9 +122,7 @@ class SolverParams:
         validate.number("newton_tol", self.newton_tol, 0.0, low_open=True)
         if int(self.max_newton) != self.max_newton or self.max_newton < 1:
             raise ValueError(f"max_newton must be a positive integer, got {self.max_newton!r}")
-        if self.linear_solver not in ("banded", "dense"):
-            raise ValueError(f"linear_solver must be 'banded' or 'dense', got "
-                             f"{self.linear_solver!r}")
+        validate.choice("linear_solver", self.linear_solver, LINEAR_SOLVERS)
         validate.integer("max_split", self.max_split, 0, 20)
         if self.max_strain != math.inf:
             try:
@@ -156,16 +131,27 @@ class SolverParams:
                 raise ValueError(f"max_strain must be a positive number, or math.inf for no "
                                  f"cap, got {self.max_strain!r}") from None
         validate.choice("friction", self.friction, FRICTION_LAWS)
-        validate.choice("newton_matrix", self.newton_matrix, NEWTON_MATRICES)
-        validate.number("chord_ratio", self.chord_ratio, 0.0, 1.0, low_open=True,
-                        high_open=True)
-        validate.choice("predictor", self.predictor, PREDICTORS)
         validate.choice("newton_stop", self.newton_stop, NEWTON_STOPS)
-        if self.newton_matrix != "exact" and self.linear_solver != "banded":
-            raise ValueError(f"newton_matrix={self.newton_matrix!r} reuses the banded "
-                             f"factorisation: it needs linear_solver='banded', got "
-                             f"{self.linear_solver!r}")
 
     def replace(self, **changes) -> SolverParams:
         """A copy with some fields changed (validated again)."""
         return SolverParams(**{**asdict(self), **changes})
+
+
+TASK_SOLVER = {"dt": 0.5, "friction": "implicit", "newton_tol": 1e-4, "n_quad": 2,
+               "newton_stop": "predicted"}
+"""The GEDS solver fields of the hose-deployment task (chapter 5; the defaults of
+:class:`hosekit.deploy.settings.TaskSettings`), our choices: two 0.5 s steps per 0.5 m action,
+the implicit friction law (the lagged one overstates the first step of a move from rest, and with
+it the robot's force), a Newton tolerance of 1e-4 m (shapes equal to those at 1e-8 m within
+0.01 mm), 2 Gauss points per span (the shape error against a fine reference no larger than at 4)
+and the predicted stop. ``benchmarks/bench_geds.py --levers`` measures this set against
+:data:`EARLIER_SOLVER`: 2.0x the speed per action, a median shape error of 10.4 mm against a
+dt = 0.002 s reference (11.3 mm before) and 10 N force verdicts equal to the reference's on
+100 of 100 moves (93 before)."""
+
+EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+                  "newton_stop": "update"}
+"""The task's solver fields behind the earlier committed results (SolverParams' own defaults at
+a 0.2 s step): ``TaskSettings.replace(**EARLIER_SOLVER)`` reproduces them (CHANGELOG.md says
+which); kept for the tests that compare against them."""

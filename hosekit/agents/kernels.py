@@ -7,7 +7,11 @@ itself into a kernel costs about 9 microseconds per call (measured, numba 0.68),
 tabular update.
 
 Model tables shared by Dyna-Q and TRQ-learning: ``next_state[s, a]`` (-1 while unknown),
-``reward[s, a]`` and ``terminal[s, a]`` (1 if the transition ends the episode).
+``reward[s, a]`` and ``terminal[s, a]`` (1 if the transition ends the episode); TRQ's kernel
+takes them as the tuple ``tables = (next_state, reward, terminal)`` and its learning rule as the
+tuple ``rule = (policy, epsilon, tau, alpha, gamma)`` (:data:`EPSILON_GREEDY` or
+:data:`SOFTMAX`, then the settings of :class:`hosekit.agents.AgentSettings`): plain tuples, not
+named ones, which numba's dispatcher types in compiled code.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from numba import njit
 EPSILON_GREEDY = 0
 SOFTMAX = 1
 
-# Why _trq_cached_steps returned control to Python.
+# Why trq_cached_steps returned control to Python.
 STOP_MISS = 0
 STOP_TERMINAL = 1
 STOP_STEP_LIMIT = 2
@@ -28,7 +32,7 @@ STOP_REFILL = 3
 
 
 @njit(cache=True)
-def _greedy_action(q, s, u):
+def greedy_action(q, s, u):
     """Index of a maximal ``q[s, :]``, ties broken uniformly by the uniform ``u``."""
     n_actions = q.shape[1]
     best = q[s, 0]
@@ -54,7 +58,7 @@ def _greedy_action(q, s, u):
 
 
 @njit(cache=True)
-def _select_action(q, s, policy, epsilon, tau, uniforms, cursor):
+def select_action(q, s, policy, epsilon, tau, uniforms, cursor):
     """ε-greedy or softmax (eq. 4.2) choice in state ``s``; consumes 2 or 1 uniforms."""
     n_actions = q.shape[1]
     i = cursor[0]
@@ -64,7 +68,7 @@ def _select_action(q, s, policy, epsilon, tau, uniforms, cursor):
         cursor[0] = i + 2
         if explore < epsilon:
             return min(int(u * n_actions), n_actions - 1)
-        return _greedy_action(q, s, u)
+        return greedy_action(q, s, u)
     # eq. (4.2) pi(s, a) = exp(Q(s,a)/tau) / sum_a' exp(Q(s,a')/tau), shifted by max for overflow
     cursor[0] = i + 1
     top = q[s, 0]
@@ -83,7 +87,7 @@ def _select_action(q, s, policy, epsilon, tau, uniforms, cursor):
 
 
 @njit(cache=True)
-def _q_update(q, s, a, r, s_next, terminal, alpha, gamma):
+def q_update(q, s, a, r, s_next, terminal, alpha, gamma):
     """eq. (4.3) Q(s,a) <- Q(s,a) + alpha [r + gamma max_a' Q(s',a') - Q(s,a)].
 
     A transition that ends the episode bootstraps nothing (terminal states have value 0).
@@ -98,8 +102,8 @@ def _q_update(q, s, a, r, s_next, terminal, alpha, gamma):
 
 
 @njit(cache=True)
-def _record_transition(next_state, reward, terminal, seen_states, n_seen, taken, n_taken,
-                       s, a, s_next, r, done):
+def record_transition(next_state, reward, terminal, seen_states, n_seen, taken, n_taken, s, a,
+                      s_next, r, done):
     """Model(s, a) <- s', r (Algorithm 4.2) and the lists of observed states and actions."""
     if next_state[s, a] < 0:
         if n_taken[s] == 0:
@@ -113,8 +117,8 @@ def _record_transition(next_state, reward, terminal, seen_states, n_seen, taken,
 
 
 @njit(cache=True)
-def _planning_updates(q, next_state, reward, terminal, seen_states, n_seen, taken, n_taken,
-                      n_updates, alpha, gamma, uniforms, cursor):
+def planning_updates(q, next_state, reward, terminal, seen_states, n_seen, taken, n_taken,
+                     n_updates, alpha, gamma, uniforms, cursor):
     """The inner loop of Algorithm 4.2, run ``n_updates`` times; consumes 2 uniforms each.
 
     s <- random previously observed state, a <- random action previously taken in s,
@@ -127,14 +131,14 @@ def _planning_updates(q, next_state, reward, terminal, seen_states, n_seen, take
         k = n_taken[s]
         a = taken[s, min(int(uniforms[i + 1] * k), k - 1)]
         i += 2
-        _q_update(q, s, a, reward[s, a], next_state[s, a], terminal[s, a], alpha, gamma)
+        q_update(q, s, a, reward[s, a], next_state[s, a], terminal[s, a], alpha, gamma)
     cursor[0] = i
 
 
 @njit(cache=True)
-def _trq_cached_steps(q, next_state, reward, terminal, s, steps, max_steps, policy, epsilon,
-                      tau, alpha, gamma, uniforms, cursor, totals, path):
-    """Algorithm 4.3 while T(s, a) is known: eq. (4.4) served from the tables.
+def trq_cached_steps(q, tables, s, steps, max_steps, rule, uniforms, cursor, totals, path):
+    """Algorithm 4.3 while T(s, a) is known: eq. (4.4) served from the ``tables``, choosing by
+    the learning ``rule``.
 
     Runs from state ``s`` after ``steps`` steps of the episode until an action whose transition
     is unknown (a cache miss), a terminal transition, ``max_steps`` or a near-empty uniform
@@ -152,18 +156,20 @@ def _trq_cached_steps(q, next_state, reward, terminal, s, steps, max_steps, poli
     62 ns per update (16 M updates/s) on one core of the shared 2-core machine, against about
     4.4 µs for the same loop in plain Python over NumPy arrays (about 70x).
     """
+    next_state, reward, terminal = tables
+    policy, epsilon, tau, alpha, gamma = rule
     last = uniforms.shape[0] - 2
     while steps < max_steps:
         if cursor[0] > last:
             return s, -1, steps, STOP_REFILL
-        a = _select_action(q, s, policy, epsilon, tau, uniforms, cursor)
+        a = select_action(q, s, policy, epsilon, tau, uniforms, cursor)
         s_next = next_state[s, a]
         if s_next < 0:
             return s, a, steps, STOP_MISS
         done = terminal[s, a]
         path[steps] = a
         # eq. (4.4) Q(s,a) <- Q(s,a) + alpha [R(s,a) + gamma max_a' Q(T(s,a),a') - Q(s,a)]
-        _q_update(q, s, a, reward[s, a], s_next, done, alpha, gamma)
+        q_update(q, s, a, reward[s, a], s_next, done, alpha, gamma)
         totals[0] += reward[s, a]
         totals[1] += 1.0
         steps += 1
@@ -174,7 +180,7 @@ def _trq_cached_steps(q, next_state, reward, terminal, s, steps, max_steps, poli
 
 
 @njit(cache=True)
-def _greedy_policy(q, out):
+def greedy_policy(q, out):
     """First maximising action of every row of ``q`` into ``out``."""
     for s in range(q.shape[0]):
         best = q[s, 0]
@@ -199,14 +205,15 @@ def warm_up() -> None:
     uniforms = np.full(16, 0.5)
     cursor = np.zeros(1, dtype=np.int64)
     totals = np.zeros(2)
-    _select_action(q, 0, EPSILON_GREEDY, 0.1, 1.0, uniforms, cursor)
-    _select_action(q, 0, SOFTMAX, 0.1, 1.0, uniforms, cursor)
-    _record_transition(next_state, reward, terminal, seen, n_seen, taken, n_taken, 0, 0, 1, 1.0, 1)
-    _q_update(q, 0, 0, 1.0, 1, 1, 0.5, 0.9)
+    select_action(q, 0, EPSILON_GREEDY, 0.1, 1.0, uniforms, cursor)
+    select_action(q, 0, SOFTMAX, 0.1, 1.0, uniforms, cursor)
+    record_transition(next_state, reward, terminal, seen, n_seen, taken, n_taken, 0, 0, 1, 1.0, 1)
+    q_update(q, 0, 0, 1.0, 1, 1, 0.5, 0.9)
     cursor[0] = 0
-    _planning_updates(q, next_state, reward, terminal, seen, n_seen, taken, n_taken, 2, 0.5, 0.9,
-                      uniforms, cursor)
+    planning_updates(q, next_state, reward, terminal, seen, n_seen, taken, n_taken, 2, 0.5, 0.9,
+                     uniforms, cursor)
     cursor[0] = 0
-    _trq_cached_steps(q, next_state, reward, terminal, 0, 0, 3, EPSILON_GREEDY, 0.0, 1.0, 0.5,
-                      0.9, uniforms, cursor, totals, np.zeros(3, dtype=np.int64))
-    _greedy_policy(q, np.zeros(2, dtype=np.int64))
+    trq_cached_steps(q, (next_state, reward, terminal), 0, 0, 3,
+                     (EPSILON_GREEDY, 0.0, 1.0, 0.5, 0.9), uniforms, cursor, totals,
+                     np.zeros(3, dtype=np.int64))
+    greedy_policy(q, np.zeros(2, dtype=np.int64))
