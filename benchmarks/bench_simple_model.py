@@ -41,11 +41,11 @@ def measure(reading: str, cell_size: float, n_configurations: int, seed: int) ->
         geds = envs["geds"]
         for _ in range(task.step_limit):
             action = int(rng.integers(4))
-            snapshot = geds._snapshot()
+            snapshot = geds.snapshot()
             _, targets = geds._targets(action)
             for model, env in envs.items():
-                env._load(snapshot)
-                env._observe()
+                env.load_snapshot(snapshot)
+                env.observe()
                 before = env.hose.get_state()
                 tic = time.perf_counter()
                 try:

@@ -168,7 +168,7 @@ def test_transition_mismatch_sees_a_state_whose_configurations_disagree():
     assert env.variables["Pr"] == env.decode(state)["Pr"]  # it did not move
     other = env.set_configuration(np.array([[0, 0], [0, 0.5], [0.25, 0.5], [0.25, 0.25]]), goal)
     assert other == state
-    env.latest[state] = env._snapshot()
+    env.latest[state] = env.snapshot()
     result = env.transition_mismatch(transitions, np.random.default_rng(0))
     assert result["compared"] == 1 and result["mismatch_fraction"] == 1.0
     assert env.state == state  # the measurement leaves the environment where it was

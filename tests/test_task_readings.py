@@ -90,7 +90,7 @@ def _taut_team(reading: str) -> HoseTeamEnv:
     env = HoseTeamEnv(TeamConfig.for_reading(reading))
     env.set_configuration([(0.0, 0.0), (0.0, 0.5), (0.5, 0.5)], GOAL)
     env.turn = 1
-    env._observe()
+    env.observe()
     return env
 
 
@@ -110,7 +110,7 @@ def test_the_thesis_reading_never_fails_a_move_on_strain():
     strict = HoseTeamEnv(TeamConfig.for_reading("thesis", strain_cap_fails=True))
     strict.set_configuration([(0.0, 0.0), (0.0, 0.5), (0.5, 0.5)], GOAL)
     strict.turn = 1
-    strict._observe()
+    strict.observe()
     _, reward, terminated, _, info = strict.step(0)
     assert (info["outcome"], info["reason"], terminated, reward) == \
         ("failure", STRAIN_CAP, True, -100.0)

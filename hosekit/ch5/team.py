@@ -360,11 +360,11 @@ def move_feasibility(config: TeamConfig, n_configurations: int, rng: np.random.G
     counts = [Counter() for _ in range(config.n_robots)]
     for seed in rng.integers(0, 2**63 - 1, size=n_configurations):
         env.reset(seed=int(seed))
-        start = env._snapshot()
+        start = env.snapshot()
         for robot in range(config.n_robots):
             for action in range(4):
-                env._load({**start, "turn": robot})
-                env._observe()
+                env.load_snapshot({**start, "turn": robot})
+                env.observe()
                 _, _, _, _, info = env.step(action)
                 if info["reason"] in REFUSED:  # refused, the episode going on
                     kind = "strain_cap"

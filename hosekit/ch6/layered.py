@@ -315,9 +315,9 @@ def agreement_job(config: AgreementRun, rng: np.random.Generator) -> dict:
         same_reset += int(simple.reset(seed=int(seed))[0] == state)
         for _ in range(config.task.step_limit):
             action = int(rng.integers(len(geds.actions)))
-            simple._load(geds._snapshot())
+            simple.load_snapshot(geds.snapshot())
             simple.steps = geds.steps
-            simple._observe()
+            simple.observe()
             simple_state, _, _, _, simple_info = simple.step(action)
             state, _, terminated, truncated, info = geds.step(action)
             pairs += 1

@@ -292,24 +292,31 @@ class HoseTaskEnv(gym.Env):
         self.turn = 0
         self.steps = 0
         self.trajectory = [self.robots.copy()]
-        return self._observe()
+        return self.observe()
 
-    def _snapshot(self) -> dict:
+    def snapshot(self) -> dict:
+        """The task's physical configuration: the hose's state, the robots, the goal and whose
+        turn it is (for :meth:`load_snapshot`; the hose's arrays are its own copies)."""
         return {"hose": self.hose.get_state(), "robots": self.robots.copy(),
                 "goal": self.goal.copy(), "turn": self.turn}
 
-    def _load(self, snapshot: dict) -> None:
+    def load_snapshot(self, snapshot: dict) -> None:
+        """Put the task in the configuration of a :meth:`snapshot` (copied: the snapshot is
+        never changed); call :meth:`observe` after it to recompute the state."""
         self.hose.set_state(snapshot["hose"])
         self.robots = snapshot["robots"].copy()
         self.goal = snapshot["goal"].copy()
         self.turn = int(snapshot["turn"])
 
-    def _observe(self, poly=None) -> int:
+    def observe(self, poly=None) -> int:
+        """Encode the current configuration (its hose polyline ``poly``, default the hose's)
+        as the tabular state, store it as ``self.state`` and return it; a state met for the
+        first time keeps this configuration as its representative."""
         if poly is None:
             poly = self.polyline()
         self.state = self._encode(poly)
         if self.state not in self.representatives:
-            self.representatives[self.state] = self._snapshot()
+            self.representatives[self.state] = self.snapshot()
         return self.state
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -321,12 +328,12 @@ class HoseTaskEnv(gym.Env):
         use_pool = self.state_pool and self.pool and rng.random() >= \
             self.config.new_configuration_rate
         if use_pool:
-            self._load(self.pool[int(rng.integers(len(self.pool)))])
+            self.load_snapshot(self.pool[int(rng.integers(len(self.pool)))])
         else:
             self.new_configuration(rng)
         self.steps = 0
         self.trajectory = [self.robots.copy()]
-        state = self._observe()
+        state = self.observe()
         return state, self._info("inconclusive", "reset", self.turn)
 
     def step(self, action):
@@ -344,9 +351,9 @@ class HoseTaskEnv(gym.Env):
         self.steps += 1
         self.turn = (self.turn + 1) % self.n_robots
         self.trajectory.append(self.robots.copy())
-        state = self._observe(poly)
+        state = self.observe(poly)
         if outcome == "inconclusive":
-            snapshot = self._snapshot()  # never mutated: _load copies what it reads
+            snapshot = self.snapshot()  # never mutated: load_snapshot copies what it reads
             self.latest[state] = snapshot
             if self.state_pool:
                 self._add_to_pool(snapshot)
@@ -398,8 +405,8 @@ class HoseTaskEnv(gym.Env):
     def restore_state(self, state: int) -> None:
         """Put the simulator into the representative configuration of ``state`` (the first one
         observed in it); raises ``KeyError`` for a state never observed."""
-        self._load(self.representatives[int(state)])
-        self._observe()
+        self.load_snapshot(self.representatives[int(state)])
+        self.observe()
 
     def transition_mismatch(self, transitions, rng: np.random.Generator,
                             n_samples: int = 200) -> dict:
@@ -422,17 +429,17 @@ class HoseTaskEnv(gym.Env):
             return {"compared": 0, "without_alternative": without,
                     "mismatch_fraction": math.nan}
         picks = rng.choice(len(candidates), size=min(n_samples, len(candidates)), replace=False)
-        saved = (self._snapshot(), self.steps, dict(self.variables), self.state,
+        saved = (self.snapshot(), self.steps, dict(self.variables), self.state,
                  list(self.trajectory), dict(self.latest), list(self.pool),
                  dict(self.representatives), dict(self.sources))
         differ = 0
         for pick in picks:
             state, action = candidates[pick]
-            self._load(self.latest[state])
-            self._observe()
+            self.load_snapshot(self.latest[state])
+            self.observe()
             next_state, *_ = self.step(action)
             differ += int(next_state != int(transitions[state, action]))
-        self._load(saved[0])
+        self.load_snapshot(saved[0])
         (self.steps, self.variables, self.state, self.trajectory, self.latest, self.pool,
          self.representatives, self.sources) = saved[1:]
         return {"compared": len(picks), "without_alternative": without,

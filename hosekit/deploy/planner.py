@@ -209,7 +209,7 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
         validate.positive("dedupe_resolution", dedupe_resolution, "m")
 
     tic = time.perf_counter()
-    start = task._snapshot()
+    start = task.snapshot()
     start_steps, start_trajectory = task.steps, task.trajectory
     saved = {name: getattr(task, name) for name in _BOOKKEEPING}
     state_pool = task.state_pool
@@ -231,13 +231,13 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
         return True
 
     def search(done: int) -> bool:
-        parent = task._snapshot()
+        parent = task.snapshot()
         for k, action in enumerate(_action_order(task)):
             if counts["nodes"] >= budget:
                 raise _OutOfNodes
             if k:
-                task._load(parent)
-                task._observe()
+                task.load_snapshot(parent)
+                task.observe()
             for name in _BOOKKEEPING:
                 getattr(task, name).clear()
             task.steps = start_steps + done
@@ -262,8 +262,8 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
     except _OutOfNodes:
         answer = "unknown"
     finally:
-        task._load(start)
-        task._observe()
+        task.load_snapshot(start)
+        task.observe()
         for name, container in saved.items():
             setattr(task, name, container)
         task.state_pool = state_pool
