@@ -30,6 +30,7 @@ from hosekit.deploy.initial import (
     random_polyline,
     rounded_centerline,
 )
+from hosekit.deploy.observations import OBSERVATIONS, hose_observation, hose_space, layout
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
@@ -114,10 +115,12 @@ class HoseTaskEnv(gym.Env):
     settings_class: type[TaskSettings] = TaskSettings
     actions: tuple[str, ...] = ()
     action_steps: tuple[tuple[float, float], ...] = ()
+    turn_observed: bool = False
+    """Whether the ``"hose"`` observation says whose turn it is (the team task)."""
 
     def __init__(self, config: TaskSettings | None = None, *,
                  hose_params: HoseParams | None = None, state_pool: bool = False,
-                 render_mode: str | None = None, **fields):
+                 render_mode: str | None = None, observation: str = "tabular", **fields):
         super().__init__()
         kind = self.settings_class
         if config is None:
@@ -128,6 +131,8 @@ class HoseTaskEnv(gym.Env):
             config = config.replace(**fields)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
         if hose_params is not None and not isinstance(hose_params, HoseParams):
             raise ValueError(f"hose_params must be a HoseParams, got {type(hose_params).__name__}")
         self.config = config
@@ -158,6 +163,14 @@ class HoseTaskEnv(gym.Env):
         self._interpolation = linalg.inv(bspline.basis_matrix(self.hose.knots, self._greville))
         self._lay_fractions = self._greville / self._greville[-1]
         self.perception = self._make_perception()
+        self.observation_kind = observation
+        """``"tabular"`` (the state X, ``Discrete``) or ``"hose"`` (a ``Box`` that shows the
+        hose: :mod:`hosekit.deploy.observations`); the tabular state is ``self.state`` in
+        both."""
+        if observation == "hose":
+            self.observation_fields = layout(self.n_robots, self.hose.control_points.shape[0],
+                                             len(self.perception.steps), self.turn_observed)
+            self.observation_space = hose_space(self.observation_fields)
         self._n_move_steps = max(1, math.ceil(config.move_duration / config.dt - 1e-9))
         # a laid hose relaxes in one drive with the steps of its settle(SETTLE_TIME)
         self._n_settle_steps = self.hose.settle_steps(SETTLE_TIME)
@@ -334,7 +347,7 @@ class HoseTaskEnv(gym.Env):
         self.steps = 0
         self.trajectory = [self.robots.copy()]
         state = self.observe()
-        return state, self._info("inconclusive", "reset", self.turn)
+        return self._output(state), self._info("inconclusive", "reset", self.turn)
 
     def step(self, action):
         # the agents pass plain ints: skip the (slower) general space check for them
@@ -360,7 +373,20 @@ class HoseTaskEnv(gym.Env):
         r = self.reward(outcome)
         terminated = outcome != "inconclusive"
         truncated = not terminated and self.steps >= self.config.step_limit
-        return state, r, terminated, truncated, self._info(outcome, reason, robot)
+        return self._output(state), r, terminated, truncated, self._info(outcome, reason, robot)
+
+    def _output(self, state: int):
+        """What reset and step return as the observation: the tabular ``state``, or the
+        ``"hose"`` observation of the current configuration."""
+        if self.observation_kind == "tabular":
+            return state
+        flags = self.variables["V"]
+        return hose_observation(self.observation_fields, self.robots, self.goal,
+                                self.hose.control_points, 0.5 * self.config.workspace,
+                                self.variables["i"], self.variables["c"],
+                                flags if isinstance(flags, list) else [flags],
+                                len(self.perception.steps),
+                                self.turn if self.turn_observed else None)
 
     def _move(self, robot: int, action: int, targets: np.ndarray):
         """Execute one action (§5.3, §5.8): ``(outcome, reason, polyline or None)``."""

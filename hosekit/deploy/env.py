@@ -38,7 +38,11 @@ class HoseDeployEnv(HoseTaskEnv):
     | X1 | Pr, Pd, i, V | 8,192 |
     | X2 | Pr, Pd, i, c, V | 16,384 |
 
-    ``info`` carries the decoded variables, the outcome and its reason.
+    ``info`` carries the decoded variables, the outcome and its reason. With
+    ``observation="hose"`` the observation is instead a ``Box`` that shows the hose: the
+    robot's and the goal's positions, the hose's control points and the flags i, c and V,
+    scaled to the workspace (field by field in :mod:`hosekit.deploy.observations`); the
+    dynamics, rewards and seeds are the same, the tabular state stays in ``self.state``.
 
     ## Rewards
 
@@ -64,7 +68,8 @@ class HoseDeployEnv(HoseTaskEnv):
 
     ``config`` (:class:`~hosekit.deploy.settings.TaskConfig`) or its fields as keywords
     (``cell_size``, ``state_model``, ``reward_code``, ``max_steps``, ...), ``hose_params``
-    (:class:`~hosekit.geds.HoseParams`), ``state_pool`` and ``render_mode="rgb_array"``.
+    (:class:`~hosekit.geds.HoseParams`), ``state_pool``, ``render_mode="rgb_array"`` and
+    ``observation`` (``"tabular"``, the default, or ``"hose"``).
 
     ## TRQ-learning
 

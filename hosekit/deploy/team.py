@@ -76,6 +76,9 @@ class TabularIndex(gym.ObservationWrapper):
         super().__init__(env)
         if not isinstance(index, StateIndex):
             raise ValueError(f"index must be a StateIndex, got {type(index).__name__}")
+        if env.unwrapped.observation_kind != "tabular":
+            raise ValueError("TabularIndex numbers tabular states: its environment needs "
+                             f"observation='tabular', got {env.unwrapped.observation_kind!r}")
         self.index = index
         self.observation_space = spaces.Discrete(index.capacity)
 
@@ -134,7 +137,8 @@ class HoseTeamEnv(HoseTaskEnv):
     each side of a robot's own attachment. §5.8 words Vr_k as "collision of the hose with
     itself after robot r_k performs the action"; as in the single-robot task (§5.5: the mobile
     extreme of the hose colliding with the hose) we read it as robot k's one-cell path meeting
-    the hose, which is also the failure it predicts.
+    the hose, which is also the failure it predicts. With ``observation="hose"`` the
+    observation is a ``Box`` that shows the hose instead (see Arguments).
 
     ## Rewards
 
@@ -164,8 +168,11 @@ class HoseTeamEnv(HoseTaskEnv):
     ## Arguments
 
     ``config`` (:class:`~hosekit.deploy.settings.TeamConfig`) or its fields as keywords
-    (``n_robots``, ``cell_size``, ``reward_code``, ...), ``hose_params``, ``state_pool`` and
-    ``render_mode``.
+    (``n_robots``, ``cell_size``, ``reward_code``, ...), ``hose_params``, ``state_pool``,
+    ``render_mode`` and ``observation`` (``"tabular"``, the default, or ``"hose"``: a ``Box``
+    of the robots', the goal's and the hose's positions, the flags and whose turn it is, field
+    by field in :mod:`hosekit.deploy.observations`; :class:`TabularIndex` needs
+    ``"tabular"``).
 
     ## Tabular learning
 
@@ -184,6 +191,7 @@ class HoseTeamEnv(HoseTaskEnv):
     settings_class = TeamConfig
     actions = TEAM_ACTIONS
     action_steps = TEAM_ACTION_STEPS
+    turn_observed = True
 
     def _move_steps(self) -> np.ndarray:
         return np.array(TEAM_ACTION_STEPS[:N_MOVES])
