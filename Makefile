@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 PROFILE ?= quick
 
-.PHONY: env figures report test lint clean
+.PHONY: env deep figures report test lint clean
 
 env: $(STAMP)
 
@@ -17,6 +17,10 @@ $(STAMP): environment.txt pyproject.toml
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
+
+# The optional deep-RL extra (Stable-Baselines3, CPU-only PyTorch) on top of the environment.
+deep: env
+	$(PY) -m pip install --quiet -r environment-deep.txt
 
 figures: env
 	$(PY) -m hosekit.run --profile $(PROFILE)
