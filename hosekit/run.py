@@ -73,6 +73,10 @@ NO_NOTEBOOKS = ("no hosekit notebooks here: this hosekit is an installed package
                 "at the notebooks with --notebook-dir DIR or $" + NOTEBOOK_DIR_ENV)
 
 
+INSTALL_EXTRA = "`make deep` installs hosekit[deep], Stable-Baselines3 on CPU-only PyTorch"
+"""How to install the optional extra a notebook's metadata ``hosekit.requires`` asks for."""
+
+
 def notebook_folder(notebook_dir=None) -> Path:
     """The notebooks' folder: ``notebook_dir``, else ``$HOSEKIT_NOTEBOOK_DIR``, else
     ``notebooks/`` of the checkout. Raises ``ValueError`` saying so when there is none (an
@@ -342,6 +346,18 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def missing_requirements(notebook: Path) -> list[str]:
+    """The modules a notebook's metadata ``hosekit.requires`` names (an optional extra's, such
+    as ``hosekit[deep]``'s ``torch`` and ``stable_baselines3``) that are not installed."""
+    import importlib.util
+
+    import nbformat
+
+    meta = nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {})
+    return [name for name in meta.get("requires", [])
+            if importlib.util.find_spec(name) is None]
+
+
 def variants(notebook: Path) -> list[dict]:
     """The parameter sets ``make figures`` runs a notebook with: its metadata's
     ``hosekit.variants`` (for example both readings of chapter 5), else one empty set."""
@@ -361,12 +377,19 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
     or the parameter file sets is run once, as they say)."""
     check_profile(args.profile)
     known = list_notebooks(args.notebook_dir)
-    names = args.notebooks or known
-    if not names:
-        raise ValueError(f"no notebooks found in {notebook_folder(args.notebook_dir)}")
-    unknown = [n for n in names if n not in known]
+    folder = notebook_folder(args.notebook_dir)
+    if not known:
+        raise ValueError(f"no notebooks found in {folder}")
+    requested = list(args.notebooks or [])
+    unknown = [n for n in requested if n not in known]
     if unknown:
         raise ValueError(f"unknown notebook(s) {unknown}; known: {known}")
+    missing = {n: missing_requirements(folder / f"{n}.ipynb") for n in known}
+    for name in requested:
+        if missing[name]:
+            raise ValueError(f"{name} needs {', '.join(missing[name])}, not installed: "
+                             f"{INSTALL_EXTRA}")
+    names = requested or [n for n in known if not missing[n]]
     if args.dask_workers < 1:
         raise ValueError(f"--dask-workers must be a positive integer, got {args.dask_workers}")
     if args.workers is not None and args.workers < 1:
@@ -701,6 +724,12 @@ def main(argv=None) -> int:
         plan = _plan(args)
     except ValueError as error:
         parser.error(str(error))  # exits with status 2 before anything has run
+    if not args.notebooks:
+        folder = notebook_folder(args.notebook_dir)
+        for name in list_notebooks(args.notebook_dir):
+            if missing_requirements(folder / f"{name}.ipynb"):
+                print(f"[hosekit.run] {name} skipped: it needs an optional extra that is not "
+                      f"installed ({INSTALL_EXTRA})")
     if args.list:
         for name in dict.fromkeys(name for name, *_ in plan):
             declared = declared_parameters(notebook_folder(args.notebook_dir) / f"{name}.ipynb")

@@ -15,7 +15,14 @@ import pandas as pd
 import pytest
 
 from hosekit.report import is_wall_time
-from hosekit.run import execute, list_notebooks, notebook_folder, variants
+from hosekit.run import (
+    INSTALL_EXTRA,
+    execute,
+    list_notebooks,
+    missing_requirements,
+    notebook_folder,
+    variants,
+)
 
 DRAWS = ("savefig", "show")
 """Calls that draw a figure in a cell: ``savefig(fig, ...)`` and ``plt.show()``."""
@@ -78,6 +85,9 @@ def check_reads_as_in_jupyterlab(path, progress_pending: bool = False) -> None:
 @pytest.mark.notebook
 @pytest.mark.parametrize("name", list_notebooks())
 def test_notebook_runs_at_smoke_profile(name, tmp_path, monkeypatch):
+    missing = missing_requirements(notebook_folder() / f"{name}.ipynb")
+    if missing:
+        pytest.skip(f"{name} needs {', '.join(missing)}: {INSTALL_EXTRA}")
     monkeypatch.delenv("MPLBACKEND", raising=False)  # the kernel's own inline backend
     variant = variants(notebook_folder() / f"{name}.ipynb")[0]
     out = execute(name, "smoke", tmp_path / "figures", tmp_path / "data", variant,

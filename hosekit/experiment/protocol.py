@@ -136,12 +136,14 @@ def validation_seeds(seed, n_episodes: int) -> np.ndarray:
     return np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
 
 
-def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed, known=None) -> dict:
+def greedy_outcomes(env, policy, n_episodes: int, seed, known=None) -> dict:
     """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
 
     ``env`` is a hose task environment, or a wrapper of one whose observations index
-    ``policy``. Each episode resets ``env`` with a seed drawn from ``seed`` and follows
-    ``policy[state]`` until a terminal state (goal or failure) or the task's step limit
+    ``policy`` (an array of actions); ``policy`` may instead be a function of the observation
+    that returns the action (a network's greedy choice; ``known`` and ``initial_states`` then
+    use the task's tabular state). Each episode resets ``env`` with a seed drawn from ``seed``
+    and follows the policy until a terminal state (goal or failure) or the task's step limit
     (inconclusive, §5.3). Returns ``{"goal": k, "failure": k, "inconclusive": k, "steps": total
     steps, "initial_states": [state of each reset], "reasons": Counter of failure reasons}``;
     with ``known`` (a boolean array over states, True where training observed the state) also
@@ -155,14 +157,16 @@ def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed, known=None) 
     initial_states = []
     reasons: Counter = Counter()
     limit = env.unwrapped.config.step_limit
+    acts = callable(policy)
     for episode_seed in validation_seeds(seed, n_episodes):
         state, info = env.reset(seed=int(episode_seed))
-        initial_states.append(int(state))
+        initial_states.append(int(env.unwrapped.state if acts else state))
         episode_refused = 0
         for _ in range(limit):
-            if known is not None and not known[state]:
+            if known is not None and not known[env.unwrapped.state if acts else state]:
                 unseen += 1
-            state, _, terminated, truncated, info = env.step(int(policy[state]))
+            action = policy(state) if acts else policy[state]
+            state, _, terminated, truncated, info = env.step(int(action))
             steps += 1
             episode_refused += info["reason"] in REFUSED
             if terminated or truncated:

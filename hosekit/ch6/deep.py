@@ -1,0 +1,456 @@
+"""Beyond the tabular state: deep-RL baselines on the hose-deployment task (Stable-Baselines3).
+
+The thesis's agents see a tabular state X (cells and two or three flags, §5.3–5.8) and never
+the hose. Here DQN and PPO (Stable-Baselines3, CPU-only PyTorch: the optional extra
+``hosekit[deep]``, ``make deep``) learn the same task, with the same dynamics, rewards,
+readings and seeds, from either
+
+- ``"hose"``: the observation that shows the hose (:mod:`hosekit.deploy.observations`), or
+- ``"onehot"``: the thesis's state X with each variable one-hot encoded (:class:`OneHotState`),
+  so that what the network adds is told apart from what the observation adds.
+
+A run is a :class:`DeepRun`; :func:`deep_job` trains it for ``total_steps`` environment steps
+in one schedule (exploration and learning rate over the whole budget), tests the greedy policy
+every ``test_every`` steps on fresh configurations (a learning
+curve against environment steps, which are simulator calls: every step of these agents runs
+the simulator, as Q-learning's do) and validates it on ``n_validation`` fresh configurations
+from the same reset seeds as every chapter 5 validation (:func:`hosekit.experiment.
+validation_seeds`). The hyperparameters are our choices (:data:`HYPERPARAMETERS`), declared
+once; γ is the thesis's 0.9.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+from gymnasium import spaces
+
+from hosekit import validate
+from hosekit.deploy import HoseDeployEnv, HoseTeamEnv, TaskConfig
+from hosekit.deploy.settings import TeamConfig
+from hosekit.deploy.states import decode
+from hosekit.experiment import OUTCOMES, greedy_outcomes
+from hosekit.geds import HoseParams
+from hosekit.report import replication_row
+from hosekit.stats import summarise
+
+EXTRA = ("torch", "stable_baselines3")
+"""The modules of the optional extra ``hosekit[deep]``."""
+
+INSTALL = ("the deep-RL baselines need the optional extra hosekit[deep] (Stable-Baselines3 on "
+           "CPU-only PyTorch): run `make deep`, or `pip install -r environment-deep.txt`")
+"""How to install what :func:`deep_job` needs (said when it is missing)."""
+
+ALGORITHMS = ("dqn", "ppo")
+"""The Stable-Baselines3 algorithms of the comparison."""
+
+OBSERVATIONS = ("hose", "onehot")
+"""What the networks see: the hose observation, or the tabular state X one-hot encoded."""
+
+HYPERPARAMETERS = {
+    "dqn": {"learning_rate": 1e-3, "buffer_size": 50_000, "learning_starts": 500,
+            "batch_size": 64, "train_freq": 4, "target_update_interval": 500,
+            "exploration_fraction": 0.3, "exploration_final_eps": 0.05, "gamma": 0.9},
+    "ppo": {"learning_rate": 3e-4, "n_steps": 512, "batch_size": 64, "n_epochs": 10,
+            "ent_coef": 0.01, "gamma": 0.9},
+}
+"""Stable-Baselines3's settings of each algorithm (our choice: its defaults, with γ = 0.9 as in
+thesis §5.3, a replay buffer, warm-up and target period scaled to runs of 10^4–10^5 steps, and
+a longer exploration for DQN); the networks are Stable-Baselines3's default MLPs (two hidden
+layers of 64)."""
+
+
+def deep_available() -> bool:
+    """Whether the optional extra (:data:`EXTRA`) is installed."""
+    return all(importlib.util.find_spec(name) is not None for name in EXTRA)
+
+
+class OneHotState(gym.ObservationWrapper):
+    """The tabular state X of a hose task as the concatenated one-hot codes of its variables
+    (each variable of the state model, or of the team's state tuple, in its own radix), a
+    float32 ``Box`` in [0, 1]; the wrapped environment must observe ``"tabular"``."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        task = env.unwrapped
+        if task.observation_kind != "tabular":
+            raise ValueError("OneHotState encodes tabular states: its environment needs "
+                             f"observation='tabular', got {task.observation_kind!r}")
+        self.radices = tuple(int(r) for r in task.config.radices)
+        self.offsets = np.concatenate(([0], np.cumsum(self.radices)[:-1])).astype(int)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(int(sum(self.radices)),),
+                                            dtype=np.float32)
+
+    def observation(self, observation) -> np.ndarray:
+        out = np.zeros(self.observation_space.shape, dtype=np.float32)
+        out[self.offsets + np.array(decode(int(observation), self.radices))] = 1.0
+        return out
+
+
+@dataclass(frozen=True)
+class DeepRun:
+    """One deep-RL training run: the task, the hose, the algorithm, what it sees, its budget
+    of environment steps and its tests."""
+
+    seed_name: ClassVar[str] = "ch6.DeepRun"
+
+    task: TaskConfig | TeamConfig = field(default_factory=TaskConfig)
+    """The single-robot or team task (:mod:`hosekit.deploy.settings`)."""
+    hose: HoseParams = field(default_factory=HoseParams)
+    """The hose (:class:`hosekit.geds.HoseParams`; its defaults are our choices)."""
+    algorithm: str = "dqn"
+    """"dqn" or "ppo" (:data:`ALGORITHMS`)."""
+    observation: str = "hose"
+    """"hose" or "onehot" (:data:`OBSERVATIONS`)."""
+    total_steps: int = 20_000
+    """Training budget, environment steps (= simulator calls); our choice per profile."""
+    test_every: int = 2_000
+    """Environment steps between two learning-curve points."""
+    n_curve_tests: int = 100
+    """Greedy test episodes per learning-curve point (0: no curve)."""
+    n_validation: int = 1000
+    """Fresh greedy validation episodes after training (thesis §5.3, §5.6: 1000)."""
+
+    def __post_init__(self):
+        if not isinstance(self.task, TaskConfig | TeamConfig):
+            raise ValueError(f"task must be a TaskConfig or a TeamConfig, got "
+                             f"{type(self.task).__name__}")
+        if not isinstance(self.hose, HoseParams):
+            raise ValueError(f"hose must be a HoseParams, got {type(self.hose).__name__}")
+        validate.choice("algorithm", self.algorithm, ALGORITHMS)
+        validate.choice("observation", self.observation, OBSERVATIONS)
+        validate.integer("total_steps", self.total_steps, 1)
+        validate.integer("test_every", self.test_every, 1)
+        validate.integer("n_curve_tests", self.n_curve_tests, 0)
+        validate.integer("n_validation", self.n_validation, 1)
+
+    def make_env(self) -> gym.Env:
+        """A fresh environment of the run's task, as the network sees it."""
+        cls = HoseTeamEnv if isinstance(self.task, TeamConfig) else HoseDeployEnv
+        if self.observation == "hose":
+            return cls(self.task, hose_params=self.hose, observation="hose")
+        return OneHotState(cls(self.task, hose_params=self.hose))
+
+
+def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
+    """Train ``config`` and test it; the job of a sweep. ``ImportError`` saying how to
+    install the extra if it is missing.
+
+    Returns ``success``, ``failure``, ``inconclusive`` (validation rates), ``n_validation``,
+    ``env_steps`` (training steps, all simulator calls), ``train_time_s``, ``job_time_s`` and
+    ``curve`` (lists ``env_steps``, ``success``, ``failure``, ``inconclusive`` after each block
+    of ``test_every`` steps, starting at 0)."""
+    if not deep_available():
+        raise ImportError(INSTALL)
+    import torch
+    from stable_baselines3 import DQN, PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    if not isinstance(config, DeepRun):
+        raise ValueError(f"config must be a DeepRun, got {type(config).__name__}")
+    tic = time.perf_counter()
+    torch.set_num_threads(1)  # one core per job: the sweep runs one job per core
+    seeds = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(3)
+    train_seed, curve_seed, validation_seed = seeds
+    model_seed = int(train_seed.generate_state(1)[0] % (2**31 - 1))
+    torch.manual_seed(model_seed)
+    train_env, test_env = config.make_env(), config.make_env()
+    train_env.reset(seed=model_seed)
+    cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
+    model = cls("MlpPolicy", train_env, seed=model_seed, device="cpu", verbose=0,
+                **HYPERPARAMETERS[config.algorithm])
+    curve_rng = np.random.default_rng(curve_seed)
+
+    def act(observation):
+        return int(model.predict(observation, deterministic=True)[0])
+
+    curve = {name: [] for name in ("env_steps", "success", "failure", "inconclusive")}
+
+    def curve_point():
+        if config.n_curve_tests == 0:
+            return
+        counts = greedy_outcomes(test_env, act, config.n_curve_tests,
+                                 curve_rng.integers(0, 2**63 - 1))
+        curve["env_steps"].append(int(model.num_timesteps))
+        for outcome, key in zip(OUTCOMES, ("success", "failure", "inconclusive"), strict=True):
+            curve[key].append(counts[outcome] / config.n_curve_tests)
+
+    class Tests(BaseCallback):
+        """A learning-curve point every ``test_every`` steps, timed apart from training."""
+
+        def __init__(self):
+            super().__init__()
+            self.next_point, self.test_time = config.test_every, 0.0
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next_point:
+                start = time.perf_counter()
+                curve_point()
+                self.test_time += time.perf_counter() - start
+                self.next_point += config.test_every
+            return True
+
+    curve_point()
+    tests = Tests()
+    start = time.perf_counter()
+    model.learn(config.total_steps, callback=tests, progress_bar=False)
+    train_time = time.perf_counter() - start - tests.test_time
+    if not curve["env_steps"] or curve["env_steps"][-1] != model.num_timesteps:
+        curve_point()
+    counts = greedy_outcomes(test_env, act, config.n_validation, validation_seed)
+    n = config.n_validation
+    return {"success": counts["goal"] / n, "failure": counts["failure"] / n,
+            "inconclusive": counts["inconclusive"] / n, "n_validation": n,
+            "env_steps": int(model.num_timesteps), "train_time_s": train_time,
+            "job_time_s": time.perf_counter() - tic, "curve": curve,
+            "failure_reasons": {reason: k / n for reason, k in sorted(counts["reasons"].items())}}
+
+
+
+# --- the comparison's runs, tables and figure ------------------------------------------------
+
+@dataclass(frozen=True)
+class DeepSize:
+    """The comparison's sizes at one profile (our choices: ``quick`` fits 15 minutes on two
+    cores)."""
+
+    total_steps: int
+    """Training budget of a single-robot run, environment steps."""
+    test_every: int
+    """Environment steps between learning-curve points (single robot)."""
+    n_curve_tests: int
+    """Greedy test episodes per learning-curve point."""
+    n_validation: int
+    """Validation episodes per run (thesis §5.3: 1000)."""
+    n_seeds: int
+    """Independent runs per configuration."""
+    team_total_steps: int
+    """Training budget of a two-robot run, environment steps."""
+    team_test_every: int
+    """Environment steps between learning-curve points (two robots)."""
+    q_episodes: int
+    """Training episodes of the tabular Q-learning baseline (single robot: about
+    ``total_steps`` simulator calls at 4.6 steps per episode)."""
+    trq_episodes: int
+    """Training episodes of the TRQ-learning baseline (single robot; its simulator calls stay
+    far below the budget: the cache serves the rest)."""
+    team_q_episodes: int
+    """Training episodes of the tabular Q-learning baseline (two robots)."""
+    team_trq_episodes: int
+    """Training episodes of the TRQ-learning baseline (two robots)."""
+
+
+DEEP_SIZES = {
+    "smoke": DeepSize(600, 300, 5, 20, 1, 300, 300, 60, 60, 20, 20),
+    "quick": DeepSize(20_000, 2_000, 100, 1000, 3, 20_000, 4_000, 4_000, 20_000, 1_000, 2_000),
+    "full": DeepSize(200_000, 10_000, 100, 1000, 5, 200_000, 20_000, 40_000, 200_000, 10_000,
+                     20_000),
+}
+"""Run sizes per profile."""
+
+SINGLE_TASK = {"cell_size": 0.5, "state_model": "X1", "reward_code": 10}
+"""The single-robot task of the comparison: Table 5.3's X(1) row (0.5 m cells, reward 10;
+the one-hot encoding encodes X(1))."""
+
+TEAM_TASK = {"n_robots": 2, "cell_size": 0.5, "reward_code": 210}
+"""The two-robot task of the comparison: Fig. 5.20's best run (0.5 m cells, reward 210)."""
+
+
+def deep_configs(size: DeepSize, readings=("thesis", "physical")) -> list[DeepRun]:
+    """Every algorithm and observation on the single-robot task under each reading, and on
+    the two-robot task under the thesis reading."""
+    runs = []
+    tasks = [(TaskConfig.for_reading(r, **SINGLE_TASK), size.total_steps, size.test_every)
+             for r in readings]
+    tasks.append((TeamConfig.for_reading("thesis", **TEAM_TASK), size.team_total_steps,
+                  size.team_test_every))
+    for task, steps, every in tasks:
+        for algorithm in ALGORITHMS:
+            for observation in OBSERVATIONS:
+                runs.append(DeepRun(task=task, algorithm=algorithm, observation=observation,
+                                    total_steps=steps, test_every=every,
+                                    n_curve_tests=size.n_curve_tests,
+                                    n_validation=size.n_validation))
+    return runs
+
+
+def _labels(config) -> dict:
+    return {"n_robots": config.task.n_robots, "reading": config.task.reading,
+            "algorithm": config.algorithm,
+            "observation": getattr(config, "observation", "tabular")}
+
+
+def results_frame(sweep) -> pd.DataFrame:
+    """One row per finished :func:`deep_job`: task, algorithm, observation, replicate and the
+    validation rates, steps and times."""
+    rows = []
+    for job, result in sweep.done():
+        rows.append({**_labels(job.config), "replicate": job.replicate,
+                     **{k: result[k] for k in ("success", "failure", "inconclusive",
+                                               "n_validation", "env_steps", "train_time_s")}})
+    return pd.DataFrame(rows)
+
+
+def curves_frame(sweep) -> pd.DataFrame:
+    """The learning curves of a sweep of :func:`deep_job` or of chapter 5's jobs (their
+    ``curve`` against ``env_steps``, simulator calls), one row per job and point."""
+    frames = []
+    keys = ("env_steps", "success", "failure", "inconclusive")
+    for job, result in sweep.done():
+        # a run without a curve (chapter 5's team runs) is its final point
+        points = result["curve"] if "curve" in result else {k: [result[k]] for k in keys}
+        curve = pd.DataFrame({k: points[k] for k in keys})
+        frames.append(curve.assign(**_labels(job.config), replicate=job.replicate))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def summary_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """Validation rates and training cost per task, algorithm and observation: mean and 95 %
+    interval over seeds (:func:`hosekit.stats.summarise`)."""
+    return summarise(frame, ["n_robots", "reading", "algorithm", "observation"],
+                     columns=("success", "failure", "inconclusive", "env_steps",
+                              "train_time_s"))
+
+
+def references(data_dir) -> dict:
+    """What the comparison is held against, from chapter 5's recorded tables in ``data_dir``:
+    ``{(n_robots, reading): {label: success}}`` with the planner's ceiling (0.5 m, 1 m hose)
+    and the tabular ceiling estimate's stationary policy over X(1) (one robot) or the team's
+    X (two robots); tasks without a record are left out."""
+    from pathlib import Path
+
+    found: dict = {}
+
+    def read(name):
+        path = Path(data_dir) / f"{name}.csv"
+        return pd.read_csv(path) if path.exists() else None
+
+    for n_robots, reading in ((1, "thesis"), (1, "physical"), (2, "thesis")):
+        prefix = "ch5" if n_robots == 1 else "ch5_two_robots"
+        values = {}
+        ceiling = read(f"{prefix}_ceiling_{reading}")
+        if ceiling is not None:
+            row = ceiling[(ceiling.n_robots == n_robots) & np.isclose(ceiling.cell_size, 0.5)
+                          & np.isclose(ceiling.hose_length, 1.0)]
+            if len(row):
+                values["planner's ceiling"] = float(row.ceiling.iloc[0])
+        tabular = read(f"{prefix}_tabular_ceiling_{reading}")
+        if tabular is not None:
+            model = "X1" if n_robots == 1 else "team"
+            row = tabular[(tabular.state_model == model) & np.isclose(tabular.cell_size, 0.5)]
+            if len(row):
+                values["tabular estimate (stationary)"] = float(row.stationary_success.iloc[0])
+        if values:
+            found[n_robots, reading] = values
+    return found
+
+
+LABELS = {"dqn": "DQN", "ppo": "PPO", "q_learning": "Q-learning", "trq": "TRQ-learning",
+          "hose": "hose observation", "onehot": "X one-hot", "tabular": "tabular X"}
+"""Display names of the algorithms and observations."""
+
+ITEM = "deep RL baseline"
+"""The item of the comparison's rows in ``data/replication.csv``."""
+
+
+def replication_rows(summary: pd.DataFrame, profile: str) -> list[dict]:
+    """One row per task, algorithm and observation: our validation success (%) with its
+    interval; the thesis studied no such agent."""
+    rows = []
+    for row in summary.itertuples():
+        robots = "1 robot" if row.n_robots == 1 else f"{row.n_robots} robots"
+        quantity = (f"validation success (%), {LABELS[row.algorithm]}, "
+                    f"{LABELS[row.observation]}, {robots}, 0.5 m "
+                    f"[{row.reading} reading]")
+        rows.append(replication_row(ITEM, quantity, "not studied", 100 * row.success,
+                                    100 * row.success_low, 100 * row.success_high,
+                                    row.n_seeds, profile))
+    return rows
+
+
+def _interval(row) -> str:
+    return f"{100 * row.success:.1f} % [{100 * row.success_low:.1f}, {100 * row.success_high:.1f}]"
+
+
+def comparison_text(summary: pd.DataFrame, refs: dict | None = None) -> str:
+    """The commentary's comparison, as Markdown, from :func:`summary_table` (and
+    :func:`references`): per task, the best network on the hose observation, the same
+    network on X one-hot, the best tabular agent (with the simulator calls each spent), whether
+    the intervals over seeds separate them, and how far the best policy is from the planner's
+    ceiling."""
+    lines = []
+    refs = refs or {}
+    for (n_robots, reading), part in summary.groupby(["n_robots", "reading"], sort=True):
+        networks = part[part.observation != "tabular"]
+        tabular = part[part.observation == "tabular"]
+        if networks.empty or tabular.empty:
+            continue
+        best = networks.sort_values("success", ascending=False).iloc[0]
+        other = networks[(networks.algorithm == best.algorithm)
+                         & (networks.observation != best.observation)]
+        rival = tabular.sort_values("success", ascending=False).iloc[0]
+        if best.success_low > rival.success_high:
+            verdict = "above the best tabular agent (the intervals do not overlap)"
+        elif best.success_high < rival.success_low:
+            verdict = "below the best tabular agent (the intervals do not overlap)"
+        else:
+            verdict = "not separated from the best tabular agent (the intervals overlap)"
+        task = f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading"
+        text = (f"- **{task}.** Best network: {LABELS[best.algorithm]} on the "
+                f"{LABELS[best.observation]}, {_interval(best)} after "
+                f"{best.env_steps:,.0f} simulator calls; ")
+        if len(other):
+            o = other.iloc[0]
+            text += f"on the {LABELS[o.observation]} {_interval(o)}; "
+        text += (f"best tabular agent: {LABELS[rival.algorithm]}, {_interval(rival)} after "
+                 f"{rival.env_steps:,.0f} simulator calls. The network is {verdict}, a "
+                 f"difference of {100 * (best.success - rival.success):+.1f} points.")
+        ceiling = refs.get((n_robots, reading), {}).get("planner's ceiling")
+        if ceiling is not None:
+            text += (f" The planner's ceiling is {100 * ceiling:.1f} %: the best network is "
+                     f"{100 * (ceiling - best.success):.1f} points below it.")
+        lines.append(text)
+    return "\n".join(lines) if lines else "_No comparison: the runs are missing._"
+
+
+def curves_figure(curves: pd.DataFrame, references: dict | None = None):
+    """Validation success against simulator calls (environment steps), one panel per task:
+    the mean over seeds of each algorithm and observation, the tabular agents' curves beside
+    them, and ``references`` (``{(n_robots, reading): {label: success}}``, e.g. the planner's
+    ceiling) as horizontal lines."""
+    import matplotlib.pyplot as plt
+
+    tasks = list(curves.groupby(["n_robots", "reading"], sort=True).groups)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.6), squeeze=False,
+                             sharey=True)
+    styles = {"hose": "-", "onehot": "--", "tabular": ":"}
+    for ax, (n_robots, reading) in zip(axes[0], tasks, strict=True):
+        part = curves[(curves.n_robots == n_robots) & (curves.reading == reading)]
+        for (algorithm, observation), group in part.groupby(["algorithm", "observation"]):
+            mean = group.groupby("env_steps")["success"].mean()
+            ax.plot(mean.index, 100 * mean.to_numpy(), styles[observation],
+                    label=f"{LABELS[algorithm]}, {LABELS[observation]}")
+        for label, value in (references or {}).get((n_robots, reading), {}).items():
+            ax.axhline(100 * value, color="0.5", lw=0.8, ls="-.")
+            ax.annotate(label, (1.0, 100 * value), xycoords=("axes fraction", "data"),
+                        ha="right", va="bottom", fontsize=7, color="0.35")
+        ax.set_xscale("symlog", linthresh=1000)
+        ax.set_xlabel("simulator calls (environment steps)")
+        ax.set_title(f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading",
+                     fontsize=10)
+    axes[0][0].set_ylabel("greedy test success (%)")
+    axes[0][0].set_ylim(0, 100)
+    axes[0][-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    return fig, axes
+
+__all__ = ["ALGORITHMS", "DEEP_SIZES", "EXTRA", "HYPERPARAMETERS", "INSTALL", "OBSERVATIONS",
+           "DeepRun", "DeepSize", "OneHotState", "comparison_text", "curves_figure",
+           "curves_frame", "deep_available", "deep_configs", "deep_job", "references",
+           "replication_rows", "results_frame", "summary_table"]

@@ -1,0 +1,97 @@
+"""The deep-RL comparison's library (``hosekit.ch6.deep``) without the optional extra: the
+one-hot state, run settings, the comparison's configurations and text, the runner's skip of
+a notebook whose extra is missing, and the message that says how to install it."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hosekit.ch6 import deep
+from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
+from hosekit.deploy.states import decode
+
+
+@pytest.mark.parametrize("cls, fields", [(HoseDeployEnv, {"state_model": "X1"}),
+                                         (HoseTeamEnv, {"n_robots": 2})])
+def test_one_hot_state_sets_one_bit_per_variable(cls, fields):
+    env = cls(**fields)
+    wrapped = deep.OneHotState(env)
+    obs, _ = wrapped.reset(seed=2)
+    radices = env.config.radices
+    assert obs.shape == (sum(radices),) and obs.dtype == np.float32
+    assert obs.sum() == len(radices)  # one bit per variable
+    hot = np.flatnonzero(obs)
+    values = decode(env.state, radices)
+    offsets = np.concatenate(([0], np.cumsum(radices)[:-1]))
+    np.testing.assert_array_equal(hot, offsets + np.array(values))
+    assert wrapped.observation_space.contains(obs)
+
+
+def test_one_hot_needs_the_tabular_observation():
+    with pytest.raises(ValueError, match="OneHotState encodes tabular states"):
+        deep.OneHotState(HoseDeployEnv(observation="hose"))
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("algorithm", "a2c", "algorithm must be one of"),
+    ("observation", "pixels", "observation must be one of"),
+    ("total_steps", 0, "total_steps"),
+])
+def test_bad_run_settings_are_named(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        deep.DeepRun(**{field: value})
+
+
+def test_the_comparison_covers_both_readings_and_the_team():
+    configs = deep.deep_configs(deep.DEEP_SIZES["quick"])
+    tasks = {(c.task.n_robots, c.task.reading) for c in configs}
+    assert tasks == {(1, "thesis"), (1, "physical"), (2, "thesis")}
+    assert len(configs) == 3 * len(deep.ALGORITHMS) * len(deep.OBSERVATIONS)
+    assert {c.n_validation for c in configs} == {1000}
+
+
+@pytest.mark.skipif(deep.deep_available(), reason="the extra is installed")
+def test_without_the_extra_the_job_says_how_to_install_it():
+    with pytest.raises(ImportError, match="make deep"):
+        deep.deep_job(deep.DeepRun(), np.random.default_rng(0))
+
+
+def _summary(network, tabular):
+    rows = []
+    for algorithm, observation, (mean, low, high), steps in (
+            ("ppo", "hose", network, 20_000), ("ppo", "onehot", (0.5, 0.45, 0.55), 20_000),
+            ("trq", "tabular", tabular, 2_800)):
+        rows.append({"n_robots": 1, "reading": "thesis", "algorithm": algorithm,
+                     "observation": observation, "n_seeds": 3, "success": mean,
+                     "success_low": low, "success_high": high, "env_steps": steps})
+    return pd.DataFrame(rows)
+
+
+def test_the_comparison_text_says_what_the_intervals_say():
+    text = deep.comparison_text(_summary((0.9, 0.88, 0.92), (0.77, 0.74, 0.80)),
+                                {(1, "thesis"): {"planner's ceiling": 1.0}})
+    assert "PPO on the hose observation, 90.0 % [88.0, 92.0]" in text
+    assert "above the best tabular agent" in text and "+13.0 points" in text
+    assert "10.0 points below it" in text
+    overlap = deep.comparison_text(_summary((0.78, 0.7, 0.86), (0.77, 0.74, 0.80)))
+    assert "not separated" in overlap
+
+
+def test_references_come_from_the_recorded_tables(tmp_path):
+    assert deep.references(tmp_path) == {}
+    pd.DataFrame({"reading": ["thesis"], "n_robots": [1], "cell_size": [0.5],
+                  "hose_length": [1.0], "ceiling": [0.97]}).to_csv(
+        tmp_path / "ch5_ceiling_thesis.csv", index=False)
+    assert deep.references(tmp_path) == {(1, "thesis"): {"planner's ceiling": 0.97}}
+
+
+def test_the_runner_skips_a_notebook_whose_extra_is_missing(tmp_path):
+    import nbformat
+
+    from hosekit.run import missing_requirements
+
+    notebook = nbformat.v4.new_notebook()
+    notebook.metadata["hosekit"] = {"requires": ["numpy", "no_such_module_here"]}
+    path = tmp_path / "ch9_x.ipynb"
+    nbformat.write(notebook, str(path))
+    assert missing_requirements(path) == ["no_such_module_here"]
