@@ -71,6 +71,9 @@ HEADLINE_ROWS = (
      "0.5 m]"),
     ("ch6 layered learning", "GEDS validation success (%), (c) simple, then GEDS with TRQ "
      "[thesis reading, 0.5 m]"),
+    *(("deep RL baseline", f"validation success (%), {agent}, {robots}, 0.5 m [thesis reading]")
+      for robots in ("1 robot", "2 robots")
+      for agent in ("PPO, hose observation", "DQN, X one-hot", "TRQ-learning, tabular X")),
 )
 """The (item, quantity) rows of README's compact replication table, in its order; the full
 table is ``docs/replication.md``'s (:func:`update_readme` writes both)."""

@@ -70,9 +70,10 @@ def _summary(network, tabular):
 def test_the_comparison_text_says_what_the_intervals_say():
     text = deep.comparison_text(_summary((0.9, 0.88, 0.92), (0.77, 0.74, 0.80)),
                                 {(1, "thesis"): {"planner's ceiling": 1.0}})
-    assert "PPO on the hose observation, 90.0 % [88.0, 92.0]" in text
-    assert "above the best tabular agent" in text and "+13.0 points" in text
-    assert "10.0 points below it" in text
+    assert "On the hose observation: PPO, 90.0 % [88.0, 92.0]" in text
+    assert "above it (the intervals do not overlap), +13.0 points" in text
+    assert "The planner's ceiling is 100.0 %, 10.0 points above it" in text
+    assert "On the X one-hot: PPO, 50.0 % [45.0, 55.0] after 20,000 calls, below it" in text
     overlap = deep.comparison_text(_summary((0.78, 0.7, 0.86), (0.77, 0.74, 0.80)))
     assert "not separated" in overlap
 

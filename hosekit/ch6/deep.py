@@ -378,52 +378,72 @@ def _interval(row) -> str:
     return f"{100 * row.success:.1f} % [{100 * row.success_low:.1f}, {100 * row.success_high:.1f}]"
 
 
-def comparison_text(summary: pd.DataFrame, refs: dict | None = None) -> str:
+def _at_calls(curves: pd.DataFrame, calls: float, **where) -> float:
+    """A configuration's mean greedy test success (over seeds, point by point) interpolated at
+    ``calls`` simulator calls; NaN without a curve."""
+    part = curves
+    for key, value in where.items():
+        part = part[part[key] == value]
+    if part.empty:
+        return float("nan")
+    point = part.groupby("replicate").cumcount()
+    mean = part.groupby(point)[["env_steps", "success"]].mean()
+    return float(np.interp(calls, mean["env_steps"], mean["success"]))
+
+
+def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
+                    curves: pd.DataFrame | None = None) -> str:
     """The commentary's comparison, as Markdown, from :func:`summary_table` (and
-    :func:`references`): per task, the best network on the hose observation, the same
-    network on X one-hot, the best tabular agent (with the simulator calls each spent), whether
-    the intervals over seeds separate them, and how far the best policy is from the planner's
-    ceiling."""
+    :func:`references`, :func:`curves_frame`): per task, the best network on the hose
+    observation and the best on X one-hot, each against the best tabular agent (with the
+    simulator calls each spent), whether the intervals over seeds separate them, the
+    network's learning curve at the tabular agent's own number of calls (the comparison at
+    equal simulator calls), and how far the best network that sees the hose is from the
+    planner's ceiling."""
     lines = []
     refs = refs or {}
     for (n_robots, reading), part in summary.groupby(["n_robots", "reading"], sort=True):
-        networks = part[part.observation != "tabular"]
         tabular = part[part.observation == "tabular"]
-        if networks.empty or tabular.empty:
+        if tabular.empty:
             continue
-        best = networks.sort_values("success", ascending=False).iloc[0]
-        other = networks[(networks.algorithm == best.algorithm)
-                         & (networks.observation != best.observation)]
         rival = tabular.sort_values("success", ascending=False).iloc[0]
-        if best.success_low > rival.success_high:
-            verdict = "above the best tabular agent (the intervals do not overlap)"
-        elif best.success_high < rival.success_low:
-            verdict = "below the best tabular agent (the intervals do not overlap)"
-        else:
-            verdict = "not separated from the best tabular agent (the intervals overlap)"
         task = f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading"
-        text = (f"- **{task}.** Best network: {LABELS[best.algorithm]} on the "
-                f"{LABELS[best.observation]}, {_interval(best)} after "
-                f"{best.env_steps:,.0f} simulator calls; ")
-        if len(other):
-            o = other.iloc[0]
-            text += f"on the {LABELS[o.observation]} {_interval(o)}; "
-        text += (f"best tabular agent: {LABELS[rival.algorithm]}, {_interval(rival)} after "
-                 f"{rival.env_steps:,.0f} simulator calls. The network is {verdict}, a "
-                 f"difference of {100 * (best.success - rival.success):+.1f} points.")
-        ceiling = refs.get((n_robots, reading), {}).get("planner's ceiling")
-        if ceiling is not None:
-            text += (f" The planner's ceiling is {100 * ceiling:.1f} %: the best network is "
-                     f"{100 * (ceiling - best.success):.1f} points below it.")
+        text = (f"- **{task}.** Best tabular agent: {LABELS[rival.algorithm]}, "
+                f"{_interval(rival)} after {rival.env_steps:,.0f} simulator calls.")
+        for observation in OBSERVATIONS:
+            networks = part[part.observation == observation]
+            if networks.empty:
+                continue
+            best = networks.sort_values("success", ascending=False).iloc[0]
+            if best.success_low > rival.success_high:
+                verdict = "above it (the intervals do not overlap)"
+            elif best.success_high < rival.success_low:
+                verdict = "below it (the intervals do not overlap)"
+            else:
+                verdict = "not separated from it (the intervals overlap)"
+            text += (f" On the {LABELS[observation]}: {LABELS[best.algorithm]}, "
+                     f"{_interval(best)} after {best.env_steps:,.0f} calls, {verdict}, "
+                     f"{100 * (best.success - rival.success):+.1f} points")
+            if curves is not None and not curves.empty:
+                equal = _at_calls(curves, rival.env_steps, n_robots=n_robots, reading=reading,
+                                  algorithm=best.algorithm, observation=observation)
+                if np.isfinite(equal):
+                    text += (f"; at the tabular agent's {rival.env_steps:,.0f} calls its "
+                             f"learning curve reads {100 * equal:.1f} %")
+            text += "."
+            ceiling = refs.get((n_robots, reading), {}).get("planner's ceiling")
+            if observation == "hose" and ceiling is not None:
+                text += (f" The planner's ceiling is {100 * ceiling:.1f} %, "
+                         f"{100 * (ceiling - best.success):.1f} points above it.")
         lines.append(text)
     return "\n".join(lines) if lines else "_No comparison: the runs are missing._"
 
 
 def curves_figure(curves: pd.DataFrame, references: dict | None = None):
-    """Validation success against simulator calls (environment steps), one panel per task:
-    the mean over seeds of each algorithm and observation, the tabular agents' curves beside
-    them, and ``references`` (``{(n_robots, reading): {label: success}}``, e.g. the planner's
-    ceiling) as horizontal lines."""
+    """Greedy test success against simulator calls (environment steps), one panel per task:
+    the mean over seeds of each algorithm and observation (point by point), the tabular
+    agents' curves beside them, and ``references`` (``{(n_robots, reading): {label:
+    success}}``, e.g. the planner's ceiling) as horizontal lines."""
     import matplotlib.pyplot as plt
 
     tasks = list(curves.groupby(["n_robots", "reading"], sort=True).groups)
@@ -433,15 +453,20 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
     for ax, (n_robots, reading) in zip(axes[0], tasks, strict=True):
         part = curves[(curves.n_robots == n_robots) & (curves.reading == reading)]
         for (algorithm, observation), group in part.groupby(["algorithm", "observation"]):
-            mean = group.groupby("env_steps")["success"].mean()
-            ax.plot(mean.index, 100 * mean.to_numpy(), styles[observation],
+            # the k-th point of every seed, averaged (a tabular agent's points fall at
+            # different simulator calls in each seed: its calls are averaged too)
+            point = group.groupby("replicate").cumcount()
+            mean = group.groupby(point)[["env_steps", "success"]].mean()
+            ax.plot(mean["env_steps"], 100 * mean["success"], styles[observation],
+                    marker="o" if len(mean) == 1 else None,
                     label=f"{LABELS[algorithm]}, {LABELS[observation]}")
         for label, value in (references or {}).get((n_robots, reading), {}).items():
             ax.axhline(100 * value, color="0.5", lw=0.8, ls="-.")
             ax.annotate(label, (1.0, 100 * value), xycoords=("axes fraction", "data"),
                         ha="right", va="bottom", fontsize=7, color="0.35")
-        ax.set_xscale("symlog", linthresh=1000)
-        ax.set_xlabel("simulator calls (environment steps)")
+        ax.set_xscale("symlog", linthresh=100)
+        ax.set_xlim(0, 1.2 * part["env_steps"].max())
+        ax.set_xlabel("simulator calls (symlog: linear below 100)")
         ax.set_title(f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading",
                      fontsize=10)
     axes[0][0].set_ylabel("greedy test success (%)")
