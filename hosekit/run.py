@@ -724,17 +724,19 @@ def main(argv=None) -> int:
         plan = _plan(args)
     except ValueError as error:
         parser.error(str(error))  # exits with status 2 before anything has run
+    folder = notebook_folder(args.notebook_dir)
+    if args.list:  # every notebook, those whose optional extra is missing marked
+        for name in args.notebooks or list_notebooks(args.notebook_dir):
+            declared = declared_parameters(folder / f"{name}.ipynb")
+            needs = missing_requirements(folder / f"{name}.ipynb")
+            print(f"{name}: " + ", ".join(f"{k}={v.get('default')}" for k, v in declared.items())
+                  + (f" (not run: needs {', '.join(needs)}; {INSTALL_EXTRA})" if needs else ""))
+        return 0
     if not args.notebooks:
-        folder = notebook_folder(args.notebook_dir)
         for name in list_notebooks(args.notebook_dir):
             if missing_requirements(folder / f"{name}.ipynb"):
                 print(f"[hosekit.run] {name} skipped: it needs an optional extra that is not "
-                      f"installed ({INSTALL_EXTRA})")
-    if args.list:
-        for name in dict.fromkeys(name for name, *_ in plan):
-            declared = declared_parameters(notebook_folder(args.notebook_dir) / f"{name}.ipynb")
-            print(f"{name}: " + ", ".join(f"{k}={v.get('default')}" for k, v in declared.items()))
-        return 0
+                      f"installed ({INSTALL_EXTRA})", file=sys.stderr)
     if args.estimate:
         return print_estimate(plan, args)
 

@@ -22,7 +22,7 @@ from hosekit.ch4.comparison import notebook_configs
 from hosekit.ch5 import costs as ch5_costs
 from hosekit.ch5.single import STUDY_SIZES, DeployRun, table_5_3_configs
 from hosekit.experiment import pricing
-from hosekit.run import RunBar, list_notebooks, main, plan_reference
+from hosekit.run import RunBar, list_notebooks, main, missing_requirements, plan_reference
 
 
 def _probe(*_, budget):
@@ -100,6 +100,9 @@ def test_every_notebook_run_gets_an_estimate_with_a_time(profile, tmp_path, caps
     assert "8 Dask" in printed and "no estimate" not in printed
     time_column = re.compile(r"\d+(\.\d)? (s|min|h|d)$")
     for name in list_notebooks():
+        if missing_requirements(REPO_ROOT / "notebooks" / f"{name}.ipynb"):
+            assert name not in printed  # an optional extra's notebook is not planned
+            continue
         lines = [line for line in printed.splitlines() if line.startswith(name)]
         assert lines, name
         assert plan_reference(REPO_ROOT / "notebooks" / f"{name}.ipynb") is not None, name

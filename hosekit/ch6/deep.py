@@ -475,7 +475,94 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
     fig.tight_layout()
     return fig, axes
 
+
+# --- what the notebook costs (python -m hosekit.run --estimate) ------------------------------
+
+TEST_EPISODE_STEPS = {1: 5.0, 2: 20.0}
+"""Steps of a greedy test episode by team size, for the estimate (our model: the single robot's
+validation episodes average about 5 steps, the team's about 20)."""
+
+
+def deep_step_sample(config: DeepRun, budget: float = 0.5):
+    """Seconds per training step of ``config``'s algorithm on its task and observation (a
+    probe of :mod:`hosekit.costs`; needs the extra)."""
+    import torch
+    from stable_baselines3 import DQN, PPO
+
+    from hosekit.costs import Sample
+
+    torch.set_num_threads(1)
+    cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
+    model = cls("MlpPolicy", config.make_env(), seed=0, device="cpu", verbose=0,
+                **HYPERPARAMETERS[config.algorithm])
+    model.learn(64)  # set up outside the sample
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < budget or steps < 256:
+        model.learn(256, reset_num_timesteps=False)
+        steps += 256
+    seconds = (time.perf_counter() - start) / steps
+    return Sample(seconds, 1.0, f"{LABELS[config.algorithm]}, {LABELS[config.observation]}, "
+                  f"{config.task.n_robots} robot(s): {steps} training steps timed, "
+                  f"{1e3 * seconds:.2f} ms each")
+
+
+def deep_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list:
+    """The jobs of ``notebooks/ch6_deep_rl.ipynb`` at ``profile`` (its parameters), as
+    :class:`hosekit.costs.Work` items: each network's training steps and greedy test steps
+    at its training step's price (:data:`TEST_EPISODE_STEPS` per episode, an upper bound), and
+    the tabular agents priced as chapter 5's runs (:mod:`hosekit.experiment.pricing`)."""
+    import math
+
+    from hosekit import check_profile
+    from hosekit.costs import Probe, Work
+    from hosekit.experiment import LearningRun, pricing
+
+    check_profile(profile)
+    size = DEEP_SIZES[profile]
+    seeds = n_seeds or size.n_seeds
+    items = []
+    for config in deep_configs(size):
+        tests = (config.total_steps // config.test_every + 1) * config.n_curve_tests \
+            + config.n_validation
+        steps = config.total_steps + tests * TEST_EPISODE_STEPS[config.task.n_robots]
+        probe = Probe(deep_step_sample, (DeepRun(task=config.task, algorithm=config.algorithm,
+                                                 observation=config.observation),))
+        items.append(Work(f"{LABELS[config.algorithm]}, {LABELS[config.observation]}, "
+                          f"{config.task.n_robots} robot(s), {config.task.reading} reading",
+                          ((probe, steps),), seeds, "deep RL", tests=tests, sim_steps=steps,
+                          model="greedy test steps charged at a training step's price"))
+    for reading in ("thesis", "physical"):
+        points, tail, note = pricing.single_robot_trq_model(reading, data_dir)
+        task = TaskConfig.for_reading(reading, **SINGLE_TASK)
+        for algorithm, episodes in (("q_learning", size.q_episodes),
+                                    ("trq", size.trq_episodes)):
+            run = LearningRun(task=task, algorithm=algorithm, n_episodes=episodes,
+                              n_validation=size.n_validation)
+            tests = (1 + math.ceil(episodes / max(1, episodes // 10))) * size.n_curve_tests \
+                + size.n_validation
+
+            def calls(config, points=points, tail=tail, note=note):
+                return pricing.trq_calls(config.n_episodes, points.get("X1", []),
+                                         config.task.step_limit, tail), note
+            items.append(pricing.run_work(f"tabular {LABELS[algorithm]}, 1 robot, {reading} "
+                                          "reading", run, seeds, "tabular, 1 robot", calls,
+                                          reading, tests=tests))
+    team_task = TeamConfig.for_reading("thesis", **TEAM_TASK)
+    for algorithm, episodes in (("q_learning", size.team_q_episodes),
+                                ("trq", size.team_trq_episodes)):
+        run = LearningRun(task=team_task, algorithm=algorithm, n_episodes=episodes,
+                          n_validation=size.n_validation)
+
+        def every_step(config):
+            return (config.n_episodes * config.task.step_limit,
+                    "team TRQ: every step charged as a simulator call (an upper bound)")
+        items.append(pricing.run_work(f"tabular {LABELS[algorithm]}, 2 robots, thesis reading",
+                                      run, seeds, "tabular, 2 robots", every_step, "thesis",
+                                      tests=size.n_validation))
+    return items
+
 __all__ = ["ALGORITHMS", "DEEP_SIZES", "EXTRA", "HYPERPARAMETERS", "INSTALL", "OBSERVATIONS",
            "DeepRun", "DeepSize", "OneHotState", "comparison_text", "curves_figure",
-           "curves_frame", "deep_available", "deep_configs", "deep_job", "references",
+           "curves_frame", "deep_available", "deep_configs", "deep_job", "deep_plan",
+           "deep_step_sample", "references",
            "replication_rows", "results_frame", "summary_table"]
