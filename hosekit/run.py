@@ -346,25 +346,27 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def notebook_metadata(notebook: Path) -> dict:
+    """The notebook's metadata ``hosekit`` (its plan, warm-up, variants and requirements; empty
+    if it declares none)."""
+    import nbformat
+
+    return nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {})
+
+
 def missing_requirements(notebook: Path) -> list[str]:
     """The modules a notebook's metadata ``hosekit.requires`` names (an optional extra's, such
     as ``hosekit[deep]``'s ``torch`` and ``stable_baselines3``) that are not installed."""
     import importlib.util
 
-    import nbformat
-
-    meta = nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {})
-    return [name for name in meta.get("requires", [])
+    return [name for name in notebook_metadata(notebook).get("requires", [])
             if importlib.util.find_spec(name) is None]
 
 
 def variants(notebook: Path) -> list[dict]:
     """The parameter sets ``make figures`` runs a notebook with: its metadata's
     ``hosekit.variants`` (for example both readings of chapter 5), else one empty set."""
-    import nbformat
-
-    meta = nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {})
-    found = meta.get("variants") or [{}]
+    found = notebook_metadata(notebook).get("variants") or [{}]
     if not isinstance(found, list) or not all(isinstance(v, dict) for v in found):
         raise ValueError(f"{notebook.name}: metadata hosekit.variants must be a list of "
                          "parameter mappings")
@@ -423,9 +425,7 @@ def _plan(args) -> list[tuple[str, dict, dict]]:
 def plan_reference(notebook: Path) -> str | None:
     """The notebook's plan function (metadata ``hosekit.plan``, ``"module:function"``: see
     :mod:`hosekit.costs`), or ``None`` if it names none."""
-    import nbformat
-
-    return nbformat.read(str(notebook), as_version=4).metadata.get("hosekit", {}).get("plan")
+    return notebook_metadata(notebook).get("plan")
 
 
 def local_cores() -> int:

@@ -38,12 +38,11 @@ def cache_is_cold() -> bool:
 def declared(notebook_dir) -> list[str]:
     """The warm-up functions the notebooks of ``notebook_dir`` name in their metadata
     (``hosekit.warmup``), in the notebooks' order, each once."""
-    import nbformat
+    from hosekit.run import notebook_metadata
 
     references = []
     for path in sorted(Path(notebook_dir).glob("*.ipynb")):
-        reference = nbformat.read(str(path), as_version=4).metadata.get("hosekit", {}).get(
-            "warmup")
+        reference = notebook_metadata(path).get("warmup")
         if reference and reference not in references:
             references.append(reference)
     return references

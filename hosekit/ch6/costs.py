@@ -18,8 +18,6 @@ the experiment core's probes (:mod:`hosekit.experiment.pricing`) on the same tas
 
 from __future__ import annotations
 
-import math
-
 from hosekit import check_profile
 from hosekit.ch6 import layered
 from hosekit.costs import Probe, Work
@@ -36,8 +34,7 @@ def _phase_view(config: layered.TransferRun, *, algorithm: str, n_episodes: int,
     view = LearningRun(task=config.task if task is None else task,
                        hose=config.hose if hose is None else hose, algorithm=algorithm,
                        n_episodes=n_episodes, n_validation=n_validation)
-    points = 1 + math.ceil(n_episodes / test_every)
-    return view, points * config.n_curve_tests + n_validation
+    return view, pricing.curve_tests(n_episodes, test_every, config.n_curve_tests) + n_validation
 
 
 def _transfer_work(label: str, config: layered.TransferRun, seeds: int, sweep: str,

@@ -138,6 +138,18 @@ class DeepRun:
         return OneHotState(cls(self.task, hose_params=self.hose))
 
 
+def _model(config: DeepRun, env: gym.Env, seed: int):
+    """``config``'s Stable-Baselines3 model on ``env`` (:data:`HYPERPARAMETERS`, on the CPU,
+    one thread: a sweep runs one job per core)."""
+    import torch
+    from stable_baselines3 import DQN, PPO
+
+    torch.set_num_threads(1)
+    cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
+    return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
+               **HYPERPARAMETERS[config.algorithm])
+
+
 def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     """Train ``config`` and test it; the job of a sweep. ``ImportError`` saying how to
     install the extra if it is missing.
@@ -149,22 +161,18 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     if not deep_available():
         raise ImportError(INSTALL)
     import torch
-    from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.callbacks import BaseCallback
 
     if not isinstance(config, DeepRun):
         raise ValueError(f"config must be a DeepRun, got {type(config).__name__}")
     tic = time.perf_counter()
-    torch.set_num_threads(1)  # one core per job: the sweep runs one job per core
     seeds = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(3)
     train_seed, curve_seed, validation_seed = seeds
     model_seed = int(train_seed.generate_state(1)[0] % (2**31 - 1))
     torch.manual_seed(model_seed)
     train_env, test_env = config.make_env(), config.make_env()
     train_env.reset(seed=model_seed)
-    cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
-    model = cls("MlpPolicy", train_env, seed=model_seed, device="cpu", verbose=0,
-                **HYPERPARAMETERS[config.algorithm])
+    model = _model(config, train_env, model_seed)
     curve_rng = np.random.default_rng(curve_seed)
 
     def act(observation):
@@ -378,6 +386,14 @@ def _interval(row) -> str:
     return f"{100 * row.success:.1f} % [{100 * row.success_low:.1f}, {100 * row.success_high:.1f}]"
 
 
+def _mean_curve(part: pd.DataFrame) -> pd.DataFrame:
+    """One configuration's curve averaged over seeds point by point: the k-th point of every
+    seed (a tabular agent's points fall at different simulator calls in each seed: its calls
+    are averaged too)."""
+    point = part.groupby("replicate").cumcount()
+    return part.groupby(point)[["env_steps", "success"]].mean()
+
+
 def _at_calls(curves: pd.DataFrame, calls: float, **where) -> float:
     """A configuration's mean greedy test success (over seeds, point by point) interpolated at
     ``calls`` simulator calls; NaN without a curve."""
@@ -386,8 +402,7 @@ def _at_calls(curves: pd.DataFrame, calls: float, **where) -> float:
         part = part[part[key] == value]
     if part.empty:
         return float("nan")
-    point = part.groupby("replicate").cumcount()
-    mean = part.groupby(point)[["env_steps", "success"]].mean()
+    mean = _mean_curve(part)
     return float(np.interp(calls, mean["env_steps"], mean["success"]))
 
 
@@ -453,10 +468,7 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
     for ax, (n_robots, reading) in zip(axes[0], tasks, strict=True):
         part = curves[(curves.n_robots == n_robots) & (curves.reading == reading)]
         for (algorithm, observation), group in part.groupby(["algorithm", "observation"]):
-            # the k-th point of every seed, averaged (a tabular agent's points fall at
-            # different simulator calls in each seed: its calls are averaged too)
-            point = group.groupby("replicate").cumcount()
-            mean = group.groupby(point)[["env_steps", "success"]].mean()
+            mean = _mean_curve(group)
             ax.plot(mean["env_steps"], 100 * mean["success"], styles[observation],
                     marker="o" if len(mean) == 1 else None,
                     label=f"{LABELS[algorithm]}, {LABELS[observation]}")
@@ -486,15 +498,9 @@ validation episodes average about 5 steps, the team's about 20)."""
 def deep_step_sample(config: DeepRun, budget: float = 0.5):
     """Seconds per training step of ``config``'s algorithm on its task and observation (a
     probe of :mod:`hosekit.costs`; needs the extra)."""
-    import torch
-    from stable_baselines3 import DQN, PPO
-
     from hosekit.costs import Sample
 
-    torch.set_num_threads(1)
-    cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
-    model = cls("MlpPolicy", config.make_env(), seed=0, device="cpu", verbose=0,
-                **HYPERPARAMETERS[config.algorithm])
+    model = _model(config, config.make_env(), 0)
     model.learn(64)  # set up outside the sample
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < budget or steps < 256:
@@ -511,8 +517,6 @@ def deep_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list:
     :class:`hosekit.costs.Work` items: each network's training steps and greedy test steps
     at its training step's price (:data:`TEST_EPISODE_STEPS` per episode, an upper bound), and
     the tabular agents priced as chapter 5's runs (:mod:`hosekit.experiment.pricing`)."""
-    import math
-
     from hosekit import check_profile
     from hosekit.costs import Probe, Work
     from hosekit.experiment import LearningRun, pricing
@@ -538,8 +542,8 @@ def deep_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list:
                                     ("trq", size.trq_episodes)):
             run = LearningRun(task=task, algorithm=algorithm, n_episodes=episodes,
                               n_validation=size.n_validation)
-            tests = (1 + math.ceil(episodes / max(1, episodes // 10))) * size.n_curve_tests \
-                + size.n_validation
+            tests = pricing.curve_tests(episodes, max(1, episodes // 10),
+                                        size.n_curve_tests) + size.n_validation
 
             def calls(config, points=points, tail=tail, note=note):
                 return pricing.trq_calls(config.n_episodes, points.get("X1", []),

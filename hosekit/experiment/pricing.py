@@ -214,13 +214,18 @@ def single_robot_trq_model(reading: str, data_dir):
 
 # --- work items -------------------------------------------------------------------------------
 
+def curve_tests(n_episodes: int, test_every: int, n_curve_tests: int) -> int:
+    """Greedy test episodes of a learning curve: ``n_curve_tests`` at the start and after every
+    block of ``test_every`` of ``n_episodes`` training episodes."""
+    return (1 + math.ceil(n_episodes / test_every)) * n_curve_tests
+
+
 def test_episodes(config) -> int:
     """Greedy test episodes of a run: its learning-curve tests (if it has a curve) and its
     validation."""
     curve = 0
     if hasattr(config, "test_every"):
-        points = 1 + math.ceil(config.n_episodes / config.test_every)
-        curve = points * config.n_curve_tests
+        curve = curve_tests(config.n_episodes, config.test_every, config.n_curve_tests)
     return curve + config.n_validation
 
 
