@@ -129,7 +129,10 @@ def canonical(value, *, seed: bool = False) -> str:
     With ``seed=True`` (the text :func:`job_seed` hashes), dataclass fields whose metadata
     says ``{"seed": False}`` are left out: rules added to a settings class after results were
     committed, so that the configurations that existed before keep their seeds. The cache key
-    always uses the full text.
+    always uses the full text. Fields whose metadata says ``{"omit_default": True}`` are left
+    out of both texts while they hold their default: options added to a run class after
+    results were committed, so that those runs keep their seeds and cache keys, and a run that
+    sets the option gets its own.
     """
     return _canonical(value, "config", seed)
 
@@ -165,6 +168,8 @@ def _canonical(value, where: str, seed: bool = False) -> str:
             if seed and f.metadata.get("seed") is False:
                 continue
             held = getattr(value, f.name)
+            if f.metadata.get("omit_default") and held == _field_default(f):
+                continue
             if f.metadata.get("inline"):
                 parts += _inline(f, held, f"{where}.{f.name}", seed)
             else:
@@ -183,6 +188,15 @@ def _canonical(value, where: str, seed: bool = False) -> str:
                      f"value {value!r}; use plain values, dataclasses, dicts, lists or arrays")
 
 
+def _field_default(spec):
+    """A dataclass field's default value (its factory's product)."""
+    if spec.default is not dataclasses.MISSING:
+        return spec.default
+    if spec.default_factory is not dataclasses.MISSING:
+        return spec.default_factory()
+    return dataclasses.MISSING
+
+
 def _inline(spec, held, where: str, seed: bool) -> list[str]:
     """The text of a dataclass field whose metadata ``{"inline": names}`` says that the
     settings object it holds replaced flat fields of those names: those fields as if they were
@@ -191,7 +205,7 @@ def _inline(spec, held, where: str, seed: bool) -> list[str]:
     before keep their text, seeds and cache keys, and a new variant gets its own."""
     parts = [f"{name}=" + _canonical(getattr(held, name), f"{where}.{name}", seed)
              for name in spec.metadata["inline"]]
-    default = spec.default if spec.default is not dataclasses.MISSING else spec.default_factory()
+    default = _field_default(spec)
     for f in dataclasses.fields(held):
         if f.name in spec.metadata["inline"] or (seed and f.metadata.get("seed") is False):
             continue

@@ -51,6 +51,28 @@ def test_curve_blocks_need_not_divide_the_episodes():
     assert result["curve"]["episodes"] == [0, 10, 20, 25]
 
 
+def test_a_call_budget_stops_training_within_a_few_episodes_of_it():
+    """call_budget ends training once the simulator calls reach it (before n_episodes); the
+    curve's last point is where it stopped, its agent steps equal the calls (Q-learning
+    simulates every step), and the same run without a budget goes on to n_episodes."""
+    config = ex.DeployRun.of(n_episodes=400, test_every=50, n_curve_tests=2, n_validation=2)
+    budgeted = ex.train_and_test(config.replace(call_budget=300), np.random.default_rng(3))
+    assert 300 <= budgeted["env_steps"] <= 300 + 3 * config.task.step_limit
+    assert budgeted["episodes"] < 400
+    curve = budgeted["curve"]
+    assert curve["episodes"][-1] == budgeted["episodes"]
+    assert curve["env_steps"][-1] == budgeted["env_steps"]
+    assert curve["agent_steps"] == curve["env_steps"]
+    assert ex.train_and_test(config, np.random.default_rng(3))["episodes"] == 400
+
+
+def test_trq_curve_counts_agent_steps_beyond_its_simulator_calls(trq_run):
+    curve = trq_run["curve"]
+    assert curve["agent_steps"][-1] == trq_run["agent_steps"]
+    assert np.all(np.asarray(curve["agent_steps"]) >= np.asarray(curve["env_steps"]))
+    assert curve["agent_steps"][-1] > curve["env_steps"][-1]
+
+
 def test_validation_does_not_follow_training():
     """The validation stream is its own SeedSequence child: training longer, or not at all,
     leaves the validation initial states unchanged (the same job seed)."""

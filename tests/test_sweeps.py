@@ -407,3 +407,19 @@ def test_a_run_holding_the_agents_settings_keeps_the_flat_text_of_its_seed():
     with pytest.raises(ValueError, match="agent must be an AgentSettings"):
         LearningRun(task=TaskConfig(), agent={"alpha": 1.0})
     assert isinstance(run.agent, AgentSettings)
+
+
+def test_an_option_left_at_its_default_leaves_the_texts_unchanged():
+    """A field declared {"omit_default": True} (call_budget) is absent from the seed and cache
+    texts at its default, so the runs recorded before it existed keep their seeds and keys;
+    set, it enters both."""
+    from hosekit.deploy import TaskConfig
+    from hosekit.experiment import LearningRun
+
+    run = LearningRun(task=TaskConfig())
+    assert "call_budget" not in canonical(run) and "call_budget" not in canonical(run, seed=True)
+    budgeted = run.replace(call_budget=500)
+    assert canonical(budgeted) == canonical(run)[:-1] + ",call_budget=500)"
+    assert job_seed(0, budgeted).spawn_key != job_seed(0, run).spawn_key
+    with pytest.raises(ValueError, match="call_budget"):
+        run.replace(call_budget=-1)

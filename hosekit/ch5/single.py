@@ -51,6 +51,7 @@ from hosekit.experiment.protocol import (  # noqa: F401 (re-exported for the not
     notebook_base,
     summarise,
     tag_rows,
+    train_within,
 )
 from hosekit.stats import mean_ci, rate_ci, wilson_interval  # noqa: F401 (used by notebooks)
 
@@ -194,7 +195,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     curve_rng = np.random.default_rng(curve_seed)
 
     curve = {name: [] for name in ("episodes", "success", "failure", "inconclusive",
-                                   "env_steps", "wall_time_s")}
+                                   "env_steps", "agent_steps", "wall_time_s")}
 
     def curve_point():
         if config.n_curve_tests == 0:
@@ -205,14 +206,15 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         for outcome, key in zip(OUTCOMES, ("success", "failure", "inconclusive"), strict=True):
             curve[key].append(counts[outcome] / config.n_curve_tests)
         curve["env_steps"].append(agent.counters.env_steps)
+        curve["agent_steps"].append(agent.counters.agent_steps)
         curve["wall_time_s"].append(agent.counters.wall_time_s)
 
     curve_point()
-    done = 0
-    while done < config.n_episodes:
-        block = min(config.test_every, config.n_episodes - done)
-        agent.train(train_env, block, deterministic=True, progress=False)
-        done += block
+    spent = False
+    while agent.counters.episodes < config.n_episodes and not spent:
+        block = min(config.test_every, config.n_episodes - agent.counters.episodes)
+        spent = train_within(agent, train_env, block, config.call_budget, deterministic=True,
+                             progress=False)
         curve_point()
 
     policy = agent.greedy_policy()

@@ -42,7 +42,12 @@ from hosekit.deploy.base import (
 from hosekit.deploy.settings import REWARD_DISTANCE_READINGS, TEAM_REWARD_CODES_ALL, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
 from hosekit.experiment import protocol
-from hosekit.experiment.protocol import ALGORITHM_LABELS, OUTCOMES, LearningRun  # noqa: F401
+from hosekit.experiment.protocol import (  # noqa: F401
+    ALGORITHM_LABELS,
+    OUTCOMES,
+    LearningRun,
+    train_within,
+)
 from hosekit.geds import HoseParams
 from hosekit.stats import RATE_COLUMNS, mean_ci, rate_ci, summarise, wilson_interval  # noqa: F401
 from hosekit.sweeps import grid
@@ -286,8 +291,8 @@ greedy_episode = protocol.greedy_episode
 def _trained_agent(config: TeamRun, train_env, seed):
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(seed))
-    agent.train(train_env, config.n_episodes, deterministic=True, restore_state=restore_row,
-                progress=False)
+    train_within(agent, train_env, config.n_episodes, config.call_budget, deterministic=True,
+                 restore_state=restore_row, progress=False)
     return agent
 
 

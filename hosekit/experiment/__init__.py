@@ -22,9 +22,10 @@ from hosekit.experiment.protocol import (
     results_frame,
     summarise,
     tag_rows,
+    train_within,
     validation_seeds,
 )
 
 __all__ = ["ALGORITHM_LABELS", "OUTCOMES", "RATES", "LearningRun", "check_common_parameters",
            "greedy_episode", "greedy_outcomes", "notebook_base", "results_frame", "summarise",
-           "tag_rows", "validation_seeds"]
+           "tag_rows", "train_within", "validation_seeds"]

@@ -71,6 +71,10 @@ class LearningRun(ComposedRun):
     (:meth:`settings`). Its α, γ and ε enter the seeds as the run's own fields, in the place
     the run's flat fields of the same names had (:func:`hosekit.sweeps.canonical`), so the
     committed runs keep their random streams."""
+    call_budget: int = field(default=0, metadata={"omit_default": True})
+    """Simulator calls after which training stops before ``n_episodes`` (0: none; our option
+    for comparisons at equal simulator budgets, not the thesis's protocol); see
+    :func:`train_within`."""
 
     def __getattr__(self, name):
         # only called for names the run itself does not have: the agents' settings first
@@ -97,6 +101,7 @@ class LearningRun(ComposedRun):
         validate.choice("algorithm", self.algorithm, sorted(ALGORITHM_LABELS))
         validate.integer("n_episodes", self.n_episodes, 0)
         validate.integer("n_validation", self.n_validation, 1)
+        validate.integer("call_budget", self.call_budget, 0)
         if not isinstance(self.agent, AgentSettings):
             raise ValueError(f"agent must be an AgentSettings, got {type(self.agent).__name__}")
         self.settings()
@@ -128,6 +133,30 @@ class LearningRun(ComposedRun):
         """The agents' settings the run trains with: :attr:`agent`, its step limit the
         task's."""
         return dataclasses.replace(self.agent, max_steps=self.task.step_limit)
+
+
+def train_within(agent, env, n_episodes: int, call_budget: int = 0, **options) -> bool:
+    """Train ``agent`` on ``env`` for ``n_episodes`` more episodes, or until its simulator
+    calls (``agent.counters.env_steps``) reach ``call_budget`` (0: no budget); ``options`` go
+    to ``agent.train``. Returns whether the budget is reached.
+
+    With a budget, the episodes are trained in chunks sized by half the calls still allowed
+    over the calls per episode so far, so training ends within a few episodes of the budget
+    (a TRQ agent whose cache serves its steps may never reach it)."""
+    validate.integer("n_episodes", n_episodes, 0)
+    validate.integer("call_budget", call_budget, 0)
+    target = agent.counters.episodes + n_episodes
+    while agent.counters.episodes < target:
+        remaining = target - agent.counters.episodes
+        if call_budget:
+            counters = agent.counters
+            if counters.env_steps >= call_budget:
+                return True
+            per_episode = counters.env_steps / counters.episodes if counters.episodes else 1.0
+            allowed = (call_budget - counters.env_steps) / max(per_episode, 1.0)
+            remaining = min(remaining, max(1, int(allowed // 2)))
+        agent.train(env, remaining, **options)
+    return bool(call_budget) and agent.counters.env_steps >= call_budget
 
 
 def validation_seeds(seed, n_episodes: int) -> np.ndarray:
