@@ -66,6 +66,20 @@ def test_a_call_budget_stops_training_within_a_few_episodes_of_it():
     assert ex.train_and_test(config, np.random.default_rng(3))["episodes"] == 400
 
 
+def test_train_within_stops_a_fresh_agent_near_its_budget():
+    """One call of train_within with many episodes and a small budget (the team job's use):
+    the first episode measures the calls per episode, so the chunks cannot overshoot."""
+    from hosekit.agents import make_agent
+    from hosekit.experiment import train_within
+
+    config = ex.DeployRun.of(n_episodes=1000)
+    env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
+    agent = make_agent("q_learning", env, config.settings(), rng=np.random.default_rng(0))
+    assert train_within(agent, env, 1000, 150, progress=False)
+    assert 150 <= agent.counters.env_steps <= 150 + 3 * config.task.step_limit
+    assert agent.counters.episodes < 1000
+
+
 def test_trq_curve_counts_agent_steps_beyond_its_simulator_calls(trq_run):
     curve = trq_run["curve"]
     assert curve["agent_steps"][-1] == trq_run["agent_steps"]
