@@ -22,7 +22,9 @@ layers below, a chapter from no other chapter; ``tests/test_layers.py`` reads ev
 - experiment: :mod:`hosekit.experiment` (what the learning chapters share: run settings,
   greedy testing, summaries over seeds, the pricing of runs);
 - chapters: :mod:`hosekit.ch2` ... :mod:`hosekit.ch6`, one package per chapter's notebooks,
-  side by side.
+  side by side;
+- interactive: :mod:`hosekit.interactive` (the notebooks' widgets: the hose playground, the
+  chapter 3 explorer, the policy replay), above the chapters it draws on, as the notebooks are.
 
 :data:`LAYER_EXCEPTIONS` lists the imports that still cross these lines.
 """
@@ -41,6 +43,7 @@ LAYERS = (
     ("infrastructure", ("sweeps", "checkpoint", "report", "plotting", "costs", "warmup", "run")),
     ("experiment", ("experiment",)),
     ("chapters", ("ch2", "ch3", "ch4", "ch5", "ch6")),
+    ("interactive", ("interactive",)),
 )
 """The library's layers, bottom to top, and the top-level modules or packages in each."""
 

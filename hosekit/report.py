@@ -147,6 +147,28 @@ def show_progress(requested: bool = True) -> bool:
     return bool(requested) and interactive
 
 
+WIDGETS_ENV = "HOSEKIT_WIDGETS"
+"""Environment variable that turns a notebook's live widgets on (``1``) or off (``0``)."""
+
+
+def show_widgets() -> bool:
+    """Whether a notebook should show its interactive widgets live (:mod:`hosekit.interactive`)
+    rather than a static frame of them.
+
+    ``$HOSEKIT_WIDGETS`` decides when set (``0`` off, ``1`` on; the runner sets ``0``).
+    Otherwise widgets are live only where a browser renders them: a kernel started by a Jupyter
+    server (JupyterLab, Notebook: ``$JPY_SESSION_NAME``) or VS Code. A kernel started by plain
+    papermill or nbconvert, or a terminal, gets the static frame, so an executed copy holds a
+    PNG and no widget view.
+    """
+    setting = os.environ.get(WIDGETS_ENV, "").strip().lower()
+    if setting in ("0", "false", "no", "off"):
+        return False
+    if setting in ("1", "true", "yes", "on"):
+        return True
+    return "JPY_SESSION_NAME" in os.environ or "VSCODE_PID" in os.environ
+
+
 @contextlib.contextmanager
 def folder_lock(folder):
     """Hold an exclusive lock on the folder ``folder`` for the block (``flock`` on the folder

@@ -26,10 +26,11 @@ Outputs go to the checkout's ``figures/`` and ``data/`` (whose README replicatio
 rewritten), or under ``--out``; a ``smoke`` run is refused there (it would overwrite the
 committed quick and full results): give it ``--out``. Progress bars inside the notebooks are
 off (``HOSEKIT_PROGRESS=0``, and ``show_progress=False`` for a notebook that declares it) unless
-``--show-output`` or ``-p show_progress=True``. The runner's own bar over the notebook runs,
-with an ETA from ``--estimate``'s per-run times (:class:`RunBar`; a few seconds of timed
-samples before the first run), is drawn where :func:`hosekit.report.show_progress` says bars
-are wanted (a terminal, unless ``HOSEKIT_PROGRESS=0``).
+``--show-output`` or ``-p show_progress=True``; the notebooks' widgets show a static frame
+(``HOSEKIT_WIDGETS=0``, :func:`hosekit.report.show_widgets`). The runner's own bar over the
+notebook runs, with an ETA from ``--estimate``'s per-run times (:class:`RunBar`; a few seconds
+of timed samples before the first run), is drawn where :func:`hosekit.report.show_progress`
+says bars are wanted (a terminal, unless ``HOSEKIT_PROGRESS=0``).
 
 Sweeps inside the notebooks run on local processes unless ``--scheduler`` (or the environment
 variable ``HOSEKIT_SCHEDULER``) names a Dask scheduler; see :mod:`hosekit.sweeps`.
@@ -52,7 +53,13 @@ import time
 from pathlib import Path
 
 from hosekit import PROFILES, check_profile
-from hosekit.report import PROGRESS_ENV, check_output_folders, show_progress, update_readme
+from hosekit.report import (
+    PROGRESS_ENV,
+    WIDGETS_ENV,
+    check_output_folders,
+    show_progress,
+    update_readme,
+)
 from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV, checkout_root
 
 CHECKOUT = checkout_root()
@@ -242,7 +249,9 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     the cells' output (a sweep's progress bar, say) to this process's stdout and stderr as they
     run. ``label`` names a variant in the executed copy's file name. Progress bars inside the
     notebook are off (``HOSEKIT_PROGRESS=0``, see :func:`hosekit.report.show_progress`) unless
-    ``show_output`` or ``env`` says otherwise.
+    ``show_output`` or ``env`` says otherwise, and its widgets show a static frame
+    (``HOSEKIT_WIDGETS=0``, see :func:`hosekit.report.show_widgets`) unless ``env`` says
+    otherwise.
     """
     import papermill
 
@@ -251,7 +260,7 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
     out = build_dir / _executed_name(name, label, profile)
-    env = {PROGRESS_ENV: "1" if show_output else "0", **(env or {})}
+    env = {PROGRESS_ENV: "1" if show_output else "0", WIDGETS_ENV: "0", **(env or {})}
     with _environment(env):
         papermill.execute_notebook(str(notebook), str(out), parameters=params,
                                    cwd=str(notebook.parent), kernel_name="python3",

@@ -163,6 +163,26 @@ SENSITIVITY_VALUES = {
 (our choice; the physical reading only)."""
 
 
+def job_streams(rng: np.random.Generator) -> list[np.random.SeedSequence]:
+    """The four streams of a :func:`train_and_test` job drawn from its generator: training,
+    learning-curve tests, validation and TRQ's determinism sample."""
+    return np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(4)
+
+
+def train_blocks(config: DeployRun, agent, train_env, after_block=None) -> None:
+    """Train ``agent`` on ``train_env`` for ``config.n_episodes`` episodes in blocks of
+    ``config.test_every`` (stopping at ``config.call_budget`` simulator calls, if set:
+    :func:`hosekit.experiment.train_within`), calling ``after_block()`` after each block (a
+    learning-curve point)."""
+    spent = False
+    while agent.counters.episodes < config.n_episodes and not spent:
+        block = min(config.test_every, config.n_episodes - agent.counters.episodes)
+        spent = train_within(agent, train_env, block, config.call_budget, deterministic=True,
+                             progress=False)
+        if after_block is not None:
+            after_block()
+
+
 def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     """Train one agent by the protocol of §5.3/§5.6 and test it; the job of a sweep.
 
@@ -185,8 +205,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
     if not isinstance(config, DeployRun):
         raise ValueError(f"config must be a DeployRun, got {type(config).__name__}")
     tic = time.perf_counter()
-    root = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4))
-    train_seed, curve_seed, validation_seed, mismatch_seed = root.spawn(4)
+    train_seed, curve_seed, validation_seed, mismatch_seed = job_streams(rng)
     task = config.task
     train_env = HoseDeployEnv(task, hose_params=config.hose, state_pool=True)
     test_env = HoseDeployEnv(task, hose_params=config.hose, state_pool=False)
@@ -210,12 +229,7 @@ def train_and_test(config: DeployRun, rng: np.random.Generator) -> dict:
         curve["wall_time_s"].append(agent.counters.wall_time_s)
 
     curve_point()
-    spent = False
-    while agent.counters.episodes < config.n_episodes and not spent:
-        block = min(config.test_every, config.n_episodes - agent.counters.episodes)
-        spent = train_within(agent, train_env, block, config.call_budget, deterministic=True,
-                             progress=False)
-        curve_point()
+    train_blocks(config, agent, train_env, curve_point)
 
     policy = agent.greedy_policy()
     known = np.zeros(task.n_states, dtype=bool)

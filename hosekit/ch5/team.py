@@ -288,7 +288,16 @@ def greedy_outcomes(env, policy: np.ndarray, n_episodes: int, seed) -> dict:
 greedy_episode = protocol.greedy_episode
 
 
-def _trained_agent(config: TeamRun, train_env, seed):
+def job_streams(rng: np.random.Generator) -> list[np.random.SeedSequence]:
+    """The two streams of a :func:`train_and_test` job (and of :func:`example_episode`) drawn
+    from its generator: training, then validation (or the example's test configurations)."""
+    return np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(2)
+
+
+def trained_agent(config: TeamRun, train_env, seed):
+    """A fresh agent of ``config`` trained on ``train_env`` (:func:`learning_envs`) from the
+    training stream ``seed`` for ``config.n_episodes`` episodes (or its ``call_budget``),
+    strain-refused moves restoring the state row (:func:`hosekit.deploy.team.restore_row`)."""
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(seed))
     train_within(agent, train_env, config.n_episodes, config.call_budget, deterministic=True,
@@ -314,10 +323,9 @@ def train_and_test(config: TeamRun, rng: np.random.Generator) -> dict:
     if not isinstance(config, TeamRun):
         raise ValueError(f"config must be a TeamRun, got {type(config).__name__}")
     tic = time.perf_counter()
-    train_seed, validation_seed = np.random.SeedSequence(
-        rng.integers(0, 2**63 - 1, size=4)).spawn(2)
+    train_seed, validation_seed = job_streams(rng)
     train_env, test_env = learning_envs(config)
-    agent = _trained_agent(config, train_env, train_seed)
+    agent = trained_agent(config, train_env, train_seed)
     states_visited = len(train_env.index)
     counts = greedy_outcomes(test_env, agent.greedy_policy(), config.n_validation,
                              validation_seed)
@@ -393,9 +401,9 @@ def example_episode(config: TeamRun, rng: np.random.Generator, n_search: int = 5
     drawing: the first of ``n_search`` fresh test configurations that reaches the goal, else
     the one in which the robots move most. Returns :func:`greedy_episode`'s record plus
     ``searched`` (episodes tried)."""
-    train_seed, test_seed = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(2)
+    train_seed, test_seed = job_streams(rng)
     train_env, test_env = learning_envs(config)
-    policy = _trained_agent(config, train_env, train_seed).greedy_policy()
+    policy = trained_agent(config, train_env, train_seed).greedy_policy()
     best = None
     seeds = np.random.default_rng(test_seed).integers(0, 2**63 - 1, size=n_search)
     for k, seed in enumerate(seeds):

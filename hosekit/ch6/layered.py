@@ -167,7 +167,7 @@ def _environments(config: TransferRun):
     """``(make(task, state_pool), restore_state, index)``: the environment builder of a run,
     the ``restore_state=`` its agents train with and the shared :class:`StateIndex` (None
     for the single-robot task). The team's are those of :func:`hosekit.ch5.team.learning_envs`
-    and :func:`hosekit.ch5.team._trained_agent`, with one index for both models."""
+    and :func:`hosekit.ch5.team.trained_agent`, with one index for both models."""
     if isinstance(config, TeamTransferRun):
         index = StateIndex(config.state_capacity)
 

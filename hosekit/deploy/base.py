@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 from numba import njit
 
-from hosekit import bspline, linalg
+from hosekit import bspline, linalg, validate
 from hosekit.chain import ChainHose
 from hosekit.deploy.initial import (
     _arc_length_samples,
@@ -390,10 +390,32 @@ class HoseTaskEnv(gym.Env):
 
     def _move(self, robot: int, action: int, targets: np.ndarray):
         """Execute one action (§5.3, §5.8): ``(outcome, reason, polyline or None)``."""
-        cfg = self.config
-        half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
             return "failure", f"{self._label(robot)[0]} runs into the hose", None
+        return self._send(robot, targets)
+
+    def try_move(self, targets, robot: int = 0) -> tuple[str, str]:
+        """Send the robots to ``targets`` (``(n_robots, 2)``, m; any positions, not only a
+        cell away) in one move of ``config.move_duration``, judged by the rules of
+        :meth:`step` after its V-flag check (§5.3, §5.8): ``(outcome, reason)``.
+
+        ``robot`` names the robot that moves (the workspace check and the failure reasons
+        are its). A refused move leaves the robots where they were (``self.robots``
+        unchanged); an executed one leaves them at ``targets``. The step counter, the turn and
+        the state are not touched: call :meth:`observe` to recompute the state."""
+        targets = np.array(targets, dtype=float)
+        if targets.shape != (self.n_robots, 2) or not np.all(np.isfinite(targets)):
+            raise ValueError(f"targets must be finite, of shape ({self.n_robots}, 2), got "
+                             f"shape {targets.shape}")
+        robot = validate.integer("robot", robot, 0, self.n_robots - 1)
+        outcome, reason, _ = self._send(robot, targets)
+        return outcome, reason
+
+    def _send(self, robot: int, targets: np.ndarray):
+        """The physics and terminal checks of one move (everything of :meth:`_move` after the
+        V-flag check): ``(outcome, reason, polyline or None)``."""
+        cfg = self.config
+        half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
         if any_beyond(targets[robot], half):
             return "failure", f"{self._label(robot)[1]} leaves the workspace", None
         try:
