@@ -58,13 +58,58 @@ def test_without_the_extra_the_job_says_how_to_install_it():
 
 def _summary(network, tabular):
     rows = []
-    for algorithm, observation, (mean, low, high), steps in (
-            ("ppo", "hose", network, 20_000), ("ppo", "onehot", (0.5, 0.45, 0.55), 20_000),
-            ("trq", "tabular", tabular, 2_800)):
+    for algorithm, observation, (mean, low, high), calls, steps in (
+            ("ppo", "hose", network, 20_000, 20_000),
+            ("ppo", "onehot", (0.5, 0.45, 0.55), 20_000, 20_000),
+            ("trq", "tabular", tabular, 2_800, 70_000)):
         rows.append({"n_robots": 1, "reading": "thesis", "algorithm": algorithm,
                      "observation": observation, "n_seeds": 3, "success": mean,
-                     "success_low": low, "success_high": high, "env_steps": steps})
+                     "success_low": low, "success_high": high, "env_steps": calls,
+                     "agent_steps": steps, "episodes": steps // 4})
     return pd.DataFrame(rows)
+
+
+def _curve(algorithm, observation, replicate, calls, steps, success):
+    return pd.DataFrame({"n_robots": 1, "reading": "thesis", "algorithm": algorithm,
+                         "observation": observation, "replicate": replicate,
+                         "env_steps": calls, "agent_steps": steps, "success": success})
+
+
+def test_the_comparison_reads_each_curve_at_the_others_budget():
+    """At equal calls the network's curve is read at the tabular agent's calls; at equal steps
+    the tabular agent's curve at the network's steps; both averaged over seeds."""
+    curves = pd.concat([
+        _curve("ppo", "hose", 0, [0, 10_000, 20_000], [0, 10_000, 20_000], [0.0, 0.4, 0.9]),
+        _curve("ppo", "hose", 1, [0, 10_000, 20_000], [0, 10_000, 20_000], [0.0, 0.2, 0.9]),
+        # TRQ: its calls lag its steps; two seeds with points at different places
+        _curve("trq", "tabular", 0, [0, 2_000, 2_800], [0, 10_000, 70_000], [0.0, 0.5, 0.8]),
+        _curve("trq", "tabular", 1, [0, 1_000, 2_800], [0, 40_000, 70_000], [0.0, 0.6, 0.8]),
+    ])
+    text = deep.comparison_text(_summary((0.9, 0.88, 0.92), (0.77, 0.74, 0.80)), {}, curves)
+    # network at 2,800 calls: seeds read 0.112 and 0.056
+    assert "at the tabular agent's 2,800 calls its learning curve reads 8.4 %" in text
+    # TRQ at 20,000 steps: seed 0 reads 0.5 + 0.3 * 10/60 = 0.55, seed 1 0.6 * 20/40 = 0.3
+    assert "at its 20,000 environment steps the tabular agent's curve reads 42.5 %" in text
+    assert "(70,000 environment steps, 17,500 episodes)" in text
+
+
+def test_a_curve_is_not_read_beyond_the_range_its_seeds_cover():
+    curves = _curve("trq", "tabular", 0, [0, 100], [0, 1_000], [0.0, 1.0])
+    assert np.isnan(deep._curve_at(curves, 2_000, "agent_steps"))
+    assert deep._curve_at(curves, 500, "agent_steps") == pytest.approx(0.5)
+    single = _curve("trq", "tabular", 0, [100], [1_000], [0.3])
+    assert np.isnan(deep._curve_at(single, 100))
+
+
+def test_the_tabular_agents_may_call_the_simulator_as_often_as_the_networks_step():
+    size = deep.DEEP_SIZES["quick"]
+    runs = deep.tabular_runs(size)
+    assert {(robots, reading, fields["algorithm"]) for robots, reading, fields in runs} == {
+        (1, "thesis", "q_learning"), (1, "thesis", "trq"), (1, "physical", "q_learning"),
+        (1, "physical", "trq"), (2, "thesis", "q_learning"), (2, "thesis", "trq")}
+    for robots, _, fields in runs:
+        budget = size.total_steps if robots == 1 else size.team_total_steps
+        assert fields["call_budget"] == budget and fields["n_validation"] == 1000
 
 
 def test_the_comparison_text_says_what_the_intervals_say():

@@ -80,6 +80,29 @@ def test_train_within_stops_a_fresh_agent_near_its_budget():
     assert agent.counters.episodes < 1000
 
 
+class _ScriptedAgent:
+    """An agent whose episodes cost the simulator calls of a script (a short first episode,
+    then long ones: the case that misleads an estimate from the first episode)."""
+
+    def __init__(self, calls):
+        from types import SimpleNamespace
+
+        self.calls, self.counters = calls, SimpleNamespace(episodes=0, env_steps=0)
+
+    def train(self, env, n_episodes, **_):
+        for _ in range(n_episodes):
+            self.counters.env_steps += self.calls(self.counters.episodes)
+            self.counters.episodes += 1
+
+
+def test_a_misleading_first_episode_does_not_overshoot_the_budget():
+    from hosekit.experiment import train_within
+
+    agent = _ScriptedAgent(lambda episode: 1 if episode == 0 else 10)
+    assert train_within(agent, None, 10_000, 2_000)
+    assert 2_000 <= agent.counters.env_steps <= 2_000 + 3 * 10
+
+
 def test_trq_curve_counts_agent_steps_beyond_its_simulator_calls(trq_run):
     curve = trq_run["curve"]
     assert curve["agent_steps"][-1] == trq_run["agent_steps"]

@@ -22,6 +22,7 @@ once; γ is the thesis's 0.9.
 from __future__ import annotations
 
 import importlib.util
+import math
 import time
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -155,9 +156,10 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     install the extra if it is missing.
 
     Returns ``success``, ``failure``, ``inconclusive`` (validation rates), ``n_validation``,
-    ``env_steps`` (training steps, all simulator calls), ``train_time_s``, ``job_time_s`` and
-    ``curve`` (lists ``env_steps``, ``success``, ``failure``, ``inconclusive`` after each block
-    of ``test_every`` steps, starting at 0)."""
+    ``env_steps`` (training steps, all simulator calls), ``agent_steps`` (the same count: the
+    environment steps), ``episodes`` (training episodes ended), ``train_time_s``,
+    ``job_time_s`` and ``curve`` (lists ``env_steps``, ``agent_steps``, ``success``,
+    ``failure``, ``inconclusive`` after each block of ``test_every`` steps, starting at 0)."""
     if not deep_available():
         raise ImportError(INSTALL)
     import torch
@@ -178,7 +180,8 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     def act(observation):
         return int(model.predict(observation, deterministic=True)[0])
 
-    curve = {name: [] for name in ("env_steps", "success", "failure", "inconclusive")}
+    curve = {name: [] for name in ("env_steps", "agent_steps", "success", "failure",
+                                   "inconclusive")}
 
     def curve_point():
         if config.n_curve_tests == 0:
@@ -186,6 +189,7 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
         counts = greedy_outcomes(test_env, act, config.n_curve_tests,
                                  curve_rng.integers(0, 2**63 - 1))
         curve["env_steps"].append(int(model.num_timesteps))
+        curve["agent_steps"].append(int(model.num_timesteps))
         for outcome, key in zip(OUTCOMES, ("success", "failure", "inconclusive"), strict=True):
             curve[key].append(counts[outcome] / config.n_curve_tests)
 
@@ -194,9 +198,10 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
 
         def __init__(self):
             super().__init__()
-            self.next_point, self.test_time = config.test_every, 0.0
+            self.next_point, self.test_time, self.episodes = config.test_every, 0.0, 0
 
         def _on_step(self) -> bool:
+            self.episodes += int(np.sum(self.locals["dones"]))
             if self.num_timesteps >= self.next_point:
                 start = time.perf_counter()
                 curve_point()
@@ -215,7 +220,8 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     n = config.n_validation
     return {"success": counts["goal"] / n, "failure": counts["failure"] / n,
             "inconclusive": counts["inconclusive"] / n, "n_validation": n,
-            "env_steps": int(model.num_timesteps), "train_time_s": train_time,
+            "env_steps": int(model.num_timesteps), "agent_steps": int(model.num_timesteps),
+            "episodes": tests.episodes, "train_time_s": train_time,
             "job_time_s": time.perf_counter() - tic, "curve": curve,
             "failure_reasons": {reason: k / n for reason, k in sorted(counts["reasons"].items())}}
 
@@ -229,9 +235,10 @@ class DeepSize:
     cores)."""
 
     total_steps: int
-    """Training budget of a single-robot run, environment steps."""
+    """Training budget of a single-robot network, environment steps (= simulator calls); the
+    tabular agents' budget of simulator calls on the same task."""
     test_every: int
-    """Environment steps between learning-curve points (single robot)."""
+    """Environment steps between a network's learning-curve points (single robot)."""
     n_curve_tests: int
     """Greedy test episodes per learning-curve point."""
     n_validation: int
@@ -239,26 +246,33 @@ class DeepSize:
     n_seeds: int
     """Independent runs per configuration."""
     team_total_steps: int
-    """Training budget of a two-robot run, environment steps."""
+    """Training budget of a two-robot network, environment steps; the tabular agents' budget
+    of simulator calls on the team task."""
     team_test_every: int
     """Environment steps between learning-curve points (two robots)."""
     q_episodes: int
-    """Training episodes of the tabular Q-learning baseline (single robot: about
-    ``total_steps`` simulator calls at 4.6 steps per episode)."""
+    """Most training episodes of tabular Q-learning (single robot); it stops earlier, at the
+    budget of simulator calls (about 4 a episode)."""
+    q_test_every: int
+    """Training episodes between Q-learning's learning-curve points (single robot)."""
     trq_episodes: int
-    """Training episodes of the TRQ-learning baseline (single robot; its simulator calls stay
-    far below the budget: the cache serves the rest)."""
+    """Most training episodes of TRQ-learning (single robot): its cache serves most steps, so
+    it stops here, far below the budget of calls."""
+    trq_test_every: int
+    """Training episodes between TRQ-learning's learning-curve points (single robot)."""
     team_q_episodes: int
-    """Training episodes of the tabular Q-learning baseline (two robots)."""
+    """Most training episodes of tabular Q-learning (two robots; stops at the budget of calls)."""
     team_trq_episodes: int
-    """Training episodes of the TRQ-learning baseline (two robots)."""
+    """Most training episodes of TRQ-learning (two robots; stops at the budget of calls if it
+    reaches it first)."""
 
 
 DEEP_SIZES = {
-    "smoke": DeepSize(600, 300, 5, 20, 1, 300, 300, 60, 60, 20, 20),
-    "quick": DeepSize(20_000, 2_000, 100, 1000, 3, 20_000, 4_000, 4_000, 20_000, 1_000, 2_000),
-    "full": DeepSize(200_000, 10_000, 100, 1000, 5, 200_000, 20_000, 40_000, 200_000, 10_000,
-                     20_000),
+    "smoke": DeepSize(600, 300, 5, 20, 1, 300, 300, 200, 50, 200, 50, 50, 50),
+    "quick": DeepSize(20_000, 2_000, 100, 1000, 3, 20_000, 4_000,
+                      20_000, 250, 160_000, 2_000, 10_000, 20_000),
+    "full": DeepSize(200_000, 10_000, 100, 1000, 5, 200_000, 20_000,
+                     200_000, 2_500, 1_600_000, 20_000, 100_000, 200_000),
 }
 """Run sizes per profile."""
 
@@ -288,6 +302,27 @@ def deep_configs(size: DeepSize, readings=("thesis", "physical")) -> list[DeepRu
     return runs
 
 
+def tabular_runs(size: DeepSize, readings=("thesis", "physical")) -> list[tuple]:
+    """The tabular agents run beside the networks, as ``(n_robots, reading, fields)``: the
+    fields of chapter 5's run on :data:`SINGLE_TASK` (one robot, with a learning curve) or
+    :data:`TEAM_TASK` (two robots, validation only) under that reading. Each may call the
+    simulator as often as the networks step (``call_budget``), up to its most episodes."""
+    runs = []
+    for reading in readings:
+        for algorithm, episodes, every in (("q_learning", size.q_episodes, size.q_test_every),
+                                           ("trq", size.trq_episodes, size.trq_test_every)):
+            runs.append((1, reading, {
+                "algorithm": algorithm, "n_episodes": episodes, "test_every": every,
+                "call_budget": size.total_steps, "n_curve_tests": size.n_curve_tests,
+                "n_validation": size.n_validation}))
+    for algorithm, episodes in (("q_learning", size.team_q_episodes),
+                                ("trq", size.team_trq_episodes)):
+        runs.append((2, "thesis", {"algorithm": algorithm, "n_episodes": episodes,
+                                   "call_budget": size.team_total_steps,
+                                   "n_validation": size.n_validation}))
+    return runs
+
+
 def _labels(config) -> dict:
     return {"n_robots": config.task.n_robots, "reading": config.task.reading,
             "algorithm": config.algorithm,
@@ -301,15 +336,17 @@ def results_frame(sweep) -> pd.DataFrame:
     for job, result in sweep.done():
         rows.append({**_labels(job.config), "replicate": job.replicate,
                      **{k: result[k] for k in ("success", "failure", "inconclusive",
-                                               "n_validation", "env_steps", "train_time_s")}})
+                                               "n_validation", "episodes", "env_steps",
+                                               "agent_steps", "train_time_s")}})
     return pd.DataFrame(rows)
 
 
 def curves_frame(sweep) -> pd.DataFrame:
     """The learning curves of a sweep of :func:`deep_job` or of chapter 5's jobs (their
-    ``curve`` against ``env_steps``, simulator calls), one row per job and point."""
+    ``curve`` against ``env_steps``, simulator calls, and ``agent_steps``, environment steps),
+    one row per job and point."""
     frames = []
-    keys = ("env_steps", "success", "failure", "inconclusive")
+    keys = ("env_steps", "agent_steps", "success", "failure", "inconclusive")
     for job, result in sweep.done():
         # a run without a curve (chapter 5's team runs) is its final point
         points = result["curve"] if "curve" in result else {k: [result[k]] for k in keys}
@@ -322,8 +359,8 @@ def summary_table(frame: pd.DataFrame) -> pd.DataFrame:
     """Validation rates and training cost per task, algorithm and observation: mean and 95 %
     interval over seeds (:func:`hosekit.stats.summarise`)."""
     return summarise(frame, ["n_robots", "reading", "algorithm", "observation"],
-                     columns=("success", "failure", "inconclusive", "env_steps",
-                              "train_time_s"))
+                     columns=("success", "failure", "inconclusive", "episodes", "env_steps",
+                              "agent_steps", "train_time_s"))
 
 
 def references(data_dir) -> dict:
@@ -386,24 +423,30 @@ def _interval(row) -> str:
     return f"{100 * row.success:.1f} % [{100 * row.success_low:.1f}, {100 * row.success_high:.1f}]"
 
 
-def _mean_curve(part: pd.DataFrame) -> pd.DataFrame:
-    """One configuration's curve averaged over seeds point by point: the k-th point of every
-    seed (a tabular agent's points fall at different simulator calls in each seed: its calls
-    are averaged too)."""
-    point = part.groupby("replicate").cumcount()
-    return part.groupby(point)[["env_steps", "success"]].mean()
+def _mean_curve(part: pd.DataFrame, x: str = "env_steps") -> pd.DataFrame:
+    """One configuration's greedy test success against ``x`` averaged over seeds: each seed's
+    curve interpolated linearly at every seed's points, over the range all seeds cover (a
+    tabular agent's points fall at different calls in each seed)."""
+    seeds = [group.sort_values(x) for _, group in part.groupby("replicate")]
+    end = min(group[x].max() for group in seeds)
+    grid = np.unique(np.concatenate([group[x].to_numpy(float) for group in seeds]))
+    grid = grid[grid <= end]
+    success = np.mean([np.interp(grid, group[x], group["success"]) for group in seeds], axis=0)
+    return pd.DataFrame({x: grid, "success": success})
 
 
-def _at_calls(curves: pd.DataFrame, calls: float, **where) -> float:
-    """A configuration's mean greedy test success (over seeds, point by point) interpolated at
-    ``calls`` simulator calls; NaN without a curve."""
+def _curve_at(curves: pd.DataFrame, value: float, x: str = "env_steps", **where) -> float:
+    """A configuration's mean greedy test success (:func:`_mean_curve`) at ``x`` = ``value``;
+    NaN without a curve of two points or more or outside the range its seeds cover."""
     part = curves
-    for key, value in where.items():
-        part = part[part[key] == value]
+    for key, wanted in where.items():
+        part = part[part[key] == wanted]
     if part.empty:
         return float("nan")
-    mean = _mean_curve(part)
-    return float(np.interp(calls, mean["env_steps"], mean["success"]))
+    mean = _mean_curve(part, x)
+    if len(mean) < 2 or not mean[x].iloc[0] <= value <= mean[x].iloc[-1]:
+        return float("nan")
+    return float(np.interp(value, mean[x], mean["success"]))
 
 
 def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
@@ -413,8 +456,9 @@ def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
     observation and the best on X one-hot, each against the best tabular agent (with the
     simulator calls each spent), whether the intervals over seeds separate them, the
     network's learning curve at the tabular agent's own number of calls (the comparison at
-    equal simulator calls), and how far the best network that sees the hose is from the
-    planner's ceiling."""
+    equal simulator calls) and the tabular agent's curve at the network's number of
+    environment steps (the comparison at equal steps), and how far the best network that sees
+    the hose is from the planner's ceiling."""
     lines = []
     refs = refs or {}
     for (n_robots, reading), part in summary.groupby(["n_robots", "reading"], sort=True):
@@ -424,7 +468,9 @@ def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
         rival = tabular.sort_values("success", ascending=False).iloc[0]
         task = f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading"
         text = (f"- **{task}.** Best tabular agent: {LABELS[rival.algorithm]}, "
-                f"{_interval(rival)} after {rival.env_steps:,.0f} simulator calls.")
+                f"{_interval(rival)} after {rival.env_steps:,.0f} simulator calls "
+                f"({rival.agent_steps:,.0f} environment steps, {rival.episodes:,.0f} "
+                "episodes).")
         for observation in OBSERVATIONS:
             networks = part[part.observation == observation]
             if networks.empty:
@@ -440,11 +486,17 @@ def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
                      f"{_interval(best)} after {best.env_steps:,.0f} calls, {verdict}, "
                      f"{100 * (best.success - rival.success):+.1f} points")
             if curves is not None and not curves.empty:
-                equal = _at_calls(curves, rival.env_steps, n_robots=n_robots, reading=reading,
+                equal = _curve_at(curves, rival.env_steps, n_robots=n_robots, reading=reading,
                                   algorithm=best.algorithm, observation=observation)
                 if np.isfinite(equal):
                     text += (f"; at the tabular agent's {rival.env_steps:,.0f} calls its "
                              f"learning curve reads {100 * equal:.1f} %")
+                steps = _curve_at(curves, best.agent_steps, "agent_steps", n_robots=n_robots,
+                                  reading=reading, algorithm=rival.algorithm,
+                                  observation="tabular")
+                if np.isfinite(steps):
+                    text += (f"; at its {best.agent_steps:,.0f} environment steps the tabular "
+                             f"agent's curve reads {100 * steps:.1f} %")
             text += "."
             ceiling = refs.get((n_robots, reading), {}).get("planner's ceiling")
             if observation == "hose" and ceiling is not None:
@@ -454,11 +506,19 @@ def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
     return "\n".join(lines) if lines else "_No comparison: the runs are missing._"
 
 
-def curves_figure(curves: pd.DataFrame, references: dict | None = None):
-    """Greedy test success against simulator calls (environment steps), one panel per task:
-    the mean over seeds of each algorithm and observation (point by point), the tabular
-    agents' curves beside them, and ``references`` (``{(n_robots, reading): {label:
-    success}}``, e.g. the planner's ceiling) as horizontal lines."""
+CURVE_AXES = {"env_steps": "simulator calls", "agent_steps": "environment steps"}
+"""The x axes of the learning curves: simulator calls (TRQ's cache-served steps are not
+calls) or environment steps (every step an agent takes)."""
+
+
+def curves_figure(curves: pd.DataFrame, references: dict | None = None,
+                  x: str = "env_steps"):
+    """Greedy test success against simulator calls or environment steps (``x``, a key of
+    :data:`CURVE_AXES`), one panel per task: the mean over seeds of each algorithm and
+    observation (:func:`_mean_curve`), the tabular agents' curves beside them, and
+    ``references`` (``{(n_robots, reading): {label: success}}``, e.g. the planner's ceiling)
+    as horizontal lines."""
+    validate.choice("x", x, tuple(CURVE_AXES))
     import matplotlib.pyplot as plt
 
     tasks = list(curves.groupby(["n_robots", "reading"], sort=True).groups)
@@ -468,8 +528,8 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
     for ax, (n_robots, reading) in zip(axes[0], tasks, strict=True):
         part = curves[(curves.n_robots == n_robots) & (curves.reading == reading)]
         for (algorithm, observation), group in part.groupby(["algorithm", "observation"]):
-            mean = _mean_curve(group)
-            ax.plot(mean["env_steps"], 100 * mean["success"], styles[observation],
+            mean = _mean_curve(group, x)
+            ax.plot(mean[x], 100 * mean["success"], styles[observation],
                     marker="o" if len(mean) == 1 else None,
                     label=f"{LABELS[algorithm]}, {LABELS[observation]}")
         for label, value in (references or {}).get((n_robots, reading), {}).items():
@@ -477,8 +537,8 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
             ax.annotate(label, (1.0, 100 * value), xycoords=("axes fraction", "data"),
                         ha="right", va="bottom", fontsize=7, color="0.35")
         ax.set_xscale("symlog", linthresh=100)
-        ax.set_xlim(0, 1.2 * part["env_steps"].max())
-        ax.set_xlabel("simulator calls (symlog: linear below 100)")
+        ax.set_xlim(0, 1.2 * part[x].max())
+        ax.set_xlabel(f"{CURVE_AXES[x]} (symlog: linear below 100)")
         ax.set_title(f"{n_robots} robot{'s' if n_robots > 1 else ''}, {reading} reading",
                      fontsize=10)
     axes[0][0].set_ylabel("greedy test success (%)")
@@ -489,6 +549,10 @@ def curves_figure(curves: pd.DataFrame, references: dict | None = None):
 
 
 # --- what the notebook costs (python -m hosekit.run --estimate) ------------------------------
+
+Q_CALLS_PER_EPISODE = {1: 4.0, 2: 8.0}
+"""Simulator calls of a Q-learning training episode by team size, for the estimate (our model,
+from quick runs: 20,168 calls in 5,000 single-robot episodes, 8,102 in 1,000 team episodes)."""
 
 TEST_EPISODE_STEPS = {1: 5.0, 2: 20.0}
 """Steps of a greedy test episode by team size, for the estimate (our model: the single robot's
@@ -535,38 +599,35 @@ def deep_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list:
                           f"{config.task.n_robots} robot(s), {config.task.reading} reading",
                           ((probe, steps),), seeds, "deep RL", tests=tests, sim_steps=steps,
                           model="greedy test steps charged at a training step's price"))
-    for reading in ("thesis", "physical"):
-        points, tail, note = pricing.single_robot_trq_model(reading, data_dir)
-        task = TaskConfig.for_reading(reading, **SINGLE_TASK)
-        for algorithm, episodes in (("q_learning", size.q_episodes),
-                                    ("trq", size.trq_episodes)):
-            run = LearningRun(task=task, algorithm=algorithm, n_episodes=episodes,
-                              n_validation=size.n_validation)
-            tests = pricing.curve_tests(episodes, max(1, episodes // 10),
-                                        size.n_curve_tests) + size.n_validation
+    for n_robots, reading, fields in tabular_runs(size):
+        fields = dict(fields)
+        budget, every = fields.pop("call_budget"), fields.pop("test_every", 0)
+        fields.pop("n_curve_tests", None)
+        if n_robots == 1:
+            task = TaskConfig.for_reading(reading, **SINGLE_TASK)
+            points, tail, note = pricing.single_robot_trq_model(reading, data_dir)
+        else:
+            task = TeamConfig.for_reading(reading, **TEAM_TASK)
+            points, tail, note = {}, None, "team TRQ: every step a simulator call (an upper bound)"
+        if fields["algorithm"] == "q_learning":  # it stops at the budget of calls
+            fields["n_episodes"] = min(fields["n_episodes"],
+                                       math.ceil(budget / Q_CALLS_PER_EPISODE[n_robots]))
+        run = LearningRun(task=task, **fields)
+        tests = size.n_validation + (pricing.curve_tests(run.n_episodes, every,
+                                                         size.n_curve_tests) if every else 0)
 
-            def calls(config, points=points, tail=tail, note=note):
-                return pricing.trq_calls(config.n_episodes, points.get("X1", []),
-                                         config.task.step_limit, tail), note
-            items.append(pricing.run_work(f"tabular {LABELS[algorithm]}, 1 robot, {reading} "
-                                          "reading", run, seeds, "tabular, 1 robot", calls,
-                                          reading, tests=tests))
-    team_task = TeamConfig.for_reading("thesis", **TEAM_TASK)
-    for algorithm, episodes in (("q_learning", size.team_q_episodes),
-                                ("trq", size.team_trq_episodes)):
-        run = LearningRun(task=team_task, algorithm=algorithm, n_episodes=episodes,
-                          n_validation=size.n_validation)
-
-        def every_step(config):
-            return (config.n_episodes * config.task.step_limit,
-                    "team TRQ: every step charged as a simulator call (an upper bound)")
-        items.append(pricing.run_work(f"tabular {LABELS[algorithm]}, 2 robots, thesis reading",
-                                      run, seeds, "tabular, 2 robots", every_step, "thesis",
-                                      tests=size.n_validation))
+        def calls(config, points=points, tail=tail, note=note, budget=budget):
+            found = pricing.trq_calls(config.n_episodes, points.get("X1", []),
+                                      config.task.step_limit, tail)
+            return min(found, budget), note
+        robots = "1 robot" if n_robots == 1 else "2 robots"
+        items.append(pricing.run_work(f"tabular {LABELS[run.algorithm]}, {robots}, {reading} "
+                                      "reading", run, seeds, f"tabular, {robots}", calls,
+                                      reading, tests=tests))
     return items
 
 __all__ = ["ALGORITHMS", "DEEP_SIZES", "EXTRA", "HYPERPARAMETERS", "INSTALL", "OBSERVATIONS",
-           "DeepRun", "DeepSize", "OneHotState", "comparison_text", "curves_figure",
+           "CURVE_AXES", "DeepRun", "DeepSize", "OneHotState", "comparison_text", "curves_figure",
            "curves_frame", "deep_available", "deep_configs", "deep_job", "deep_plan",
-           "deep_step_sample", "references",
+           "deep_step_sample", "references", "tabular_runs",
            "replication_rows", "results_frame", "summary_table"]

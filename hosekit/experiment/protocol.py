@@ -140,8 +140,9 @@ def train_within(agent, env, n_episodes: int, call_budget: int = 0, **options) -
     calls (``agent.counters.env_steps``) reach ``call_budget`` (0: no budget); ``options`` go
     to ``agent.train``. Returns whether the budget is reached.
 
-    With a budget, a fresh agent trains one episode, then chunks sized by half the calls still
-    allowed over the calls per episode so far, so training ends within a few episodes of the
+    With a budget, the episodes are trained in chunks, each at most as long as all before it
+    (a fresh agent's first chunk is one episode) and at most half the episodes the calls still
+    allowed buy at the calls per episode so far, so training ends within a few episodes of the
     budget (a TRQ agent whose cache serves its steps may never reach it)."""
     validate.integer("n_episodes", n_episodes, 0)
     validate.integer("call_budget", call_budget, 0)
@@ -152,12 +153,11 @@ def train_within(agent, env, n_episodes: int, call_budget: int = 0, **options) -
             counters = agent.counters
             if counters.env_steps >= call_budget:
                 return True
-            if counters.episodes:
-                per_episode = max(counters.env_steps / counters.episodes, 1.0)
-                allowed = (call_budget - counters.env_steps) / per_episode
-                remaining = min(remaining, max(1, int(allowed // 2)))
-            else:  # no calls per episode known yet: one episode measures them
-                remaining = 1
+            # at most as many episodes as so far (the first alone), and half of those the
+            # calls per episode so far leave: an early estimate can be far off
+            per_episode = max(counters.env_steps / max(counters.episodes, 1), 1.0)
+            allowed = (call_budget - counters.env_steps) / per_episode
+            remaining = min(remaining, max(1, counters.episodes), max(1, int(allowed // 2)))
         agent.train(env, remaining, **options)
     return bool(call_budget) and agent.counters.env_steps >= call_budget
 
