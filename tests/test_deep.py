@@ -141,3 +141,32 @@ def test_the_runner_skips_a_notebook_whose_extra_is_missing(tmp_path):
     path = tmp_path / "ch9_x.ipynb"
     nbformat.write(notebook, str(path))
     assert missing_requirements(path) == ["no_such_module_here"]
+
+
+def test_the_long_run_sentence_is_read_from_its_table(tmp_path):
+    assert deep.long_team_text(tmp_path) == ""
+    pd.DataFrame([{"n_robots": 2, "reading": "thesis", "algorithm": "ppo",
+                   "observation": "hose", "n_seeds": 3, "success": 0.2, "success_low": 0.1,
+                   "success_high": 0.3, "env_steps": 200_000}]).to_csv(
+        tmp_path / f"{deep.LONG_TABLE}.csv", index=False)
+    short = pd.DataFrame([{"n_robots": 2, "reading": "thesis", "algorithm": "ppo",
+                           "observation": "hose", "success": 0.05, "success_low": 0.0,
+                           "success_high": 0.08, "env_steps": 20_000}])
+    text = deep.long_team_text(tmp_path, short)
+    assert "PPO on the hose observation for 200,000 steps" in text
+    assert "20.0 % [10.0, 30.0], against 5.0 % [0.0, 8.0] after 20,000 steps" in text
+    assert "+15.0 points for 10 times the budget (the intervals do not overlap)" in text
+
+
+def test_the_long_run_is_the_full_profiles_team_budget():
+    full = deep.DEEP_SIZES["full"]
+    assert deep.LONG_TEAM.total_steps == full.team_total_steps == 10 * deep.DEEP_SIZES[
+        "quick"].team_total_steps
+    assert deep.LONG_TEAM.task.n_robots == 2 and deep.LONG_TEAM.task.reading == "thesis"
+
+
+@pytest.mark.skipif(deep.deep_available(), reason="the extra is installed")
+def test_the_long_run_command_says_how_to_install_the_extra(capsys):
+    with pytest.raises(SystemExit) as stop:
+        deep.main(["--data", "unused"])
+    assert stop.value.code == 2 and "make deep" in capsys.readouterr().err

@@ -626,8 +626,99 @@ def deep_plan(profile: str, n_seeds: int = 0, data_dir=None, **_) -> list:
                                       reading, tests=tests))
     return items
 
-__all__ = ["ALGORITHMS", "DEEP_SIZES", "EXTRA", "HYPERPARAMETERS", "INSTALL", "OBSERVATIONS",
-           "CURVE_AXES", "DeepRun", "DeepSize", "OneHotState", "comparison_text", "curves_figure",
-           "curves_frame", "deep_available", "deep_configs", "deep_job", "deep_plan",
-           "deep_step_sample", "references", "tabular_runs",
-           "replication_rows", "results_frame", "summary_table"]
+# --- the long two-robot run (python -m hosekit.ch6.deep) -------------------------------------
+
+LONG_TEAM = DeepRun(task=TeamConfig.for_reading("thesis", **TEAM_TASK), algorithm="ppo",
+                    observation="hose", total_steps=DEEP_SIZES["full"].team_total_steps,
+                    test_every=DEEP_SIZES["full"].team_test_every, n_curve_tests=100,
+                    n_validation=1000)
+"""The long two-robot run: PPO on the hose observation (the best network on the team task at
+``quick``) for the ``full`` profile's budget, ten times ``quick``'s: whether the budget is
+what keeps the networks from the task."""
+
+LONG_TABLE = "ch6_deep_rl_team_long"
+"""The table of the long run in ``data/`` (its curve: ``<name>_curves``)."""
+
+
+def run_long_team(data_dir, n_seeds: int = 3, root_seed: int = 0, cache_dir=None,
+                  progress: bool = True) -> pd.DataFrame:
+    """Run :data:`LONG_TEAM` ``n_seeds`` times (a sweep: each finished seed is cached, so an
+    interrupted run resumes with the seeds it has), write its summary and curves to
+    ``data_dir`` (:data:`LONG_TABLE`) and its replication row (profile ``full``); return the
+    summary."""
+    from hosekit.report import update_replication, write_table
+    from hosekit.sweeps import jobs, run_sweep
+
+    validate.integer("n_seeds", n_seeds, 1)
+    sweep = run_sweep(jobs(deep_job, [LONG_TEAM], n_replicates=n_seeds), root_seed=root_seed,
+                      cache_dir=cache_dir, progress=progress, raise_on_error=True,
+                      description="long two-robot deep run")
+    summary = summary_table(results_frame(sweep))
+    write_table(summary, LONG_TABLE, data_dir)
+    write_table(curves_frame(sweep), f"{LONG_TABLE}_curves", data_dir)
+    rows = replication_rows(summary, "full")
+    for row in rows:
+        row["quantity"] += f", after {LONG_TEAM.total_steps:,} steps"
+    update_replication(rows, data_dir)
+    return summary
+
+
+def long_team_text(data_dir, summary: pd.DataFrame | None = None) -> str:
+    """The commentary's sentence on the long run, from ``data_dir``'s :data:`LONG_TABLE`
+    (and the notebook's ``summary``, for the same network at its own budget); empty without
+    the table."""
+    from pathlib import Path
+
+    path = Path(data_dir) / f"{LONG_TABLE}.csv"
+    if not path.exists():
+        return ""
+    row = pd.read_csv(path).iloc[0]
+    text = (f"- **2 robots, {LABELS[row.algorithm]} on the {LABELS[row.observation]} for "
+            f"{row.env_steps:,.0f} steps** (`python -m hosekit.ch6.deep`, {row.n_seeds:.0f} "
+            f"seeds): {_interval(row)}")
+    if summary is not None:
+        same = summary[(summary.n_robots == 2) & (summary.algorithm == row.algorithm)
+                       & (summary.observation == row.observation)]
+        if len(same):
+            short = same.iloc[0]
+            overlap = "do not overlap" if (row.success_low > short.success_high
+                                           or row.success_high < short.success_low) else "overlap"
+            text += (f", against {_interval(short)} after {short.env_steps:,.0f} steps: "
+                     f"{100 * (row.success - short.success):+.1f} points for "
+                     f"{row.env_steps / short.env_steps:.0f} times the budget "
+                     f"(the intervals {overlap})")
+    return text + "."
+
+
+def main(argv=None) -> int:
+    """``python -m hosekit.ch6.deep [--seeds N] [--data DIR]``: the long two-robot run."""
+    import argparse
+
+    from hosekit.sweeps import checkout_root
+
+    parser = argparse.ArgumentParser(prog="python -m hosekit.ch6.deep",
+                                     description=main.__doc__)
+    parser.add_argument("--seeds", type=int, default=3, help="independent runs (default 3)")
+    parser.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    root = checkout_root()
+    parser.add_argument("--data", default=str(root / "data") if root else "data",
+                        help="folder of the tables (default: the checkout's data/)")
+    parser.add_argument("--cache", default=None, help="sweep result cache (default build/cache)")
+    args = parser.parse_args(argv)
+    if not deep_available():
+        parser.exit(2, INSTALL + "\n")
+    summary = run_long_team(args.data, args.seeds, args.seed, args.cache)
+    print(long_team_text(args.data) or summary.to_string())
+    return 0
+
+
+__all__ = ["ALGORITHMS", "CURVE_AXES", "DEEP_SIZES", "EXTRA", "HYPERPARAMETERS", "INSTALL",
+           "LONG_TABLE", "LONG_TEAM", "OBSERVATIONS", "DeepRun", "DeepSize", "OneHotState",
+           "comparison_text", "curves_figure", "curves_frame", "deep_available", "deep_configs",
+           "deep_job", "deep_plan", "deep_step_sample", "long_team_text", "main", "references",
+           "replication_rows", "results_frame", "run_long_team", "summary_table",
+           "tabular_runs"]
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
