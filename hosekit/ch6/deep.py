@@ -252,7 +252,7 @@ class DeepSize:
     """Environment steps between learning-curve points (two robots)."""
     q_episodes: int
     """Most training episodes of tabular Q-learning (single robot); it stops earlier, at the
-    budget of simulator calls (about 4 a episode)."""
+    budget of simulator calls (about 4 per episode)."""
     q_test_every: int
     """Training episodes between Q-learning's learning-curve points (single robot)."""
     trq_episodes: int
