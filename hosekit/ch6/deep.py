@@ -423,6 +423,13 @@ def _interval(row) -> str:
     return f"{100 * row.success:.1f} % [{100 * row.success_low:.1f}, {100 * row.success_high:.1f}]"
 
 
+def _separation(row, other) -> int:
+    """+1 if ``row``'s success interval lies above ``other``'s, -1 below, 0 if they overlap."""
+    if row.success_low > other.success_high:
+        return 1
+    return -1 if row.success_high < other.success_low else 0
+
+
 def _mean_curve(part: pd.DataFrame, x: str = "env_steps") -> pd.DataFrame:
     """One configuration's greedy test success against ``x`` averaged over seeds: each seed's
     curve interpolated linearly at every seed's points, over the range all seeds cover (a
@@ -476,12 +483,10 @@ def comparison_text(summary: pd.DataFrame, refs: dict | None = None,
             if networks.empty:
                 continue
             best = networks.sort_values("success", ascending=False).iloc[0]
-            if best.success_low > rival.success_high:
-                verdict = "above it (the intervals do not overlap)"
-            elif best.success_high < rival.success_low:
-                verdict = "below it (the intervals do not overlap)"
-            else:
-                verdict = "not separated from it (the intervals overlap)"
+            verdict = {1: "above it (the intervals do not overlap)",
+                       -1: "below it (the intervals do not overlap)",
+                       0: "not separated from it (the intervals overlap)"}[
+                           _separation(best, rival)]
             text += (f" On the {LABELS[observation]}: {LABELS[best.algorithm]}, "
                      f"{_interval(best)} after {best.env_steps:,.0f} calls, {verdict}, "
                      f"{100 * (best.success - rival.success):+.1f} points")
@@ -681,8 +686,7 @@ def long_team_text(data_dir, summary: pd.DataFrame | None = None) -> str:
                        & (summary.observation == row.observation)]
         if len(same):
             short = same.iloc[0]
-            overlap = "do not overlap" if (row.success_low > short.success_high
-                                           or row.success_high < short.success_low) else "overlap"
+            overlap = "do not overlap" if _separation(row, short) else "overlap"
             text += (f", against {_interval(short)} after {short.env_steps:,.0f} steps: "
                      f"{100 * (row.success - short.success):+.1f} points for "
                      f"{row.env_steps / short.env_steps:.0f} times the budget "
