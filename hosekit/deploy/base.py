@@ -33,7 +33,7 @@ from hosekit.deploy.initial import (
 from hosekit.deploy.observations import OBSERVATIONS, hose_observation, hose_space, layout
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
-from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
+from hosekit.geds import Hose, HoseParams, SimulationError
 from hosekit.geometry import all_within, any_beyond, self_intersects_kernel
 from hosekit.hose_model import HoseModel
 from hosekit.linalg import matmul_into
@@ -142,10 +142,7 @@ class HoseTaskEnv(gym.Env):
         self.render_mode = render_mode
         self.observation_space = spaces.Discrete(config.n_states)
         self.action_space = spaces.Discrete(len(self.actions))
-        solver = SolverParams(n_control=config.n_control, dt=config.dt,
-                              max_strain=config.max_strain, friction=config.friction,
-                              newton_tol=config.newton_tol, n_quad=config.n_quad,
-                              newton_stop=config.newton_stop)
+        solver = config.solver_params()
         length = self.hose_params.length
         self.robot_knots = np.array(config.robot_knots(length))
         self.hose: HoseModel  # the GEDS hose or the simple chain, one interface

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from hosekit import validate
 from hosekit.geds.params import EARLIER_SOLVER as EARLIER_SOLVER  # re-exported
-from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, TASK_SOLVER, HoseParams
+from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, TASK_SOLVER, HoseParams, SolverParams
 
 STATE_MODELS = {
     "X0": ("Pr", "Pd", "i"),
@@ -273,6 +273,13 @@ class TaskSettings:
         """The GEDS solver fields in words (results tables say which solver made them)."""
         return (f"dt {self.dt:g} s, {self.friction} friction, Newton tol {self.newton_tol:g} m, "
                 f"{self.n_quad} Gauss points, {self.newton_stop} stop")
+
+    def solver_params(self) -> SolverParams:
+        """The GEDS solver of the task's moves: its control points, time step, strain cap,
+        friction law and Newton settings."""
+        return SolverParams(n_control=self.n_control, dt=self.dt, max_strain=self.max_strain,
+                            friction=self.friction, newton_tol=self.newton_tol,
+                            n_quad=self.n_quad, newton_stop=self.newton_stop)
 
     def replace(self, **changes):
         """A copy with some fields changed (validated again)."""

@@ -102,10 +102,7 @@ class HosePlayground(Widget):
     # ------------------------------------------------------------------ state
     def solver(self) -> SolverParams:
         """The GEDS solver of the playground's hose (the task's, thesis strain guard)."""
-        task = TaskConfig()
-        return SolverParams(n_control=self.n_control, dt=task.dt, friction=task.friction,
-                            newton_tol=task.newton_tol, n_quad=task.n_quad,
-                            newton_stop=task.newton_stop, max_strain=THESIS_STRAIN_CAP)
+        return TaskConfig(n_control=self.n_control, max_strain=THESIS_STRAIN_CAP).solver_params()
 
     def _new_hose(self) -> Hose:
         return Hose.straight(self.params, self.solver(), robot_knots=[self.params.length])
