@@ -20,13 +20,14 @@ layers below, a chapter from no other chapter; ``tests/test_layers.py`` reads ev
   kernels once), :mod:`hosekit.run` (the papermill runner behind ``make figures``); they reach
   a chapter only through the function names its notebooks' metadata declares;
 - experiment: :mod:`hosekit.experiment` (what the learning chapters share: run settings,
-  greedy testing, summaries over seeds, the pricing of runs);
+  greedy testing, summaries over seeds, the task's ceilings (the planner, the tabular
+  estimate), the pricing of runs);
 - chapters: :mod:`hosekit.ch2` ... :mod:`hosekit.ch6`, one package per chapter's notebooks,
   side by side;
 - interactive: :mod:`hosekit.interactive` (the notebooks' widgets: the hose playground, the
   chapter 3 explorer, the policy replay), above the chapters it draws on, as the notebooks are.
 
-:data:`LAYER_EXCEPTIONS` lists the imports that still cross these lines.
+:data:`LAYER_EXCEPTIONS` would list an import that crosses these lines; it is empty.
 """
 
 from pathlib import Path as _Path
@@ -47,11 +48,9 @@ LAYERS = (
 )
 """The library's layers, bottom to top, and the top-level modules or packages in each."""
 
-LAYER_EXCEPTIONS = {
-    ("deploy", "sweeps"): "the task's ceiling planner runs its searches as a sweep",
-}
-"""Imports that cross the layers of :data:`LAYERS` (importer, imported), each with its reason:
-the departures still to remove."""
+LAYER_EXCEPTIONS: dict[tuple[str, str], str] = {}
+"""Imports that cross the layers of :data:`LAYERS` (importer, imported), each with its reason;
+none do."""
 
 REPO_ROOT = _Path(__file__).resolve().parent.parent
 """The repository (the default home of ``figures/``, ``data/`` and ``build/``)."""
@@ -105,6 +104,19 @@ def _numba_cache_per_code_version() -> None:
 
 
 _numba_cache_per_code_version()
+
+
+def _announce_compilation() -> None:
+    """Log one line when a call must compile kernels (an empty cache): see
+    :func:`hosekit.warmup.announce_compilation`."""
+    try:
+        from hosekit.warmup import announce_compilation
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return
+    announce_compilation()
+
+
+_announce_compilation()
 
 
 def check_profile(profile):

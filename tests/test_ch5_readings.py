@@ -11,7 +11,7 @@ from hosekit.ch5 import tables
 from hosekit.ch5.single import DeployRun
 from hosekit.ch5.team import TeamRun, length_study
 from hosekit.deploy import TaskConfig, TeamConfig
-from hosekit.deploy.planner import CeilingRun, ceiling_job
+from hosekit.experiment.planner import CeilingRun, ceiling_job
 from hosekit.experiment.protocol import notebook_base, tag_rows
 from hosekit.geds import HoseParams
 

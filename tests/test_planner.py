@@ -1,4 +1,4 @@
-"""The task's ceiling (hosekit.deploy.planner): a search through the simulator finds known
+"""The task's ceiling (hosekit.experiment.planner): a search through the simulator finds known
 solutions, proves hand-built goals unreachable, leaves the environment as it was, says unknown
 when its budget runs out, and runs as a cached sweep job."""
 
@@ -7,7 +7,7 @@ import pytest
 
 from hosekit.ch5.single import lattice_reachable
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv, TaskConfig, TeamConfig
-from hosekit.deploy.planner import CeilingRun, ceiling, ceiling_job, plan, run_ceilings
+from hosekit.experiment.planner import CeilingRun, ceiling, ceiling_job, plan, run_ceilings
 from hosekit.geds import HoseParams
 from hosekit.sweeps import jobs, run_sweep
 

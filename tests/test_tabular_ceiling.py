@@ -1,4 +1,4 @@
-"""The tabular ceiling's estimate (hosekit.deploy.tabular_ceiling): sampling, the empirical
+"""The tabular ceiling's estimate (hosekit.experiment.tabular_ceiling): sampling, the empirical
 MDP's dynamic programme, greedy testing and the aliasing share, on toy tasks whose answers are
 known, and once on the single-robot hose task (thesis §5.3)."""
 
@@ -10,7 +10,7 @@ import pytest
 from gymnasium import spaces
 
 from hosekit.deploy import TaskConfig
-from hosekit.deploy import tabular_ceiling as tc
+from hosekit.experiment import tabular_ceiling as tc
 
 
 class Corridor(gym.Env):

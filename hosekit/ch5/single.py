@@ -555,7 +555,7 @@ def warmup_jobs() -> list:
     """The tiny jobs that compile this notebook's kernels ahead of a batch
     (:mod:`hosekit.warmup`; named in ``ch5_single_robot``'s metadata): Q-learning and
     TRQ-learning on the single-robot task and the ceiling planner."""
-    from hosekit.deploy.planner import CeilingRun, ceiling_job
+    from hosekit.experiment.planner import CeilingRun, ceiling_job
 
     base = DeployRun.for_reading("thesis")
     jobs = [(f"{run.state_model} {run.algorithm}", train_and_test,

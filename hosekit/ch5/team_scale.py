@@ -204,7 +204,7 @@ def _tabular_ceiling(args) -> int:
     """The ``--tabular-ceiling`` command: one estimate at the full profile's size."""
     from hosekit.ch5.tables import tabular_ceiling_table
     from hosekit.deploy.settings import TeamConfig
-    from hosekit.deploy.tabular_ceiling import TabularCeilingRun, tabular_ceiling_job
+    from hosekit.experiment.tabular_ceiling import TabularCeilingRun, tabular_ceiling_job
     from hosekit.report import write_table
     from hosekit.sweeps import jobs, run_sweep
 

@@ -16,7 +16,7 @@ Every test is on GEDS: learning-curve points of ``n_curve_tests`` greedy episode
 GEDS simulator steps and the wall time spent training (the simple model's included), and a
 final validation of ``n_validation`` fresh greedy episodes. :func:`agreement_job` measures how
 far apart the two models are (same configuration, same action: same next tabular state? same
-outcome class?); the ceilings come from :func:`hosekit.deploy.planner.ceiling_job` on each
+outcome class?); the ceilings come from :func:`hosekit.experiment.planner.ceiling_job` on each
 model (``TaskConfig.hose_model``).
 """
 
@@ -458,7 +458,7 @@ def agreement_configs(size: LayeredSize, readings=READINGS, cell_sizes=CELL_SIZE
 
 def ceiling_configs(size: LayeredSize, readings=READINGS, cell_sizes=CELL_SIZES) -> list:
     """One ceiling job per model, reading and cell size."""
-    from hosekit.deploy.planner import CeilingRun
+    from hosekit.experiment.planner import CeilingRun
 
     return [CeilingRun(task=TaskConfig.for_reading(reading, cell_size=cell, state_model="X1",
                                                    reward_code=10, hose_model=model),

@@ -6,6 +6,10 @@ share.
   recorded episode (:func:`greedy_episode`), a sweep's results as a table and their summary
   over seeds (:func:`hosekit.stats.summarise`), and the checks every learning notebook's
   parameters pass;
+- :mod:`hosekit.experiment.planner`: the task's ceiling, a search of the action sequences
+  through the simulator (thesis §5.3, §5.6);
+- :mod:`hosekit.experiment.tabular_ceiling`: an estimate of the best success a tabular policy
+  can have, from an empirical process over X;
 - :mod:`hosekit.experiment.pricing`: what a learning run or a ceiling search costs, priced by
   timed probes (for ``python -m hosekit.run --estimate``; each chapter's plan lists its runs).
 """

@@ -35,9 +35,9 @@ from hosekit import REPO_ROOT
 from hosekit.agents import make_agent
 from hosekit.costs import Probe, Sample, Work, timed
 from hosekit.deploy.env import HoseDeployEnv
-from hosekit.deploy.planner import CEILING_PARTS, DEFAULT_MAX_NODES
 from hosekit.deploy.settings import TeamConfig
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex, restore_row
+from hosekit.experiment.planner import CEILING_PARTS, DEFAULT_MAX_NODES
 from hosekit.experiment.protocol import LearningRun
 
 PROBE_BUDGET = 0.2
@@ -266,7 +266,7 @@ def search_work(label: str, config, n_configurations: int, nodes: float | None,
                  sweep: str | None, reading: str) -> Work:
     """``n_configurations`` searches of ``nodes`` simulator steps each (a reset and the
     steps), priced by the TRQ probe of ``config``'s task, in the jobs :func:`run_ceilings
-    <hosekit.deploy.planner.run_ceilings>` splits them into."""
+    <hosekit.experiment.planner.run_ceilings>` splits them into."""
     trq = probe_config(config, "trq", reading)
     model = "" if nodes is not None else \
         "ceiling: no recorded run in data/, each search charged its whole node budget"

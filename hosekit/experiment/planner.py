@@ -41,6 +41,7 @@ from hosekit.deploy.settings import ComposedRun, TaskConfig, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv
 from hosekit.geds import HoseParams
 from hosekit.stats import wilson_interval
+from hosekit.sweeps import Job, SweepResult, jobs, run_sweep
 
 ANSWERS = ("reachable", "unreachable", "unknown")
 """What :func:`plan` can say about a configuration: some sequence reaches S_G; none does (every
@@ -457,8 +458,6 @@ def run_ceilings(configs, root_seed: int, parts: int = CEILING_PARTS, **sweep_op
     whole run, and its merged result (:func:`merge_ceiling`): the same configurations,
     answers and rates as an unsplit sweep, which one test checks. ``sweep_options`` go to
     :func:`hosekit.sweeps.run_sweep`; a run with a failed part is failed."""
-    from hosekit.sweeps import Job, SweepResult, jobs, run_sweep
-
     configs = list(configs)
     for index, config in enumerate(configs):
         if not isinstance(config, CeilingRun):

@@ -4,7 +4,7 @@ The agents of chapter 5 see a tabular state X: the cells of the robots and the g
 binary flags (the state models X0, X1, X2 of §5.3–5.6 and Table 5.3, the team's X of §5.8).
 X does not determine the hose's shape, so two configurations with the same X can answer the same
 action differently: the process over X is not Markov (it is aliased). The planner of
-:mod:`hosekit.deploy.planner` searches the continuous hose itself and so answers what *some*
+:mod:`hosekit.experiment.planner` searches the continuous hose itself and so answers what *some*
 action sequence can do from each configuration, which no policy of X alone need reach.
 
 This module builds an empirical Markov decision process over X instead and solves it:
