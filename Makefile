@@ -16,6 +16,7 @@ $(STAMP): environment.txt pyproject.toml
 	$(PY) -m pip install --quiet -r environment.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	$(PY) -m hosekit.run --warm-up
 	touch $(STAMP)
 
 # The optional deep-RL extra (Stable-Baselines3, CPU-only PyTorch) on top of the environment.

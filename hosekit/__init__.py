@@ -106,6 +106,19 @@ def _numba_cache_per_code_version() -> None:
 _numba_cache_per_code_version()
 
 
+def _announce_compilation() -> None:
+    """Log one line when a call must compile kernels (an empty cache): see
+    :func:`hosekit.warmup.announce_compilation`."""
+    try:
+        from hosekit.warmup import announce_compilation
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return
+    announce_compilation()
+
+
+_announce_compilation()
+
+
 def check_profile(profile):
     """Return ``profile`` if it is one of :data:`PROFILES`, else raise ``ValueError``."""
     if profile not in PROFILES:

@@ -124,7 +124,9 @@ def check_output_folders(profile: str, figures_dir, data_dir) -> tuple[str, str]
                     f"{name} {folders[name]!r} is the repository's own {committed.name}/, which "
                     f"holds the {' and '.join(COMMITTED_PROFILES)} results: a {profile!r} run "
                     f"must write elsewhere (python -m hosekit.run --profile {profile} --out "
-                    f"/tmp/{profile}, or papermill -p {name} /tmp/{profile}/{committed.name})")
+                    f"/tmp/{profile}, or papermill -p {name} /tmp/{profile}/{committed.name}; "
+                    f"in JupyterLab set figures_dir = \"/tmp/{profile}/figures\" and data_dir "
+                    f"= \"/tmp/{profile}/data\" in the parameters cell)")
     return folders["figures_dir"], folders["data_dir"]
 
 

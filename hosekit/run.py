@@ -61,6 +61,7 @@ from hosekit.report import (
     update_readme,
 )
 from hosekit.sweeps import CACHE_ENV, SCHEDULER_ENV, WORKERS_ENV, checkout_root
+from hosekit.warmup import NOTICE_ENV, WARMUP_ENV
 
 CHECKOUT = checkout_root()
 """The checkout in use (see :func:`hosekit.sweeps.checkout_root`), ``None`` for an installed
@@ -237,7 +238,8 @@ def _environment(variables: dict[str, str] | None):
 
 
 def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
-            extra: dict | None = None, build_dir: Path = BUILD_DIR, progress: bool = True,
+            extra: dict | None = None, build_dir: Path = BUILD_DIR,
+            progress: bool | None = None,
             notebook_dir=None, env: dict[str, str] | None = None,
             show_output: bool = False, label: str = "") -> Path:
     """Execute one notebook at ``profile``; return the executed copy's path.
@@ -247,7 +249,9 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     which case the executed copy, with the traceback, is still written. ``env`` holds
     environment variables for the kernel (e.g. ``HOSEKIT_SCHEDULER``); ``show_output`` copies
     the cells' output (a sweep's progress bar, say) to this process's stdout and stderr as they
-    run. ``label`` names a variant in the executed copy's file name. Progress bars inside the
+    run. ``label`` names a variant in the executed copy's file name. ``progress`` draws
+    papermill's bar over the cells (default: where :func:`hosekit.report.show_progress` says
+    bars are wanted, a terminal; never into a log file). Progress bars inside the
     notebook are off (``HOSEKIT_PROGRESS=0``, see :func:`hosekit.report.show_progress`) unless
     ``show_output`` or ``env`` says otherwise, and its widgets show a static frame
     (``HOSEKIT_WIDGETS=0``, see :func:`hosekit.report.show_widgets`) unless ``env`` says
@@ -260,11 +264,13 @@ def execute(name: str, profile: str, figures_dir: Path, data_dir: Path,
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
     out = build_dir / _executed_name(name, label, profile)
-    env = {PROGRESS_ENV: "1" if show_output else "0", WIDGETS_ENV: "0", **(env or {})}
+    cell_bar = show_progress() if progress is None else progress
+    env = {PROGRESS_ENV: "1" if show_output else "0", WIDGETS_ENV: "0", NOTICE_ENV: "0",
+           **(env or {})}
     with _environment(env):
         papermill.execute_notebook(str(notebook), str(out), parameters=params,
                                    cwd=str(notebook.parent), kernel_name="python3",
-                                   progress_bar=progress, log_output=show_output,
+                                   progress_bar=cell_bar, log_output=show_output,
                                    stdout_file=sys.stdout if show_output else None,
                                    stderr_file=sys.stderr if show_output else None,
                                    kernel_manager_class=_local_kernel_manager())
@@ -294,22 +300,50 @@ def _executed_name(name: str, label: str, profile: str) -> str:
 
 
 def describe_failure(name: str, error: Exception, params: dict, out: Path) -> str:
-    """A failure report naming the notebook, the failing cell and the parameters."""
+    """A failure report naming the notebook, the failing cell and the parameters, with the
+    cell's lines around the one that raised (:func:`raising_line`) and the exception's last
+    line."""
     from papermill.exceptions import PapermillExecutionError
 
     lines = [f"[hosekit.run] FAILED {name}"]
     if isinstance(error, PapermillExecutionError):
-        source = [line for line in (error.source or "").splitlines() if line.strip()]
+        source = (error.source or "").splitlines()
         lines.append(f"  cell {error.cell_index} of the executed copy "
                      f"(In [{error.exec_count}]) raised {error.ename}: {error.evalue}")
-        lines += [f"  | {line}" for line in source[:5]]
-        if len(source) > 5:
-            lines.append(f"  | ... ({len(source) - 5} more lines)")
+        lines += cell_excerpt(source, raising_line(error.traceback, error.exec_count))
         lines.append(f"  executed copy with the traceback: {out}")
     else:
         lines.append(f"  {type(error).__name__}: {error}")
     lines.append(f"  parameters: {params}")
     return "\n".join(lines)
+
+
+_ANSI = "\x1b\\[[0-9;]*m"
+
+
+def raising_line(traceback, exec_count) -> int | None:
+    """The 1-based line of cell ``In [exec_count]`` that the traceback (IPython's, as
+    papermill keeps it: a list of strings with terminal colours) passes through last, or
+    ``None`` when it names none."""
+    import re
+
+    text = re.sub(_ANSI, "", "\n".join(traceback or []))
+    found = re.findall(rf"Cell In\[{exec_count}\], line (\d+)", text)
+    return int(found[-1]) if found else None
+
+
+def cell_excerpt(source: list[str], line: int | None, around: int = 2) -> list[str]:
+    """The report's lines of the cell: those within ``around`` of ``line`` (1-based, marked
+    ``>``), else the cell's first non-blank lines."""
+    if line is None or not 1 <= line <= len(source):
+        shown = [text for text in source if text.strip()]
+        excerpt = [f"  | {text}" for text in shown[:5]]
+        if len(shown) > 5:
+            excerpt.append(f"  | ... ({len(shown) - 5} more lines)")
+        return excerpt
+    first, last = max(1, line - around), min(len(source), line + around)
+    return [f"  {'>' if k == line else '|'} {k:>3} {source[k - 1]}"
+            for k in range(first, last + 1)]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -343,6 +377,9 @@ def _parser() -> argparse.ArgumentParser:
                              f"every core")
     parser.add_argument("--show-output", action="store_true",
                         help="copy the cells' output (sweep progress, prints) to the terminal")
+    parser.add_argument("--warm-up", action="store_true",
+                        help="compile the numba kernels the notebooks declare, once, and run "
+                             "nothing else (make env does it)")
     parser.add_argument("--list", action="store_true",
                         help="list the notebooks and their parameters, run nothing")
     parser.add_argument("--estimate", action="store_true",
@@ -645,22 +682,34 @@ def _execute_run(name, label, extra, params, profile, figures_dir, data_dir, bui
     return out, None, time.perf_counter() - start
 
 
+def warmup_references(notebook_dir=None) -> list[str]:
+    """The warm-up functions the notebooks of ``notebook_dir`` name in their metadata
+    (``hosekit.warmup``, see :mod:`hosekit.warmup`), in the notebooks' order, each once."""
+    references = []
+    for path in sorted(notebook_folder(notebook_dir).glob("*.ipynb")):
+        reference = notebook_metadata(path).get("warmup")
+        if reference and reference not in references:
+            references.append(reference)
+    return references
+
+
 def _start_warm_up(pool, say, notebook_dir=None):
     """Submit :func:`hosekit.warmup.warm` (the jobs the notebooks of ``notebook_dir``
     declare) to ``pool`` ahead of the notebook runs when this version's numba cache is empty
     (a fresh clone, an edit); the future, or None."""
     from hosekit import warmup
 
-    if os.environ.get(warmup.WARMUP_ENV, "").strip().lower() in ("0", "false", "no", "off"):
+    if os.environ.get(WARMUP_ENV, "").strip().lower() in ("0", "false", "no", "off"):
         return None
     try:
         if not warmup.cache_is_cold():
             return None
+        references = warmup_references(notebook_dir)
     except Exception:  # a warm-up must never stop a run
         return None
     say("[hosekit.run] numba's cache is empty: compiling the learning notebooks' kernels once, "
         "beside the first notebook run (hosekit.warmup)")
-    return pool.submit(warmup.warm, notebook_dir)
+    return pool.submit(warmup.warm, references)
 
 
 def _report_warm_up(future, say):
@@ -672,6 +721,26 @@ def _report_warm_up(future, say):
         return
     say(f"[hosekit.run] kernels compiled in {sum(s for _, s in done):.0f} s "
         f"({len(done)} warm-up jobs)")
+
+
+def warm_up(notebook_dir=None) -> int:
+    """``--warm-up`` (run by ``make env``): compile the kernels the notebooks declare, in this
+    process, and print one line saying how long it took (or that the cache was already
+    warm)."""
+    from hosekit import warmup
+
+    if not warmup.cache_is_cold():
+        print("[hosekit.run] numba's kernels are already compiled for this version "
+              f"({os.environ.get('NUMBA_CACHE_DIR')})", flush=True)
+        return 0
+    print("[hosekit.run] compiling the GEDS and learning kernels once (numba, into "
+          f"{os.environ.get('NUMBA_CACHE_DIR')}) ...", flush=True)
+    started = time.perf_counter()
+    os.environ[NOTICE_ENV] = "0"  # this line says it already
+    done = warmup.warm(warmup_references(notebook_dir))
+    print(f"[hosekit.run] kernels compiled in {time.perf_counter() - started:.0f} s "
+          f"({len(done)} warm-up jobs); later runs load them from the cache", flush=True)
+    return 0
 
 
 def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
@@ -693,7 +762,8 @@ def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
         for number, name, label, extra, params in runs:
             say(f"[hosekit.run] [{number}/{total}] {title(name, label)} "
                 f"(profile={args.profile}) ...")
-            out, error, seconds = _execute_run(*call(number, name, label, extra, params, True))
+            out, error, seconds = _execute_run(*call(number, name, label, extra, params,
+                                                      show_progress()))
             yield number, title(name, label), out, error, seconds
         return
     import multiprocessing
@@ -729,6 +799,8 @@ def _run_all(runs, args, env, figures_dir, data_dir, jobs, say):
 def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
+    if args.warm_up:
+        return warm_up(args.notebook_dir)
     try:
         plan = _plan(args)
     except ValueError as error:

@@ -136,6 +136,30 @@ def test_failing_notebook_is_named_and_the_others_still_run(notebooks, tmp_path,
     assert (tmp_path / "build" / "ch0_broken.smoke.ipynb").exists()  # with the traceback
 
 
+LONG_FAILING_CELL = "\n".join(
+    ["import math", "import os", "import sys", "import json", "import csv", "values = []"]
+    + [f"values.append({k})" for k in range(8)]
+    + ["total = sum(values)", "raise ValueError(f'deliberate, total {total}')", "done = True"])
+
+
+def test_a_failing_cells_excerpt_shows_the_line_that_raised(notebooks, tmp_path, capsys):
+    _notebook(notebooks, "ch3_deep_failure", LONG_FAILING_CELL)
+    assert _run(tmp_path, "ch3_deep_failure", "--profile", "smoke", "--jobs", "1") == 1
+    err = capsys.readouterr().err
+    assert "ValueError: deliberate, total 28" in err
+    assert ">  16 raise ValueError(f'deliberate, total {total}')" in err
+    assert "import math" not in err  # the cell's first lines are not the excerpt
+
+
+def test_a_single_run_draws_no_bar_into_a_log(notebooks, tmp_path, capfd, monkeypatch):
+    monkeypatch.delenv("HOSEKIT_PROGRESS", raising=False)
+    monkeypatch.delenv("JPY_SESSION_NAME", raising=False)
+    monkeypatch.delenv("VSCODE_PID", raising=False)
+    assert _run(tmp_path, "ch2_minimal", "--profile", "smoke") == 0
+    captured = capfd.readouterr()
+    assert "\r" not in captured.err and "Executing" not in captured.err, captured.err
+
+
 def test_execute_checks_before_running(notebooks, tmp_path):
     with pytest.raises(ValueError, match="does not declare"):
         execute("ch2_minimal", "smoke", tmp_path / "f", tmp_path / "d", {"scale": 1.0},
