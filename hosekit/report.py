@@ -455,6 +455,159 @@ def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data",
         _rewrite_block(doc, replication_markdown(data_dir))
 
 
+# --- commentary rendered from the tables ------------------------------------------------------
+
+VERDICTS = ("replicated", "not separated", "contradicts")
+"""What a commentary says of a thesis claim against our interval: the interval holds the
+thesis's value or lies on the claimed side (``replicated``), holds both sides (``not
+separated``), or lies wholly on the other side (``contradicts``)."""
+
+
+def number(value, digits: int = 1, scale: float = 1.0, signed: bool = False) -> str:
+    """``value * scale`` at ``digits`` decimals, thousands separated by commas, with a true
+    minus sign (−) and, if ``signed``, a plus sign on a positive value; "–" for a missing one."""
+    try:
+        value = float(value) * scale
+    except (TypeError, ValueError):
+        return str(value)
+    if math.isnan(value):
+        return "–"
+    text = f"{value:+,.{int(digits)}f}" if signed else f"{value:,.{int(digits)}f}"
+    if float(text.replace(",", "")) == 0.0:
+        text = text.lstrip("+-")
+    return text.replace("-", "\u2212")
+
+
+def interval(value, low=math.nan, high=math.nan, digits: int = 1, scale: float = 1.0,
+             unit: str = "", signed: bool = False) -> str:
+    """``value`` and its interval, as prose shows them: ``−31.6 % [−33.9, −29.3]`` (``unit``
+    after the value; the interval left out where a bound is missing)."""
+    text = number(value, digits, scale, signed) + (f" {unit}" if unit else "")
+    if not (pd.isna(low) or pd.isna(high)):
+        text += f" [{number(low, digits, scale, signed)}, {number(high, digits, scale, signed)}]"
+    return text
+
+
+def verdict(low, high, thesis=None, side: int = 0) -> str:
+    """One of :data:`VERDICTS` for the interval ``[low, high]``: against the thesis's value
+    ``thesis`` (inside: replicated; outside: contradicts), or, with ``side`` (+1 or −1), against
+    a claim that the quantity lies above (below) ``thesis`` (default 0): replicated when the
+    whole interval lies there, contradicts when it lies wholly on the other side, else not
+    separated."""
+    if side not in (-1, 0, 1):
+        raise ValueError(f"side must be -1, 0 or 1, got {side!r}")
+    if side == 0:
+        if thesis is None:
+            raise ValueError("verdict needs the thesis's value or a side")
+        return VERDICTS[0] if low <= float(thesis) <= high else VERDICTS[2]
+    reference = 0.0 if thesis is None else float(thesis)
+    low, high = side * low, side * high
+    low, high = min(low, high), max(low, high)
+    reference *= side
+    if low > reference:
+        return VERDICTS[0]
+    if high < reference:
+        return VERDICTS[2]
+    return VERDICTS[1]
+
+
+class Result(tuple):
+    """One stored row of ``replication.csv``: ``thesis`` (text), ``ours`` (a float, or the text
+    of a qualitative result), ``low``, ``high`` (floats, NaN where missing) and ``n_seeds``;
+    :meth:`text` renders it."""
+
+    __slots__ = ()
+
+    def __new__(cls, thesis, ours, low, high, n_seeds):
+        return super().__new__(cls, (thesis, ours, low, high, n_seeds))
+
+    thesis = property(lambda self: self[0])
+    ours = property(lambda self: self[1])
+    low = property(lambda self: self[2])
+    high = property(lambda self: self[3])
+    n_seeds = property(lambda self: self[4])
+
+    def text(self, digits: int = 1, scale: float = 1.0, unit: str = "",
+             signed: bool = False) -> str:
+        """The value with its interval (:func:`interval`)."""
+        return interval(self.ours, self.low, self.high, digits, scale, unit, signed)
+
+    def verdict(self, thesis=None, side: int = 0) -> str:
+        """:func:`verdict` of this row's interval (the value itself where it has none)."""
+        low, high = (self.ours, self.ours) if pd.isna(self.low) else (self.low, self.high)
+        return verdict(low, high, thesis, side)
+
+
+def _float(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _value(value):
+    """A stored ``ours``: a float where it reads as one, else its text."""
+    number = _float(value)
+    return value if math.isnan(number) and isinstance(value, str) and value != "nan" else number
+
+
+class Results:
+    """The rows of ``data_dir/replication.csv`` at one profile, for a commentary to read:
+    ``Results(data_dir, "quick")[item, quantity]`` is a :class:`Result`; a missing row raises
+    ``KeyError`` naming it, and ``get`` returns ``None`` instead."""
+
+    def __init__(self, data_dir=REPO_ROOT / "data", profile: str = "quick"):
+        path = Path(data_dir) / "replication.csv"
+        frame = pd.read_csv(path, dtype=object) if path.exists() else \
+            pd.DataFrame(columns=REPLICATION_COLUMNS)
+        frame = frame[frame["profile"] == str(profile)]
+        self.profile = str(profile)
+        self._rows = {(r.item, r.quantity): Result(r.thesis, _value(r.ours), _float(r.ci_low),
+                                                   _float(r.ci_high), int(_float(r.n_seeds)))
+                      for r in frame.itertuples(index=False)}
+
+    def __getitem__(self, key) -> Result:
+        try:
+            return self._rows[tuple(key)]
+        except KeyError:
+            raise KeyError(f"replication.csv has no row {tuple(key)!r} at profile "
+                           f"{self.profile!r}") from None
+
+    def get(self, item, quantity) -> Result | None:
+        """The row of ``(item, quantity)``, or ``None``."""
+        return self._rows.get((item, quantity))
+
+    def __contains__(self, key) -> bool:
+        return tuple(key) in self._rows
+
+
+def read_table(data_dir, name: str) -> pd.DataFrame | None:
+    """``data_dir/<name>.csv`` as written by :func:`write_table` (None if it does not exist)."""
+    path = Path(data_dir) / f"{name}.csv"
+    return pd.read_csv(path) if path.exists() else None
+
+
+def commentary(*paragraphs):
+    """A commentary cell's output: the non-empty ``paragraphs`` (Markdown strings, or sequences
+    of bullet strings) joined by blank lines, as an ``IPython.display.Markdown``."""
+    from IPython.display import Markdown
+
+    return Markdown(commentary_text(*paragraphs))
+
+
+def commentary_text(*paragraphs) -> str:
+    """The Markdown text of :func:`commentary`."""
+    parts = []
+    for paragraph in paragraphs:
+        if not paragraph:
+            continue
+        if isinstance(paragraph, str):
+            parts.append(paragraph.strip())
+        else:
+            parts.append("\n".join(f"- {line.strip()}" for line in paragraph if line))
+    return "\n\n".join(parts)
+
+
 # --- the HTML report of the executed notebooks ---------------------------------------------------
 
 PROGRESS_OUTPUT = re.compile(r"\d+%\|[^\n]*\||\bit/s\]|\bs/it\]|TqdmWarning|IProgress not found")
