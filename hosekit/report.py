@@ -434,21 +434,68 @@ def _short(value) -> str:
     return f"{number:.4g}"
 
 
-def _rewrite_block(path: Path, table: str) -> None:
+def _rewrite_block(path: Path, table: str, begin: str = README_BEGIN,
+                   end: str = README_END) -> None:
     text = path.read_text()
-    if README_BEGIN not in text or README_END not in text:
-        raise ValueError(f"{path} lacks the markers {README_BEGIN} ... {README_END}")
-    head, rest = text.split(README_BEGIN, 1)
-    _, tail = rest.split(README_END, 1)
-    path.write_text(f"{head}{README_BEGIN}\n{table}\n{README_END}{tail}")
+    if begin not in text or end not in text:
+        raise ValueError(f"{path} lacks the markers {begin} ... {end}")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    path.write_text(f"{head}{begin}\n{table}\n{end}{tail}")
+
+
+HEADLINE_BEGIN = "<!-- headline:begin -->"
+HEADLINE_END = "<!-- headline:end -->"
+HEADLINE_PROSE = (
+    "hosekit.ch2.commentary:headline",
+    "hosekit.ch3.commentary:headline",
+    "hosekit.ch4.commentary:headline",
+    "hosekit.ch5.commentary:single_robot_headline",
+    "hosekit.ch5.commentary:two_robots_headline",
+    "hosekit.ch6.commentary:layered_headline",
+    "hosekit.ch6.commentary:deep_headline",
+)
+"""The functions (``module:function``, each taking ``data_dir``) that the chapters declare for
+README's "What replicates" prose, in its order: each returns one Markdown bullet rendered from
+the tables, or None until its notebook has run. Resolved by name, as the runner resolves a
+notebook's declared plan, so this layer imports no chapter."""
+
+
+def headline_markdown(data_dir=REPO_ROOT / "data", names=HEADLINE_PROSE) -> str:
+    """README's headline prose: the bullets of the functions ``names`` (:data:`HEADLINE_PROSE`)
+    rendered from ``data_dir``, those without their tables left out."""
+    import importlib
+
+    bullets = []
+    for name in names:
+        module, _, attribute = str(name).partition(":")
+        if not module or not attribute:
+            raise ValueError(f"headline names are 'module:function', got {name!r}")
+        text = getattr(importlib.import_module(module), attribute)(data_dir)
+        if text:
+            bullets.append(text)
+    if not bullets:
+        return "_No results yet: run `make figures`._"
+    import textwrap
+
+    glued = "\u00a0"  # a unit stays on its number's line
+    return "\n".join(textwrap.fill(text.replace(" %", glued + "%"), width=100,
+                                   initial_indent="- ", subsequent_indent="  ",
+                                   break_long_words=False, break_on_hyphens=False)
+                     .replace(glued, " ") for text in bullets)
 
 
 def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data",
-                  rows=HEADLINE_ROWS) -> None:
-    """Rewrite the block between the replication markers of README.md from the CSV: the
-    headline ``rows`` (:data:`HEADLINE_ROWS`; None: every row); and, where it exists beside
-    README, the block of ``docs/replication.md`` with the whole table."""
+                  rows=HEADLINE_ROWS, prose=HEADLINE_PROSE) -> None:
+    """Rewrite the generated blocks of README.md from ``data_dir``: the headline prose between
+    the markers :data:`HEADLINE_BEGIN` ... :data:`HEADLINE_END` (where README has them) from
+    the functions ``prose`` (:func:`headline_markdown`), and the table between the replication
+    markers from the CSV: the headline ``rows`` (:data:`HEADLINE_ROWS`; None: every row); and,
+    where it exists beside README, the block of ``docs/replication.md`` with the whole table."""
     readme = Path(readme)
+    if HEADLINE_BEGIN in readme.read_text():
+        _rewrite_block(readme, headline_markdown(data_dir, prose), HEADLINE_BEGIN,
+                       HEADLINE_END)
     _rewrite_block(readme, replication_markdown(data_dir, rows=rows))
     doc = readme.parent / "docs" / "replication.md"
     if doc.exists():

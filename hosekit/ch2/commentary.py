@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from hosekit.report import REPO_ROOT, Results, commentary, interval, number, read_table
+from hosekit.report import REPO_ROOT, Results, commentary, number, read_table
 
 DATA = REPO_ROOT / "data"
 
@@ -201,4 +201,23 @@ def _resistance_text(resistance: pd.DataFrame) -> str:
             "against the others' traction (table above): " + "; ".join(parts) + ".")
 
 
-__all__ = ["hose_model_commentary", "interval", "proof_of_concept_commentary"]
+
+
+def headline(data_dir=DATA, profile: str = "quick") -> str | None:
+    """README's chapter 2 sentence: the analytic checks passed and the switched-off robot's
+    travel (Fig. 2.7) with its verdict."""
+    table = read_table(data_dir, "ch2_validation")
+    results = Results(data_dir, profile)
+    dragged = results.get("fig_2_7", "switched_off_travel_linked_m")
+    if table is None or dragged is None:
+        return None
+    checks = table.dropna(subset=["tolerance"])
+    passed = int(checks["passed"].astype(str).eq("True").sum())
+    verdict = dragged.verdict(side=1)
+    return (f"**Chapter 2.** The GEDS model passes {passed} of its {len(checks)} analytic "
+            "checks (axial stretch, cantilever, elastica convergence, drag force, energy "
+            "conservation and the robots' work); a switched-off robot is dragged along "
+            f"{dragged.text(2, unit='m')} by the cable, as §2.2 says ({verdict}).")
+
+
+__all__ = ["THESIS_N_CONTROL", "headline", "hose_model_commentary", "proof_of_concept_commentary"]

@@ -174,4 +174,18 @@ def _cliff_text(cliff: pd.DataFrame, values: pd.DataFrame) -> str:
             "replaying stored transitions.")
 
 
-__all__ = ["rl_algorithms_commentary"]
+def headline(data_dir=DATA, profile: str = "quick") -> str | None:
+    """README's chapter 4 sentence: TRQ-learning's and Dyna-Q's simulator calls to the optimal
+    policy on Taxi as shares of Q-learning's, with the verdict on §4.7's Dyna-Q claim."""
+    results = Results(data_dir, profile)
+    trq = results.get("sec_4_7", "taxi_trq_over_q_sim_steps_to_optimal")
+    dyna = results.get("sec_4_7", "taxi_dyna_over_q_sim_steps_to_optimal")
+    if trq is None or dyna is None:
+        return None
+    claim = "unlike" if dyna.verdict(1.0) == "contradicts" else "as"
+    return (f"**Chapter 4.** TRQ-learning needs about {number(trq.ours, 0, 100)} % of "
+            "Q-learning's simulator calls to reach the optimal policy on Taxi; Dyna-Q cuts "
+            f"them too (to {number(dyna.ours, 0, 100)} %), {claim} the thesis's claim.")
+
+
+__all__ = ["headline", "rl_algorithms_commentary"]

@@ -206,10 +206,13 @@ def layered_headline(data_dir=DATA) -> str | None:
         return None
     a, c = runs["geds"], runs["simple_then_trq"]
     calls = "fewer" if c.geds_steps < a.geds_steps else "more"
+    overlap = c.success_low <= a.success_high and a.success_low <= c.success_high
     return (f"**Chapter 6 (future work, ours).** Learning on a simple hose, then on GEDS, "
             f"reaches {number(c.success, 0, 100)} % against {number(a.success, 0, 100)} % on "
-            f"GEDS alone (one robot, thesis reading, 0.5 m) with {calls} GEDS calls "
-            f"({_above(c, a)}); a wall-time saving is not established.")
+            f"GEDS alone (one robot, thesis reading, 0.5 m; "
+            f"{'not separated: the intervals overlap' if overlap else 'the intervals apart'}) "
+            "with {calls} GEDS calls; a wall-time saving is not established.".replace(
+                "{calls}", calls))
 
 
 def deep_headline(data_dir=DATA) -> str | None:
@@ -243,7 +246,8 @@ def deep_headline(data_dir=DATA) -> str | None:
     if len(team):
         ppo_t, trq_t = get(2, "thesis", "ppo", "hose"), get(2, "thesis", "trq", "tabular")
         if ppo_t is not None and trq_t is not None:
-            text += (f" No agent learns the two-robot task at this budget (best "
+            learns = "Some agent learns" if team.success.max() >= 0.5 else "No agent learns"
+            text += (f" {learns} the two-robot task at this budget (best "
                      f"{number(team.success.max(), 0, 100)} %; PPO on the hose "
                      f"{number(ppo_t.success, 0, 100)} %, TRQ {number(trq_t.success, 0, 100)} %)")
         long = read_table(data_dir, deep.LONG_TABLE)
