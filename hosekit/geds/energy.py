@@ -54,6 +54,82 @@ class Quadrature:
         return cls(nodes, weights, first, ders[:, 0].copy(), ders[:, 1].copy(), ders[:, 2].copy())
 
 
+@njit(cache=True, inline="always")
+def _add_point_hessian(hess, d1, d2, j, f, w, stretch_k, bend_k, exact, point):
+    """Add Gauss point ``j``'s term ``w B^T hz B`` of the Hessian of U into ``hess``: ``hz`` the
+    Hessian of the energy density in z = (a, b), ``B = [d1_a I, d2_a I]`` over the span's four
+    control points from ``f``. ``point`` holds the density's quantities that
+    :func:`potential` computed there: ``(ax, ay, bx, by, |a|, |a|^2, a x b, eps_s, kappa -
+    kappa0, the tangent (tx, ty), dkappa/dz (k0 .. k3))``. Inlined into :func:`potential`."""
+    ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3 = point
+    # Hessian of the density in z = (a, b), symmetric 4 x 4, weighted by w. kappa is
+    # linear in b, so its own Hessian has no b-b block (eq. 2.17 differentiated once more).
+    eg = e if (exact or e > 0.0) else 0.0
+    inv = 1.0 / s2
+    inv2 = inv * inv
+    inv3 = inv2 * inv
+    rb = bend_k * r
+    sa = stretch_k * eg / s
+    h00 = stretch_k * tx * tx + sa * (1.0 - tx * tx) \
+        + bend_k * k0 * k0 + rb * (-4.0 * by * ax * inv2 + 8.0 * c * ax * ax * inv3
+                                   - 2.0 * c * inv2)
+    h01 = stretch_k * tx * ty - sa * tx * ty \
+        + bend_k * k0 * k1 + rb * (-2.0 * (by * ay - ax * bx) * inv2
+                                   + 8.0 * c * ax * ay * inv3)
+    h11 = stretch_k * ty * ty + sa * (1.0 - ty * ty) \
+        + bend_k * k1 * k1 + rb * (4.0 * bx * ay * inv2 + 8.0 * c * ay * ay * inv3
+                                   - 2.0 * c * inv2)
+    h02 = bend_k * k0 * k2 + rb * (2.0 * ax * ay * inv2)
+    h03 = bend_k * k0 * k3 + rb * (inv - 2.0 * ax * ax * inv2)
+    h12 = bend_k * k1 * k2 + rb * (2.0 * ay * ay * inv2 - inv)
+    h13 = bend_k * k1 * k3 + rb * (-2.0 * ax * ay * inv2)
+    h22 = bend_k * k2 * k2
+    h23 = bend_k * k2 * k3
+    h33 = bend_k * k3 * k3
+    # the weighted z-Hessian as scalars (symmetric: z01 stands for hz[0, 1] and hz[1, 0]),
+    # and T_a = B_a^T hz (2 x 4) per point a below: no arrays, no heap allocation per call
+    z00 = w * h00
+    z01 = w * h01
+    z02 = w * h02
+    z03 = w * h03
+    z11 = w * h11
+    z12 = w * h12
+    z13 = w * h13
+    z22 = w * h22
+    z23 = w * h23
+    z33 = w * h33
+    # H_p = B^T hz B with B = [d1_a I, d2_a I]: the upper blocks b >= a, mirrored
+    for a in range(4):
+        c1 = d1[j, a]
+        c2 = d2[j, a]
+        t00 = c1 * z00 + c2 * z02
+        t01 = c1 * z01 + c2 * z12
+        t02 = c1 * z02 + c2 * z22
+        t03 = c1 * z03 + c2 * z23
+        t10 = c1 * z01 + c2 * z03
+        t11 = c1 * z11 + c2 * z13
+        t12 = c1 * z12 + c2 * z23
+        t13 = c1 * z13 + c2 * z33
+        row = 2 * (f + a)
+        for b in range(a, 4):
+            col = 2 * (f + b)
+            e1 = d1[j, b]
+            e2 = d2[j, b]
+            v00 = e1 * t00 + e2 * t02
+            v01 = e1 * t01 + e2 * t03
+            v10 = e1 * t10 + e2 * t12
+            v11 = e1 * t11 + e2 * t13
+            hess[row, col] += v00
+            hess[row, col + 1] += v01
+            hess[row + 1, col] += v10
+            hess[row + 1, col + 1] += v11
+            if b != a:
+                hess[col, row] += v00
+                hess[col + 1, row] += v01
+                hess[col, row + 1] += v10
+                hess[col + 1, row + 1] += v11
+
+
 @njit(cache=True)
 def potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, hess, parts,
               exact):
@@ -108,72 +184,8 @@ def potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, 
             grad[2 * (f + a) + 1] += w * (g1 * d1[j, a] + g3 * d2[j, a])
         if mode == 1:
             continue
-        # Hessian of the density in z = (a, b), symmetric 4 x 4, weighted by w. kappa is
-        # linear in b, so its own Hessian has no b-b block (eq. 2.17 differentiated once more).
-        eg = e if (exact or e > 0.0) else 0.0
-        inv = 1.0 / s2
-        inv2 = inv * inv
-        inv3 = inv2 * inv
-        rb = bend_k * r
-        sa = stretch_k * eg / s
-        h00 = stretch_k * tx * tx + sa * (1.0 - tx * tx) \
-            + bend_k * k0 * k0 + rb * (-4.0 * by * ax * inv2 + 8.0 * c * ax * ax * inv3
-                                       - 2.0 * c * inv2)
-        h01 = stretch_k * tx * ty - sa * tx * ty \
-            + bend_k * k0 * k1 + rb * (-2.0 * (by * ay - ax * bx) * inv2
-                                       + 8.0 * c * ax * ay * inv3)
-        h11 = stretch_k * ty * ty + sa * (1.0 - ty * ty) \
-            + bend_k * k1 * k1 + rb * (4.0 * bx * ay * inv2 + 8.0 * c * ay * ay * inv3
-                                       - 2.0 * c * inv2)
-        h02 = bend_k * k0 * k2 + rb * (2.0 * ax * ay * inv2)
-        h03 = bend_k * k0 * k3 + rb * (inv - 2.0 * ax * ax * inv2)
-        h12 = bend_k * k1 * k2 + rb * (2.0 * ay * ay * inv2 - inv)
-        h13 = bend_k * k1 * k3 + rb * (-2.0 * ax * ay * inv2)
-        h22 = bend_k * k2 * k2
-        h23 = bend_k * k2 * k3
-        h33 = bend_k * k3 * k3
-        # the weighted z-Hessian as scalars (symmetric: z01 stands for hz[0, 1] and hz[1, 0]),
-        # and T_a = B_a^T hz (2 x 4) per point a below: no arrays, no heap allocation per call
-        z00 = w * h00
-        z01 = w * h01
-        z02 = w * h02
-        z03 = w * h03
-        z11 = w * h11
-        z12 = w * h12
-        z13 = w * h13
-        z22 = w * h22
-        z23 = w * h23
-        z33 = w * h33
-        # H_p = B^T hz B with B = [d1_a I, d2_a I]: the upper blocks b >= a, mirrored
-        for a in range(4):
-            c1 = d1[j, a]
-            c2 = d2[j, a]
-            t00 = c1 * z00 + c2 * z02
-            t01 = c1 * z01 + c2 * z12
-            t02 = c1 * z02 + c2 * z22
-            t03 = c1 * z03 + c2 * z23
-            t10 = c1 * z01 + c2 * z03
-            t11 = c1 * z11 + c2 * z13
-            t12 = c1 * z12 + c2 * z23
-            t13 = c1 * z13 + c2 * z33
-            row = 2 * (f + a)
-            for b in range(a, 4):
-                col = 2 * (f + b)
-                e1 = d1[j, b]
-                e2 = d2[j, b]
-                v00 = e1 * t00 + e2 * t02
-                v01 = e1 * t01 + e2 * t03
-                v10 = e1 * t10 + e2 * t12
-                v11 = e1 * t11 + e2 * t13
-                hess[row, col] += v00
-                hess[row, col + 1] += v01
-                hess[row + 1, col] += v10
-                hess[row + 1, col + 1] += v11
-                if b != a:
-                    hess[col, row] += v00
-                    hess[col + 1, row] += v01
-                    hess[col, row + 1] += v10
-                    hess[col + 1, row + 1] += v11
+        _add_point_hessian(hess, d1, d2, j, f, w, stretch_k, bend_k, exact,
+                           (ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3))
     parts[0] = u_stretch
     parts[1] = u_bend
     parts[2] = max_strain
