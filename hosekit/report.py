@@ -25,6 +25,7 @@ import os
 import re
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -525,6 +526,12 @@ def number(value, digits: int = 1, scale: float = 1.0, signed: bool = False) -> 
     return text.replace("-", "\u2212")
 
 
+def scientific(value, digits: int = 0) -> str:
+    """A small number as prose shows it: ``7e-14``, ``1.8e-5`` (``digits`` after the point)."""
+    mantissa, exponent = f"{float(value):.{int(digits)}e}".split("e")
+    return mantissa.replace("-", "\u2212") + f"e{int(exponent)}"
+
+
 def interval(value, low=math.nan, high=math.nan, digits: int = 1, scale: float = 1.0,
              unit: str = "", signed: bool = False) -> str:
     """``value`` and its interval, as prose shows them: ``−31.6 % [−33.9, −29.3]`` (``unit``
@@ -558,21 +565,16 @@ def verdict(low, high, thesis=None, side: int = 0) -> str:
     return VERDICTS[1]
 
 
-class Result(tuple):
+class Result(NamedTuple):
     """One stored row of ``replication.csv``: ``thesis`` (text), ``ours`` (a float, or the text
     of a qualitative result), ``low``, ``high`` (floats, NaN where missing) and ``n_seeds``;
     :meth:`text` renders it."""
 
-    __slots__ = ()
-
-    def __new__(cls, thesis, ours, low, high, n_seeds):
-        return super().__new__(cls, (thesis, ours, low, high, n_seeds))
-
-    thesis = property(lambda self: self[0])
-    ours = property(lambda self: self[1])
-    low = property(lambda self: self[2])
-    high = property(lambda self: self[3])
-    n_seeds = property(lambda self: self[4])
+    thesis: object
+    ours: object
+    low: float
+    high: float
+    n_seeds: int
 
     def text(self, digits: int = 1, scale: float = 1.0, unit: str = "",
              signed: bool = False) -> str:

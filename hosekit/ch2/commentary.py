@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import pandas as pd
 
-from hosekit.report import REPO_ROOT, Results, commentary, number, read_table
+from hosekit.report import REPO_ROOT, Results, commentary, number, read_table, scientific
 
 DATA = REPO_ROOT / "data"
 
 
 def _sci(value: float) -> str:
-    """A small relative error as prose shows it: ``1e-04``-style with one digit, ``7e-14``."""
-    mantissa, exponent = f"{float(value):.0e}".split("e")
-    return f"{mantissa}e{int(exponent)}"
+    """A small relative error as prose shows it, one digit: ``7e-14``."""
+    return scientific(value)
 
 
 def _case(table: pd.DataFrame, case: str, n_control: int | None = None) -> pd.DataFrame:

@@ -14,7 +14,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from hosekit.report import REPO_ROOT, Results, commentary, interval, number, read_table
+from hosekit.report import (
+    REPO_ROOT,
+    Results,
+    commentary,
+    interval,
+    number,
+    read_table,
+    scientific,
+)
 
 DATA = REPO_ROOT / "data"
 TABLES = ("ch3_summary", "ch3_pattern", "table_3_1", "table_3_2", "ch3_sensitivity_speed",
@@ -366,8 +374,8 @@ def _consensus(t: _Tables, consensus, delayed, dt: float) -> str:
         text = (
             "**Consensus (Figs. 3.2, 3.3)** works as the thesis says: under this run's message "
             f"loss the spread of the five estimates falls from {number(spread[0], 2)} m to "
-            f"{spread[at_5]:.1e} m within 5 s, with {number(consensus.delivered.mean(), 2)} "
-            f"messages delivered per step and none in "
+            f"{scientific(spread[at_5], 1)} m within 5 s, with "
+            f"{number(consensus.delivered.mean(), 2)} messages delivered per step and none in "
             f"{number(100 * np.mean(consensus.delivered == 0), 0)} % of the steps")
         if delayed is not None:
             text += (f"; with every message 0.1 s old the estimates stay "
