@@ -85,6 +85,16 @@ def _ceiling(data_dir, reading: str) -> float | None:
     return float(row.ceiling.iloc[0]) if len(row) else None
 
 
+def _rising(data_dir, reward_code: int) -> bool:
+    """Whether the long runs' seed-mean success of ``reward_code`` (``ch5_two_robots_long_curves``)
+    still rises at its last point."""
+    curves = read_table(data_dir, "ch5_two_robots_long_curves")
+    if curves is None:
+        return False
+    mean = curves[curves.reward_code == reward_code].groupby("episodes").success.mean()
+    return len(mean) >= 2 and mean.iloc[-1] > mean.iloc[-2]
+
+
 def two_robots_headline(data_dir=DATA) -> str | None:
     """Fig. 5.20 in one bullet: the two-robot success under each reading against the thesis's
     "almost 90 %", the planner's ceiling under each reading, and the long runs under the
@@ -115,7 +125,8 @@ def two_robots_headline(data_dir=DATA) -> str | None:
             text += (", but reward #210 as printed adds o(V) to the reward and makes stalling "
                      f"pay: it falls to {number(long_runs[0].ours, 0, 100)} % after 256,000 "
                      f"episodes, {number(long_runs[1].ours, 0, 100)} % with o(V) subtracted, "
-                     f"{number(reward_10.ours, 0, 100)} % with reward #10")
+                     f"{number(reward_10.ours, 0, 100)} %"
+                     f"{' (and rising)' if _rising(data_dir, 10) else ''} with reward #10")
         text += "."
     return text + " What holds the tabular agents below 90 % is not established."
 

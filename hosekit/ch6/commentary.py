@@ -215,6 +215,12 @@ def layered_headline(data_dir=DATA) -> str | None:
                 "{calls}", calls))
 
 
+def _still_rising(curves: pd.DataFrame) -> bool:
+    """Whether a seed-mean learning curve (success against ``env_steps``) rises at its end."""
+    mean = curves.groupby("env_steps").success.mean()
+    return len(mean) >= 2 and mean.iloc[-1] > mean.iloc[-2]
+
+
 def deep_headline(data_dir=DATA) -> str | None:
     """README's deep-RL sentence, from ``ch6_deep_rl.csv`` (and its curves and long run)."""
     summary = read_table(data_dir, "ch6_deep_rl")
@@ -253,8 +259,11 @@ def deep_headline(data_dir=DATA) -> str | None:
         long = read_table(data_dir, deep.LONG_TABLE)
         if long is not None and len(long):
             row = long.iloc[0]
+            curve = read_table(data_dir, f"{deep.LONG_TABLE}_curves")
+            rising = curve is not None and _still_rising(curve)
             text += (f"; at {number(row.env_steps / ppo.env_steps, 0)} times the steps PPO on "
-                     f"the hose reaches {interval(row.success, row.success_low, row.success_high, 0, 100, '%')}")  # noqa: E501
+                     f"the hose reaches {interval(row.success, row.success_low, row.success_high, 0, 100, '%')}"  # noqa: E501
+                     f"{', its curve still rising' if rising else ''}")
         text += "."
     return text
 
