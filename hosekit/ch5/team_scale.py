@@ -65,11 +65,14 @@ def checkpoint_name(config: TeamRun, seed: int) -> str:
 
 
 def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
-             checkpoint_dir=CHECKPOINT_DIR, progress: bool = True) -> dict:
+             checkpoint_dir=CHECKPOINT_DIR, progress: bool = True,
+             harnesses: bool = False) -> dict:
     """Train ``config`` for ``config.n_episodes`` with a curve point at each of
     :func:`curve_points`, checkpointing after each; validate at the end. Resumes from the
     checkpoint of the same run. Returns the final rates with Wilson intervals, the failure
-    kinds, refused moves, training counters and the curve (a DataFrame)."""
+    kinds, refused moves, training counters and the curve (a DataFrame); with ``harnesses``
+    also ``"harness"``, the same validation configurations scored under every test harness
+    (:func:`hosekit.ch5.harness.score`)."""
     if not isinstance(config, TeamRun):
         raise ValueError(f"config must be a TeamRun, got {type(config).__name__}")
     validate.integer("seed", seed, 0)
@@ -127,7 +130,12 @@ def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
     n = config.n_validation
     counts = greedy_outcomes(test_env, agent.greedy_policy(), n, validation_seed)
     kinds = {f"fail_{kind}": k / n for kind, k in sorted(counts["failures"].items())}
-    return {"episodes": agent.counters.episodes, **validation_rates(counts, n),
+    scored = {}
+    if harnesses:
+        from hosekit.ch5.harness import score
+
+        scored = {"harness": score(agent, train_env, test_env, n, validation_seed)}
+    return {**scored, "episodes": agent.counters.episodes, **validation_rates(counts, n),
             "n_validation": n, "kinds": kinds,
             "refused_episodes": counts["refused_episodes"] / n,
             "train_time_s": agent.counters.wall_time_s, "env_steps": agent.counters.env_steps,

@@ -31,6 +31,7 @@ from hosekit.deploy.initial import (
     rounded_centerline,
 )
 from hosekit.deploy.observations import OBSERVATIONS, hose_observation, hose_space, layout
+from hosekit.deploy.rewards import terminal_rewards
 from hosekit.deploy.settings import TaskSettings
 from hosekit.deploy.states import Perception, _cell
 from hosekit.geds import Hose, HoseParams, SimulationError
@@ -210,6 +211,18 @@ class HoseTaskEnv(gym.Env):
         """The immediate reward for reaching the current configuration with ``outcome``."""
         raise NotImplementedError
 
+    def terminal_outcome(self, reward: float) -> str:
+        """``"goal"`` or ``"failure"``: the outcome of a terminal step that paid ``reward``
+        (every reward system pays different constants on S_G and S_F); for a test that reads
+        a learned model instead of the simulator."""
+        goal, failure = terminal_rewards(self.config.reward_code)
+        if reward == goal:
+            return "goal"
+        if reward == failure:
+            return "failure"
+        raise ValueError(f"reward {reward!r} is neither the goal's ({goal}) nor the failure's "
+                         f"({failure}) of reward system {self.config.reward_code}")
+
     def _label(self, robot: int) -> tuple[str, str]:
         """How a failure reason names robot ``robot``: (as the one that collides, as the one
         that leaves the workspace)."""
@@ -357,6 +370,8 @@ class HoseTaskEnv(gym.Env):
         if (self.state, action) not in self.sources:
             self.sources[(self.state, action)] = self.hose.control_points.copy()
         robot, targets = self._targets(action)
+        if self.config.robot_positions == "cell_centres":
+            targets = self._snapped(robot, targets)
         outcome, reason, poly = self._move(robot, action, targets)
         self.steps += 1
         self.turn = (self.turn + 1) % self.n_robots
@@ -434,6 +449,42 @@ class HoseTaskEnv(gym.Env):
         verdict = _after_move(poly, half, cfg.self_crossing_fails, self.robots[0], self.goal,
                               self.perception.half, cfg.cell_size, self.perception.n)
         return _VERDICTS[verdict] + (poly,)
+
+    def _snapped(self, robot: int, targets: np.ndarray) -> np.ndarray:
+        """``targets`` with robot ``robot``'s at the centre of the cell it moves into
+        (``robot_positions="cell_centres"``); a target outside the workspace stays where it
+        is, so that the move fails as it would."""
+        if any_beyond(targets[robot], 0.5 * self.config.workspace):
+            return targets
+        targets = targets.copy()
+        targets[robot] = self.cell_center(self.cell(targets[robot]))
+        return targets
+
+    def _lookahead_flags(self) -> list[int]:
+        """V read as "the hose would cross itself after the move" (``collision_flags=
+        "lookahead"``): per robot, bit k set where its move k, simulated from the current
+        configuration and undone, leaves the hose crossing itself (a refused or failed
+        simulation sets no bit)."""
+        half = 0.5 * self.config.workspace
+        saved = self.hose.get_state()
+        flags = []
+        for robot in range(self.n_robots):
+            bits = 0
+            for k in range(len(self.perception.steps)):
+                targets = self.robots.copy()
+                targets[robot] += self._offsets[k]
+                if self.config.robot_positions == "cell_centres":
+                    targets = self._snapped(robot, targets)
+                if any_beyond(targets[robot], half):
+                    continue
+                try:
+                    self.hose.drive(targets, self.config.move_duration, self._n_move_steps)
+                    bits |= int(self_intersects_kernel(self.polyline())) << k
+                except SimulationError:
+                    pass
+                self.hose.set_state(saved)
+            flags.append(bits)
+        return flags
 
     def _add_to_pool(self, snapshot: dict) -> None:
         if len(self.pool) < self.config.pool_size:

@@ -94,8 +94,10 @@ class HoseDeployEnv(HoseTaskEnv):
     def _encode(self, poly: np.ndarray) -> int:
         values = self.perception.perceive(poly, self.robots, self.goal).tolist()
         i, c, v, robot, goal, p1, p2 = values
+        self._flags = (v,)  # the path test: a robot running into the hose fails
+        if self.config.collision_flags == "lookahead":
+            v = values[2] = self._lookahead_flags()[0]
         self.variables = {"Pr": robot, "Pd": goal, "i": i, "c": c, "P1": p1, "P2": p2, "V": v}
-        self._flags = (v,)
         code = self._code
         if code is None:  # the model's variables as (position in values, radix), once
             code = self._code = tuple(

@@ -120,6 +120,17 @@ def team_spacing_ratio(robots, source=(0.0, 0.0)) -> float:
                for k in range(len(chain) - 2))
 
 
+def terminal_rewards(code: int) -> tuple[float, float]:
+    """(reward on reaching S_G, reward on reaching S_F) of system ``code``: Table 5.1 for
+    10..90, +100 and -100 for the team systems 200, 210, 220 (Tables 5.4-5.5). The two
+    differ for every system, so a terminal reward names its outcome."""
+    if code in TERMINAL_REWARDS:
+        return TERMINAL_REWARDS[code]
+    if code not in TEAM_REWARD_TERMS:
+        raise ValueError(f"reward code must be one of {TEAM_REWARD_CODES_ALL}, got {code!r}")
+    return 100.0, -100.0
+
+
 TEAM_REWARD_TERMS = {200: (20.0, False), 210: (20.0, True), 220: (70.0, True)}
 """(numerator of the spacing term, whether o(Vr1, Vr2) is added) of systems 200, 210, 220."""
 

@@ -93,6 +93,12 @@ Every other unstated value (hose length, stiffness, SmoothAngle, corner radius, 
 pool rate) is the same in both readings and declared once, in the fields below and in
 :class:`hosekit.geds.HoseParams`."""
 
+ROBOT_POSITIONS = ("continuous", "cell_centres")
+"""Readings of where a robot stands after a move (:attr:`TaskSettings.robot_positions`)."""
+
+COLLISION_FLAGS = ("path", "lookahead")
+"""Readings of the state variable V (:attr:`TaskSettings.collision_flags`)."""
+
 HOSE_MODELS = ("geds", "simple")
 """Hose models the task can simulate: the GEDS hose of chapter 2 (:class:`hosekit.geds.Hose`)
 or the simple inextensible chain of its control points (:class:`hosekit.chain.ChainHose`,
@@ -195,6 +201,17 @@ class TaskSettings:
     """Sign of the term o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i of reward systems 210 and 220
     (Tables 5.4–5.5): +1 as printed (thesis text lines 5218, 5247: a predicted collision raises
     the reward), -1 the penalty reading (a predicted collision lowers it)."""
+    robot_positions: str = field(default="continuous", metadata=SEED_NEUTRAL)
+    """Where a robot stands after a move, one of :data:`ROBOT_POSITIONS`: "continuous" (one
+    cell from where it was, anywhere inside its cell: our reading) or "cell_centres" (the
+    centre of the cell it moves into: §5.6's "all spatial variables are given in the
+    corresponding discrete coordinates", thesis lines 4765-4767, read as the robots'
+    positions; a one-change run of the Markov-gap study)."""
+    collision_flags: str = field(default="path", metadata=SEED_NEUTRAL)
+    """What the state variable V says, one of :data:`COLLISION_FLAGS`: "path" (the robot's
+    one-cell path meets the hose outside the clearances: our reading) or "lookahead" (the hose
+    would cross itself after the move, simulated and undone: thesis lines 4993-4997 read
+    literally; GEDS only). A robot running into the hose fails by the path test in both."""
     new_configuration_rate: float = 0.5
     """Probability that a training reset draws a fresh Algorithm 5.1 configuration rather than
     one from the pool of states found during learning (§5.6; the rate is our choice)."""
@@ -240,6 +257,11 @@ class TaskSettings:
         if self.collision_sign not in (1.0, -1.0) or isinstance(self.collision_sign, bool):
             raise ValueError(f"collision_sign must be 1.0 (as printed) or -1.0 (a penalty), "
                              f"got {self.collision_sign!r}")
+        validate.choice("robot_positions", self.robot_positions, ROBOT_POSITIONS)
+        validate.choice("collision_flags", self.collision_flags, COLLISION_FLAGS)
+        if self.collision_flags == "lookahead" and self.hose_model != "geds":
+            raise ValueError("collision_flags='lookahead' simulates each move on the GEDS hose: "
+                             f"it needs hose_model='geds', got {self.hose_model!r}")
         validate.number("new_configuration_rate", self.new_configuration_rate, 0, 1)
         validate.integer("pool_size", self.pool_size, 1)
 

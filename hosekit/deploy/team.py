@@ -200,7 +200,9 @@ class HoseTeamEnv(HoseTaskEnv):
         values = self.perception.perceive(poly, self.robots, self.goal).tolist()
         n = self.n_robots
         flags = values[2:2 + n]
-        self._flags = tuple(flags)
+        self._flags = tuple(flags)  # the path test: a robot running into the hose fails
+        if self.config.collision_flags == "lookahead":
+            flags = self._lookahead_flags()
         self.variables = {"turn": self.turn, "pr": values[2 + n:2 + 2 * n],
                           "i": values[0], "c": values[1], "V": flags, "pg": values[2 + 2 * n]}
         return encode(self.state_tuple(self.variables), self.config.radices)

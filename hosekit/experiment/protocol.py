@@ -27,6 +27,7 @@ from hosekit.agents import AgentSettings
 from hosekit.deploy import TaskSettings
 from hosekit.deploy.base import REFUSED
 from hosekit.deploy.settings import ComposedRun
+from hosekit.experiment import harness as harnesses
 from hosekit.geds import HoseParams
 from hosekit.stats import OUTCOME_RATES as RATES  # noqa: F401 (the outcome rates' columns)
 from hosekit.stats import summarise  # noqa: F401 (the experiments' summary over seeds)
@@ -168,7 +169,9 @@ def validation_seeds(seed, n_episodes: int) -> np.ndarray:
     return np.random.default_rng(seed).integers(0, 2**63 - 1, size=n_episodes)
 
 
-def greedy_outcomes(env, policy, n_episodes: int, seed, known=None) -> dict:
+def greedy_outcomes(env, policy, n_episodes: int, seed, known=None, *,
+                    harness: str = "simulator", model=None, restore=None,
+                    frequent=None) -> dict:
     """Run ``n_episodes`` greedy episodes of ``policy`` (no learning); count their outcomes.
 
     ``env`` is a hose task environment, or a wrapper of one whose observations index
@@ -183,36 +186,95 @@ def greedy_outcomes(env, policy, n_episodes: int, seed, known=None) -> dict:
     counts the steps whose move was refused at the strain cap with the episode going on
     (``strain_cap_fails=False``, the thesis reading), ``"refused_episodes"`` the episodes with
     at least one.
+
+    ``harness`` (:data:`hosekit.experiment.harness.HARNESSES`) says through which dynamics the
+    episodes run: ``"simulator"`` (the default), ``"model"`` (the agent's learned ``model``,
+    a :class:`~hosekit.experiment.harness.Model`; adds the outcome ``"off_model"``) or
+    ``"hybrid"`` (``model`` where known, the simulator elsewhere, ``restore(env, state)``
+    putting it into a state first). In the simulator, a ``model`` given measures the Markov
+    gap of the state: ``"model_steps"`` (steps whose pair the model knows),
+    ``"model_mismatch"`` (those whose simulated successor differs from the model's),
+    ``"left_model"`` (episodes with such a step) and ``"on_model_goal"`` (goals of the
+    others); ``frequent`` (an array of each pair's most frequent training successor, -1
+    unknown) adds ``"frequent_steps"`` and ``"frequent_mismatch"`` the same way.
     """
+    harnesses.check_harness(harness, model, restore)
+    if harness != "simulator":
+        if callable(policy):
+            raise ValueError(f"harness={harness!r} needs a policy array over the tabular "
+                             "states, not a function")
+        limit = step_limit(env)
+        seeds = validation_seeds(seed, n_episodes)
+        if harness == "model":
+            return harnesses.model_outcomes(env, policy, seeds, model, limit)
+        return harnesses.hybrid_outcomes(env, policy, seeds, model, limit, restore)
     counts = dict.fromkeys(OUTCOMES, 0)
     steps = unseen = refused = refused_episodes = 0
+    gap = dict.fromkeys(("model_steps", "model_mismatch", "left_model", "on_model_goal",
+                         "frequent_steps", "frequent_mismatch"), 0)
     initial_states = []
     reasons: Counter = Counter()
-    limit = env.unwrapped.config.step_limit
+    limit = step_limit(env)
     acts = callable(policy)
     for episode_seed in validation_seeds(seed, n_episodes):
         state, info = env.reset(seed=int(episode_seed))
         initial_states.append(int(env.unwrapped.state if acts else state))
         episode_refused = 0
+        left = False
         for _ in range(limit):
             if known is not None and not known[env.unwrapped.state if acts else state]:
                 unseen += 1
             action = policy(state) if acts else policy[state]
-            state, _, terminated, truncated, info = env.step(int(action))
+            before = state
+            state, reward, terminated, truncated, info = env.step(int(action))
             steps += 1
-            episode_refused += info["reason"] in REFUSED
+            episode_refused += info.get("reason") in REFUSED
+            if model is not None:
+                left |= _count_gap(gap, "model", model.next_state, before, action, state)
+            if frequent is not None:
+                _count_gap(gap, "frequent", frequent, before, action, state)
             if terminated or truncated:
                 break
-        counts[info["outcome"]] += 1
+        outcome = info.get("outcome") or (harnesses.terminal_outcome(env, reward)
+                                          if terminated else "inconclusive")
+        counts[outcome] += 1
         refused += episode_refused
         refused_episodes += episode_refused > 0
-        if info["outcome"] == "failure":
-            reasons[info["reason"]] += 1
+        if outcome == "failure":
+            reasons[info.get("reason", "failure")] += 1
+        gap["left_model"] += left
+        gap["on_model_goal"] += (not left) and outcome == "goal"
     counts.update(steps=steps, reasons=reasons, initial_states=initial_states, refused=refused,
                   refused_episodes=refused_episodes)
     if known is not None:
         counts["unseen_decisions"] = unseen
+    if model is not None or frequent is not None:
+        counts.update(gap)
     return counts
+
+
+def step_limit(env) -> int:
+    """The step limit of a test episode: the hose task's ``config.step_limit``, else the
+    environment's registered ``max_episode_steps`` (the toy-text tasks)."""
+    config = getattr(env.unwrapped, "config", None)
+    if config is not None:
+        return int(config.step_limit)
+    if env.spec is not None and env.spec.max_episode_steps:
+        return int(env.spec.max_episode_steps)
+    raise ValueError("env has no step limit: a hose task's config.step_limit or a registered "
+                     "max_episode_steps")
+
+
+def _count_gap(gap: dict, name: str, table: np.ndarray, state, action, following) -> bool:
+    """Count one simulated step against a successor table; True if the table knew the pair
+    and predicted another successor."""
+    predicted = int(table[int(state), int(action)])
+    if predicted < 0:
+        return False
+    gap[f"{name}_steps"] += 1
+    differs = predicted != int(following)
+    gap[f"{name}_mismatch"] += differs
+    return differs
 
 
 def greedy_episode(env, policy: np.ndarray, seed: int) -> dict:
