@@ -526,6 +526,12 @@ def number(value, digits: int = 1, scale: float = 1.0, signed: bool = False) -> 
     return text.replace("-", "\u2212")
 
 
+def count(n, noun: str) -> str:
+    """``n`` and ``noun``, plural unless ``n`` is 1: ``1 seed``, ``5 seeds``."""
+    n = int(n)
+    return f"{n:,} {noun}" + ("" if n == 1 else "s")
+
+
 def scientific(value, digits: int = 0) -> str:
     """A small number as prose shows it: ``7e-14``, ``1.8e-5`` (``digits`` after the point)."""
     mantissa, exponent = f"{float(value):.{int(digits)}e}".split("e")

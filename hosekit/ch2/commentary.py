@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from hosekit.report import REPO_ROOT, Results, commentary, number, read_table, scientific
+from hosekit.report import REPO_ROOT, Results, commentary, count, number, read_table, scientific
 
 DATA = REPO_ROOT / "data"
 
@@ -122,7 +122,8 @@ def proof_of_concept_commentary(data_dir=DATA, profile: str = "quick", resistanc
     stuck = results["fig_2_7", "switched_off_travel_unlinked_m"]
     lag = results["fig_2_7", "middle_error_switched_off_over_linked"]
     bullets = [
-        f"Intervals are Student-t 95 % over the {n} seeds of this run (profile `{profile}`).",
+        f"Intervals are Student-t 95 % over the {count(n, 'seed')} of this run (profile "
+        f"`{profile}`).",
         "**Figs. 2.2–2.3 (following a line).** The middle robot's sequence of segment states is "
         f"{_said(middle.ours)} against the thesis's {_said(_thesis_text(middle))} "
         f"({same[_thesis_text(middle) == middle.ours]}); the rear robot's is "
@@ -193,7 +194,7 @@ def _resistance_text(resistance: pd.DataFrame) -> str:
     for value, runs in resistance.groupby("off_resistance_N"):
         travel = runs["switched_off_travel_m"]
         parts.append(f"at {value:g} N it travels {number(travel.min(), 2)}–"
-                     f"{number(travel.max(), 2)} m over the {len(runs)} runs (the leader "
+                     f"{number(travel.max(), 2)} m over the {count(len(runs), 'run')} (the leader "
                      f"{number(runs['leader_mean_error_m'].max(), 2)} m behind at most, on "
                      "average over the run)")
     return ("**How catastrophic is a switched-off robot?** It depends on its resistance "

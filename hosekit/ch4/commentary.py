@@ -19,6 +19,7 @@ from hosekit.report import (
     Result,
     Results,
     commentary,
+    count,
     interval,
     number,
     read_table,
@@ -116,7 +117,8 @@ def rl_algorithms_commentary(data_dir=DATA, profile: str = "quick"):
         "TRQ differ from Q-learning.",
         _dyna_text(q, dyna, trq, dyna_calls, dyna_verdict, dyna_step, dyna_total, data_dir),
         _cliff_text(cliff, values),
-        f"Intervals are Student-t 95 % over the {n} seeds of this run (profile `{profile}`); "
+        f"Intervals are Student-t 95 % over the {count(n, 'seed')} of this run (profile "
+        f"`{profile}`); "
         "counts of simulator calls and episodes are exactly reproducible, wall times "
         "(`data/timings.csv`) are not.",
     ]

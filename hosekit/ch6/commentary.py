@@ -15,7 +15,15 @@ import math
 import pandas as pd
 
 from hosekit.ch6 import deep
-from hosekit.report import REPO_ROOT, TIMINGS_FILE, commentary, interval, number, read_table
+from hosekit.report import (
+    REPO_ROOT,
+    TIMINGS_FILE,
+    commentary,
+    count,
+    interval,
+    number,
+    read_table,
+)
 
 DATA = REPO_ROOT / "data"
 PROTOCOLS = ("geds", "simple_only", "simple_then_trq", "simple_then_q")
@@ -174,8 +182,8 @@ def future_work_commentary(data_dir=DATA, profile: str = "quick"):
             bullets.append(_transfer(summary, reading, cell))
     bullets += [_team(frames["ch6_transfer_two_robots"], frames["ch6_reach_two_robots"]),
                 _reach(frames["ch6_reach"], data_dir)]
-    return commentary(f"Intervals are 95 % over the {n} seeds of each protocol, reading and "
-                      f"cell size (profile `{profile}`).", bullets)
+    return commentary(f"Intervals are 95 % over the {count(n, 'seed')} of each protocol, "
+                      f"reading and cell size (profile `{profile}`).", bullets)
 
 
 # --- deep RL and README's sentences --------------------------------------------------------------
