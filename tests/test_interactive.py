@@ -53,7 +53,7 @@ def _step_verdict(playground, reading, state, action):
 def test_moving_the_target_slider_moves_the_hose_tip_and_redraws():
     playground = HosePlayground()
     start = playground.hose.get_state()
-    first = playground.image.value
+    first = playground.live_png()
     redraws = playground.redraws
     playground.controls["x"].value = 0.7
     playground.controls["y"].value = 0.5
@@ -61,7 +61,7 @@ def test_moving_the_target_slider_moves_the_hose_tip_and_redraws():
     tip = playground.hose.evaluate(np.array([playground.params.length]))[0]
     assert np.allclose(tip, [0.7, 0.5], atol=1e-6)
     assert len(playground.moves) == 2 and playground.redraws == redraws + 2
-    assert playground.image.value != first and bytes(playground.image.value).startswith(PNG)
+    assert playground.live_png() != first and bytes(playground.live_png()).startswith(PNG)
     # the force shown is the one the same two GEDS moves give on their own
     hose = Hose.straight(playground.params, playground.solver(),
                          robot_knots=[playground.params.length])
@@ -75,6 +75,27 @@ def test_moving_the_target_slider_moves_the_hose_tip_and_redraws():
     assert strain.max() == pytest.approx(np.max(np.linalg.norm(
         hose.evaluate(u, 1), axis=1) - 1.0))
     assert "thesis" in playground.status.value and "physical" in playground.status.value
+
+
+def test_the_picture_holds_the_robot_its_force_and_the_sliders_follow_it():
+    """The documented example: a pull far outside the workspace still draws its arrow inside
+    the axes; a longer hose widens the sliders and the axes, and the sliders stay at the
+    robot (a later move of one slider does not move the robot along the other)."""
+    playground = HosePlayground()
+    playground.widget  # noqa: B018
+    playground.move_to(1.0, 0.45)
+    ax = playground._axes[0]
+    arrow = playground._artists["force"]
+    assert arrow.get_visible() and playground.largest_force > 10.0
+    (x0, y0), (x1, y1) = arrow._posA_posB
+    for x, y in ((x0, y0), (x1, y1)):
+        assert ax.get_xlim()[0] < x < ax.get_xlim()[1] and ax.get_ylim()[0] < y < ax.get_ylim()[1]
+    playground.controls["length"].value = 1.4
+    assert np.allclose(playground.robot, [1.4, 0.0])
+    assert playground.controls["x"].value == pytest.approx(1.4)
+    assert playground.controls["x"].max >= 1.4 and ax.get_xlim()[1] > 1.4 + 0.3
+    playground.controls["y"].value = 0.2
+    assert np.allclose(playground.robot, [1.4, 0.2])  # x stayed where the robot was
 
 
 @pytest.mark.parametrize("action", range(4))
@@ -191,7 +212,8 @@ def _library_e_pos(model, stiffness, weak_fmax, speed, experiment_robot=0, seed=
 
 def test_explorer_sliders_rerun_the_closed_loop_of_chapter_3():
     explorer = ConsensusExplorer()
-    first = explorer.widget.children[1].value  # the picture
+    explorer.widget  # noqa: B018 (the live widget)
+    first = explorer.live_png()
     redraws = explorer.redraws
     explorer.controls["stiffness"].value = 80.0
     explorer.controls["weak_fmax"].value = 1.5
@@ -202,7 +224,7 @@ def test_explorer_sliders_rerun_the_closed_loop_of_chapter_3():
     assert np.array_equal(explorer.e_pos["with"], with_hose)
     assert explorer.growth_percent == pytest.approx(
         100 * (with_hose.sum() - without.sum()) / without.sum())
-    assert explorer.redraws == redraws + 4 and explorer.image.value != first
+    assert explorer.redraws == redraws + 4 and explorer.live_png() != first
     explorer.controls["experiment"].value = "B"
     without, with_hose = _library_e_pos("one_sided", 80.0, 1.5, 0.3, experiment_robot=2)
     assert np.array_equal(explorer.e_pos["with"], with_hose)
@@ -271,7 +293,11 @@ def test_stepping_follows_the_greedy_episode(task):
     episode = protocol.greedy_episode(test_env, replay.policy, 5)
     assert np.array_equal(episode["robots"][1], after_one)
     assert (episode["outcome"], len(episode["actions"])) == (outcome, steps)
+    assert replay.done and replay.controls["step"].disabled
+    assert "episode over" in replay.controls["outcome"].value
+    assert "terminal state" in replay.q_note() and "never updated" not in replay.q_note()
     replay.controls["play"].value = 0  # back to the start: replayed
+    assert not replay.controls["step"].disabled
     assert replay.steps == 0 and not replay.actions
     replay.controls["configuration_seed"].value = 6
     assert replay.configuration_seed == 6 and replay.steps == 0

@@ -1,13 +1,13 @@
-"""Screenshots of the notebooks' widgets in a running JupyterLab, before and after one
-interaction (a developer's tool; see docs/interactive.md).
+"""Screenshots of the notebooks' widgets in a running JupyterLab, after the interactions that
+show what the widgets draw at their edges (a developer's tool; see docs/interactive.md).
 
 Starts JupyterLab from the project's environment on a free local port, in a temporary folder
-holding one small notebook per widget (the cell the chapter notebook places; the policy replay
-trains its agent at the quick size, or reads it from build/agents/), opens each in headless
-Chromium through Playwright, runs it, takes a screenshot of the widget, makes one interaction as
-a user would (types a value into a slider's readout, or clicks a button), waits for the picture
-to change and takes a second screenshot. The PNGs go to
-``docs/images/widget_<name>_{before,after}.png``, reduced to 128 colours.
+holding one small notebook per widget (the cell the chapter notebook places), opens each in
+headless Chromium through Playwright, runs it, makes its interactions as a user would (types a
+value into a slider's readout, picks a dropdown's option, clicks a button) and takes the
+screenshots its steps name. The PNGs go to ``docs/images/widget_<shot>_<label>.png``, reduced
+to 128 colours; ``--label before`` with ``--pythonpath`` pointing at an older checkout's
+sources (exported with ``git archive``) shows the same steps on the older widgets.
 
 Playwright is not one of the project's dependencies: run this with a Python that has it, e.g.::
 
@@ -35,28 +35,28 @@ ROOT = Path(__file__).resolve().parent.parent
 WIDGETS = {
     "playground": {
         "source": "from hosekit.interactive import HosePlayground\n\nHosePlayground()",
-        "interaction": ("slider", "target y (m)", "0.45"),
-        "what": "target y from 0 to 0.45 m: one GEDS move",
+        "steps": [("slider", "target y (m)", "0.45"), ("shot", "playground"),
+                  ("slider", "length (m)", "1.4"), ("slider", "target y (m)", "0.2"),
+                  ("shot", "playground_length")],
+        "what": "HosePlayground().move_to(1.0, 0.45) (a pull of about 100 N: the arrow, the "
+                "legend); then a 1.4 m hose and a move of the y slider alone (the axes, the "
+                "sliders' range, the x slider at the robot)",
     },
     "consensus": {
         "source": "from hosekit.interactive import ConsensusExplorer\n\nConsensusExplorer()",
-        "interaction": ("slider", "Ks (N/m)", "120"),
-        "what": "Ks from 40 to 120 N/m: the closed loop again",
+        "steps": [("select", "hose model", "one_sided"), ("shot", "consensus")],
+        "what": "the hose model one_sided (the dropdown's label)",
     },
     "replay_single": {
         "source": "from hosekit.interactive import PolicyReplay\n\n"
-                  "PolicyReplay(task='single', profile='quick', configuration_seed=3)",
-        "interaction": ("button", "step", None),
-        "what": "one greedy step of the single robot",
-    },
-    "replay_team": {
-        "source": "from hosekit.interactive import PolicyReplay\n\n"
-                  "PolicyReplay(task='team', profile='quick', configuration_seed=3)",
-        "interaction": ("button", "step", None),
-        "what": "one greedy step of the two-robot team",
+                  "PolicyReplay(task='single', profile='smoke', configuration_seed=3)",
+        "steps": [("button", "step", 3), ("shot", "replay_single")],
+        "what": "the smoke agent's episode stepped past its end (the step button, the Q "
+                "chart at a terminal state, the labels, the legend)",
     },
 }
-"""Each widget's cell and its one interaction: (kind, the control's label, the value typed)."""
+"""Each widget's cell and its steps: ("slider", label, value typed), ("select", label,
+option), ("button", label, clicks) or ("shot", the screenshot's name)."""
 
 
 def _free_port() -> int:
@@ -101,13 +101,22 @@ def _compress(path: Path) -> None:
     reduced.save(path, optimize=True)
 
 
-def _picture(page):
-    return page.locator(".jp-OutputArea-output .widget-image").first
+PICTURE = (".jp-OutputArea-output .jupyter-matplotlib-canvas-div canvas, "
+           ".jp-OutputArea-output img.widget-image")
+"""The widget's picture: a matplotlib canvas widget's canvas, or an image widget's <img>."""
 
 
-def _interact(page, kind: str, label: str, value: str | None) -> None:
+def _interact(page, kind: str, label: str, value) -> None:
     if kind == "button":
-        page.locator("button.jupyter-button", has_text=label).first.click()
+        for _ in range(int(value)):
+            button = page.locator("button.jupyter-button", has_text=label).first
+            if button.is_enabled():
+                button.click()
+            time.sleep(2.0)
+        return
+    if kind == "select":
+        page.locator(".widget-dropdown", has=page.locator("label", has_text=label)
+                     ).first.locator("select").select_option(value)
         return
     slider = page.locator(".widget-slider", has=page.locator("label", has_text=label)).first
     readout = slider.locator(".widget-readout")
@@ -117,34 +126,29 @@ def _interact(page, kind: str, label: str, value: str | None) -> None:
     page.keyboard.press("Enter")
 
 
-def shoot(name: str, spec: dict, page, base: str, out: Path, timeout_s: float) -> dict:
-    """Open the widget's notebook, run it, screenshot, interact, screenshot again."""
+def shoot(name: str, spec: dict, page, base: str, out: Path, label: str,
+          timeout_s: float) -> dict:
+    """Open the widget's notebook, run it, make its steps and take its screenshots."""
     page.goto(f"{base}/lab/workspaces/{name}/tree/{name}.ipynb?reset")
     page.locator(".jp-Notebook .jp-Cell").first.wait_for(timeout=timeout_s * 1000)
     page.get_by_text("Python 3 (ipykernel) | Idle").wait_for(timeout=timeout_s * 1000)
     time.sleep(2.0)  # the kernel's comm target (the widget manager) settles
     page.locator(".jp-Cell .jp-InputArea-editor").first.click()
     page.keyboard.press("Shift+Enter")
-    picture = _picture(page)
-    picture.wait_for(timeout=timeout_s * 1000)
+    page.locator(PICTURE).first.wait_for(timeout=timeout_s * 1000)
     output = page.locator(".jp-OutputArea").first
-    time.sleep(1.0)
-    before_src = picture.get_attribute("src")
-    before = out / f"widget_{name}_before.png"
-    output.screenshot(path=str(before))
-    _interact(page, *spec["interaction"])
-    deadline = time.time() + timeout_s
-    while picture.get_attribute("src") == before_src:
-        if time.time() > deadline:
-            raise RuntimeError(f"{name}: the picture did not change after the interaction")
-        time.sleep(0.2)
-    time.sleep(1.0)
-    after = out / f"widget_{name}_after.png"
-    output.screenshot(path=str(after))
-    for path in (before, after):
-        _compress(path)
-    return {"widget": name, "interaction": spec["what"], "before": before.name,
-            "after": after.name}
+    time.sleep(2.0)
+    shots = []
+    for step in spec["steps"]:
+        if step[0] == "shot":
+            path = out / f"widget_{step[1]}_{label}.png"
+            output.screenshot(path=str(path))
+            _compress(path)
+            shots.append(path.name)
+        else:
+            _interact(page, *step)
+            time.sleep(3.0)  # the callback and the redraw
+    return {"widget": name, "steps": spec["what"], "screenshots": shots}
 
 
 def main(argv=None) -> int:
@@ -155,6 +159,10 @@ def main(argv=None) -> int:
                         help="the project's jupyter command (default .venv/bin/jupyter)")
     parser.add_argument("--out", default=str(ROOT / "docs" / "images"),
                         help="where the PNGs go (default docs/images)")
+    parser.add_argument("--label", default="after",
+                        help="the screenshots' last name part (default after)")
+    parser.add_argument("--pythonpath", default=None,
+                        help="sources the kernels import hosekit from (default the project's)")
     parser.add_argument("--timeout", type=float, default=180.0,
                         help="seconds to wait for a kernel, a widget or a redraw")
     parser.add_argument("widgets", nargs="*", default=list(WIDGETS),
@@ -168,12 +176,16 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as folder:
         for name in args.widgets:
             Path(folder, f"{name}.ipynb").write_text(json.dumps(_notebook(WIDGETS[name]["source"])))
+        if args.pythonpath:
+            os.environ["PYTHONPATH"] = args.pythonpath
         lab = _start_lab(Path(folder), args.jupyter, port, token)
         report = []
         try:
             with sync_playwright() as playwright:
-                browser = playwright.chromium.launch(executable_path=args.chromium,
-                                                     args=["--no-sandbox"])
+                browser = playwright.chromium.launch(
+                    executable_path=args.chromium,
+                    args=["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                          "--disable-component-update", "--disable-sync", "--no-first-run"])
                 context = browser.new_context(viewport={"width": 1100, "height": 1000})
                 login = context.new_page()
                 login.goto(f"http://127.0.0.1:{port}/lab?token={token}")  # sets the cookie
@@ -181,7 +193,8 @@ def main(argv=None) -> int:
                 for name in args.widgets:
                     page = context.new_page()
                     report.append(shoot(name, WIDGETS[name], page,
-                                        f"http://127.0.0.1:{port}", out, args.timeout))
+                                        f"http://127.0.0.1:{port}", out, args.label,
+                                        args.timeout))
                     page.close()
                     print(json.dumps(report[-1]), flush=True)
                 browser.close()

@@ -27,13 +27,24 @@ from hosekit.ch3.experiments import (
     weak_robot_config,
 )
 from hosekit.control import Path
-from hosekit.interactive._display import Widget, figure
+from hosekit.interactive._display import FONT, Widget, figure
 
 RECORD_EVERY = 5
 """Steps between two recorded samples of the formation (0.05 s at the default time step)."""
 
 TABLE_NAMES = {"A": "Table 3.1", "B": "Table 3.2"}
 """The thesis's table of each experiment."""
+
+VIEW_STEP = 0.5
+"""The formation's view moves in steps of this much, m (its axes, drawn once per step)."""
+
+
+def _nice_ceiling(value: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten at or above ``value`` (> 0): the
+    bars' scale changes only when the values cross one of these."""
+    value = max(float(value), 1e-12)
+    power = 10.0 ** np.floor(np.log10(value))
+    return float(next(power * m for m in (1, 2, 2.5, 5, 10) if power * m >= value))
 
 
 class ConsensusExplorer(Widget):
@@ -137,56 +148,103 @@ class ConsensusExplorer(Widget):
         self.refresh()
 
     # ------------------------------------------------------------------ drawing
-    def draw(self):
+    def _build_figure(self):
         """Left: the path and both formations at one time; right: e_pos per robot, ours
         with and without the hose beside the thesis's table."""
-        fig = figure(10.0, 4.2, left=0.07, bottom=0.12, top=0.92)
+        fig = figure(10.0, 4.4, left=0.07, bottom=0.12, top=0.9)
         scene, bars = fig.subplots(1, 2, width_ratios=(1.2, 1))
+        s = np.linspace(-0.3, self.path.length, 400)
+        scene.plot(*self.path.point(s).T, "--", color="0.6", lw=1, label="path H(s)")
+        art = {
+            "references": scene.plot([], [], "o", color="tab:red", ms=6, mfc="none",
+                                     label="references H(s_i)")[0],
+            "bare": scene.plot([], [], "o", color="0.45", ms=6,
+                               label="robots, no hose (Ks = 0)")[0],
+            "hose": scene.plot([], [], "-", color="k", lw=2.2, alpha=0.55)[0],
+            "robots": scene.plot([], [], "o", color="tab:green", ms=7, label="robots, hose")[0],
+            "weak": scene.plot([], [], "o", ms=13, mfc="none", mec="tab:orange", mew=2,
+                               label="weak robot")[0],
+        }
+        scene.set_aspect("equal")
+        scene.set_xlabel("x (m)", fontsize=FONT)
+        scene.set_ylabel("y (m)", fontsize=FONT)
+        scene.tick_params(labelsize=FONT)
+        art["scene legend"] = scene.legend(loc="upper left", fontsize=FONT - 1, framealpha=0.9)
+        art["scene title"] = scene.set_title("", fontsize=FONT)
+        n = len(self.without.e_pos)
+        x = np.arange(n)
+        width = 0.2
+        styles = (("ours, Ks = 0", "0.55", None), ("ours, with the hose", "tab:green", None),
+                  ("thesis, Ks = 0", "0.8", "//"), ("thesis, Ks = 40", "#b2f2bb", "//"))
+        art["bars"] = [bars.bar(x + (k - 1.5) * width, np.zeros(n), width, color=colour,
+                                hatch=hatch, edgecolor="0.3", lw=0.5, label=label)
+                       for k, (label, colour, hatch) in enumerate(styles)]
+        bars.set_ylabel("e_pos (1e-3 m²)", fontsize=FONT)
+        bars.tick_params(labelsize=FONT)
+        art["bars legend"] = bars.legend(fontsize=FONT - 1, loc="upper left", framealpha=0.9)
+        art["bars title"] = bars.set_title("", fontsize=FONT)
+        self._axes, self._artists, self._drawn = (scene, bars), art, {}
+        return fig
+
+    def _still(self, key: str, value) -> bool:
+        """Whether the still part's ``key`` already shows ``value`` (else it is noted, and
+        the still part is rendered again)."""
+        if self._drawn.get(key) == value:
+            return True
+        self._drawn[key] = value
+        self._background = None
+        return False
+
+    def _update_figure(self) -> None:
+        scene, bars = self._axes
+        art = self._artists
         trace, bare = self.with_hose.trace, self.without.trace
         sample = min(int(round(self.sample_fraction * (len(trace.times) - 1))),
                      len(trace.times) - 1)
-        s = np.linspace(-0.3, self.path.length, 400)
-        scene.plot(*self.path.point(s).T, "--", color="0.6", lw=1, label="path H(s)")
-        refs = trace.references[sample]
-        scene.plot(*refs.T, "o", color="tab:red", ms=6, mfc="none", label="references H(s_i)")
-        scene.plot(*bare.positions[sample].T, "o", color="0.45", ms=6,
-                   label="robots, no hose (Ks = 0)")
+        art["references"].set_data(*trace.references[sample].T)
+        art["bare"].set_data(*bare.positions[sample].T)
         robots = trace.positions[sample]
-        scene.plot(*robots.T, "-", color="k", lw=2.2, alpha=0.55)
-        scene.plot(*robots.T, "o", color="tab:green", ms=7,
-                   label=f"robots, hose Ks = {self.stiffness:g} N/m")
+        art["hose"].set_data(*robots.T)
+        art["robots"].set_data(*robots.T)
         weak = EXPERIMENT_WEAK_ROBOT[self.experiment]
-        scene.plot(*robots[weak], "o", ms=13, mfc="none", mec="tab:orange", mew=2,
-                   label=f"weak robot ({self.weak_fmax:g} N)")
-        centre = robots.mean(axis=0)
-        scene.set_xlim(centre[0] - 0.8, centre[0] + 0.8)
-        scene.set_ylim(centre[1] - 0.6, centre[1] + 0.6)
-        scene.set_aspect("equal")
-        scene.set_xlabel("x (m)")
-        scene.set_ylabel("y (m)")
-        scene.legend(loc="upper left", fontsize=7)
-        scene.set_title(f"Exp. {self.experiment}, {MODELS[self.model].label}, v = "
-                        f"{self.speed:g} m/s, t = {trace.times[sample]:.1f} s", fontsize=9)
+        art["weak"].set_data([robots[weak][0]], [robots[weak][1]])
+        centre = np.round(robots.mean(axis=0) / VIEW_STEP) * VIEW_STEP
+        if not self._still("centre", tuple(centre)):
+            scene.set_xlim(centre[0] - 0.9, centre[0] + 0.9)
+            scene.set_ylim(centre[1] - 0.65, centre[1] + 0.65)
+        labels = (f"robots, hose Ks = {self.stiffness:g} N/m",
+                  f"weak robot ({self.weak_fmax:g} N)", f"ours, Ks = {self.stiffness:g}")
+        if not self._still("labels", labels):
+            texts = art["scene legend"].get_texts()
+            texts[3].set_text(labels[0])
+            texts[4].set_text(labels[1])
+            art["bars legend"].get_texts()[1].set_text(labels[2])
+        art["scene title"].set_text(
+            f"Exp. {self.experiment}, {MODELS[self.model].label}, v = {self.speed:g} m/s, "
+            f"t = {trace.times[sample]:.1f} s")
         thesis = self.thesis()["e_pos"]
-        n = len(self.without.e_pos)
-        x = np.arange(n)
         ours = self.e_pos
-        series = ((ours["without"], "ours, Ks = 0", "0.55", None),
-                  (ours["with"], f"ours, Ks = {self.stiffness:g}", "tab:green", None),
-                  (np.array(thesis[0], dtype=float), "thesis, Ks = 0", "0.8", "//"),
-                  (np.array(thesis[40], dtype=float), "thesis, Ks = 40", "#b2f2bb", "//"))
-        width = 0.2
-        for k, (values, label, colour, hatch) in enumerate(series):
-            bars.bar(x + (k - 1.5) * width, values, width, color=colour, hatch=hatch,
-                     edgecolor="0.3", lw=0.5, label=label)
-        bars.set_xticks(x, [f"robot {i}" + (" (weak)" if i == weak else "") for i in x],
-                        fontsize=7)
-        bars.set_ylabel("e_pos (1e-3 m²)")
-        bars.legend(fontsize=7)
-        bars.set_title(f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} % "
-                       f"(thesis {TABLE_NAMES[self.experiment]}: "
-                       f"{self.thesis()['growth_percent']:+.0f} %)", fontsize=9)
-        return fig
+        series = (ours["without"], ours["with"], np.array(thesis[0], dtype=float),
+                  np.array(thesis[40], dtype=float))
+        for container, values in zip(art["bars"], series, strict=True):
+            for bar, value in zip(container, values, strict=True):
+                bar.set_height(value)
+        top = _nice_ceiling(1.25 * max(float(np.max(v)) for v in series))
+        if not self._still("bars", (top, weak)):
+            bars.set_ylim(0.0, top)
+            x = np.arange(len(ours["without"]))
+            bars.set_xticks(x, [f"robot {i}" + (" (weak)" if i == weak else "") for i in x],
+                            fontsize=FONT)
+        title = (f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} % (thesis "
+                 f"{TABLE_NAMES[self.experiment]}: {self.thesis()['growth_percent']:+.0f} %)")
+        if not self._still("bars title", title):
+            art["bars title"].set_text(title)
+
+    def _moving(self) -> list:
+        art = self._artists
+        bars = [bar for container in art["bars"] for bar in container]
+        return [art[name] for name in ("references", "bare", "hose", "robots", "weak",
+                                       "scene title")] + bars
 
     def status_html(self) -> str:
         """e_pos totals, ours and the thesis's, as an HTML table."""
@@ -211,10 +269,11 @@ class ConsensusExplorer(Widget):
             "experiment": w.ToggleButtons(options=[(f"Exp. {k} ({TABLE_NAMES[k]})", k)
                                                    for k in EXPERIMENT_WEAK_ROBOT],
                                           value=self.experiment, style=style),
-            "model": w.Dropdown(options=[(f"{name}: {m.label}", name)
-                                         for name, m in MODELS.items()],
-                                value=self.model, description="hose model", style=style,
-                                layout=w.Layout(width="390px")),
+            "model": w.Dropdown(options=list(MODELS), value=self.model,
+                                description="hose model", style=style,
+                                tooltip="; ".join(f"{name}: {m.label}"
+                                                  for name, m in MODELS.items()),
+                                layout=w.Layout(width="300px")),
             "stiffness": w.FloatSlider(value=self.stiffness, min=0.0, max=200.0, step=5.0,
                                        description="Ks (N/m)", continuous_update=False,
                                        style=style),

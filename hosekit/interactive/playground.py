@@ -28,10 +28,13 @@ from hosekit.deploy.settings import (
     TaskConfig,
 )
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.interactive._display import Widget, figure
+from hosekit.interactive._display import FONT, Widget, figure
 
 STRAIN_POINTS = 101
 """Points along the hose at which the strain is drawn."""
+ARROW_LENGTH = 0.35
+"""Drawn length of the force arrow, m (its direction is the force's; its value is in the
+title)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,7 +121,6 @@ class HosePlayground(Widget):
         self.largest_force = 0.0
         self.error = ""
         self.verdicts: dict[str, Verdict] = {}
-        self._sync_sliders()
         self.refresh()
 
     @property
@@ -188,7 +190,6 @@ class HosePlayground(Widget):
             self.error = f"the GEDS move failed ({error.kind}): the hose stays as it was"
             self.forces = np.zeros((0, 2))
             self.largest_force = 0.0
-            self._sync_sliders()
         else:
             self.error = ""
             self.history.append(state)
@@ -206,7 +207,6 @@ class HosePlayground(Widget):
         self.largest_force = 0.0
         self.error = ""
         self.verdicts = {}
-        self._sync_sliders()
         self.refresh()
 
     def set_duration(self, duration: float) -> None:
@@ -244,53 +244,97 @@ class HosePlayground(Widget):
         self.move_to(*self.moves.pop())
 
     # ------------------------------------------------------------------ drawing
-    def draw(self):
+    def reach(self) -> float:
+        """How far from the source the target sliders go, m: the workspace's half side plus
+        0.2 m, or the hose's length if longer (the robot laid at the tip stays in range)."""
+        return max(0.5 * TaskConfig().workspace + 0.2, float(self.params.length))
+
+    def _build_figure(self):
         """Left: the hose, its control points, the source, the robot and its force; right:
-        the strain along the hose beside each reading's strain cap."""
-        fig = figure(9.0, 4.6, top=0.8, left=0.07)
+        the strain along the hose beside each reading's strain cap. The legends stand below
+        the drawings."""
+        from matplotlib.patches import FancyArrowPatch
+
+        fig = figure(9.0, 5.0, top=0.8, left=0.07, bottom=0.24)
         ax, strain_ax = fig.subplots(1, 2, width_ratios=(1.15, 1))
         half = 0.5 * TaskConfig().workspace
         ax.add_patch(_square(half))
-        curve = self.hose.points(201)
-        ax.plot(*curve.T, color="#1f3b73", lw=2.5, label="hose")
-        ax.plot(*self.hose.control_points.T, "o--", color="0.55", ms=3.5, lw=0.7,
-                label="control points")
-        ax.plot(0, 0, "ks", ms=7, label="source")
-        robot = self.robot
-        ax.plot(*robot, "o", color="#d9480f", ms=10, label="robot")
-        if self.moves:
-            ax.plot(*np.array(self.moves).T, "x", color="#d9480f", ms=5, lw=0.8)
-        if len(self.forces):
-            force = self.forces[-1]
-            scale = 0.25 / max(np.linalg.norm(force), 1e-9)
-            ax.annotate("", robot + scale * force, robot,
-                        arrowprops={"arrowstyle": "-|>", "color": "#c92a2a", "lw": 1.8})
-        ax.set_xlim(-half - 0.1, half + 0.1)
-        ax.set_ylim(-half - 0.1, half + 0.1)
+        artists = {
+            "hose": ax.plot([], [], color="#1f3b73", lw=2.5, label="hose")[0],
+            "control": ax.plot([], [], "o--", color="0.55", ms=3.5, lw=0.7,
+                               label="control points")[0],
+            "source": ax.plot(0, 0, "ks", ms=7, label="source")[0],
+            "robot": ax.plot([], [], "o", color="#d9480f", ms=10, label="robot")[0],
+            "moves": ax.plot([], [], "x", color="#d9480f", ms=5, lw=0.8,
+                             label="targets so far")[0],
+            "force": FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=16,
+                                     shrinkA=0, shrinkB=0,
+                                     color="#c92a2a", lw=1.8, label="force on the hose"),
+            "strain": strain_ax.plot([], [], color="#1f3b73", lw=2, label="strain")[0],
+        }
+        ax.add_patch(artists["force"])
         ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.legend(loc="lower left", fontsize=7)
-        ax.set_title(self._force_text(), fontsize=9)
-        u, eps = self.strain()
-        strain_ax.plot(u, 100 * eps, color="#1f3b73", lw=2)
-        top = max(25.0, 110 * float(eps.max()))
-        caps = []
+        ax.set_xlabel("x (m)", fontsize=FONT)
+        ax.set_ylabel("y (m)", fontsize=FONT)
+        ax.tick_params(labelsize=FONT)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=3, fontsize=FONT,
+                  frameon=False, handlelength=1.6, columnspacing=1.0)
         for reading, rules in READINGS.items():
             cap = 100 * rules["max_strain"]
-            caps.append(f"{reading} {cap:g} %")
-            if cap <= top:
-                strain_ax.axhline(cap, color="0.5", ls=":", lw=1)
-                strain_ax.annotate(f"{reading} cap", (0, cap), fontsize=7, va="bottom",
-                                   color="0.35")
-        strain_ax.set_ylim(min(-5.0, 110 * float(eps.min())), top)
-        strain_ax.set_xlabel("rest arc length u (m)")
-        strain_ax.set_ylabel("axial strain (%)")
-        strain_ax.set_title("strain along the hose (caps: " + ", ".join(caps) + ")", fontsize=8)
+            artists[f"cap {reading}"] = strain_ax.axhline(
+                cap, color="0.5", ls=":", lw=1, label=f"{reading} cap {cap:g} %")
+        strain_ax.set_xlabel("rest arc length u (m)", fontsize=FONT)
+        strain_ax.set_ylabel("axial strain (%)", fontsize=FONT)
+        strain_ax.tick_params(labelsize=FONT)
+        strain_ax.set_title("strain along the hose", fontsize=FONT)
+        artists["caps legend"] = strain_ax.legend(
+            loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=2, fontsize=FONT,
+            frameon=False)
+        artists["title"] = ax.set_title("", fontsize=FONT)
+        artists["verdicts"] = fig.suptitle("", fontsize=FONT, x=0.01, ha="left")
+        self._axes, self._artists, self._drawn_reach = (ax, strain_ax), artists, None
+        return fig
+
+    def _update_figure(self) -> None:
+        ax, strain_ax = self._axes
+        art = self._artists
+        reach = self.reach()
+        if reach != self._drawn_reach:  # the axes hold the sliders' range and the arrow
+            limit = reach + ARROW_LENGTH + 0.05
+            ax.set_xlim(-limit, limit)
+            ax.set_ylim(-limit, limit)
+            self._drawn_reach = reach
+            self._background = None
+        art["hose"].set_data(*self.hose.points(201).T)
+        art["control"].set_data(*self.hose.control_points.T)
+        robot = self.robot
+        art["robot"].set_data([robot[0]], [robot[1]])
+        moves = np.array(self.moves).reshape(-1, 2)
+        art["moves"].set_data(moves[:, 0], moves[:, 1])
+        art["force"].set_visible(bool(len(self.forces)))
+        if len(self.forces):
+            force = self.forces[-1]
+            tip = robot + ARROW_LENGTH * force / max(np.linalg.norm(force), 1e-9)
+            art["force"].set_positions(tuple(robot), tuple(tip))
+        art["title"].set_text(self._force_text())
+        u, eps = self.strain()
+        art["strain"].set_data(u, 100 * eps)
+        top = max(25.0, 110 * float(eps.max()))
+        for reading, rules in READINGS.items():
+            art[f"cap {reading}"].set_visible(100 * rules["max_strain"] <= top)
+        limits = (min(-5.0, 110 * float(eps.min())), top)
+        if limits != strain_ax.get_ylim() or strain_ax.get_xlim()[1] != self.params.length:
+            strain_ax.set_xlim(0.0, float(self.params.length))
+            strain_ax.set_ylim(*limits)
+            self._background = None
         lines = [textwrap.fill(line, 95, subsequent_indent="    ")
                  for line in self._verdict_lines()] or ["the task's verdicts: no move yet"]
-        fig.suptitle("\n".join(lines), fontsize=8, x=0.01, ha="left")
-        return fig
+        art["verdicts"].set_text("\n".join(lines))
+
+    def _moving(self) -> list:
+        art = self._artists
+        return [art[name] for name in ("hose", "control", "robot", "moves", "force", "strain",
+                                       "title", "verdicts")]
 
     def _force_text(self) -> str:
         if self.error:
@@ -316,13 +360,13 @@ class HosePlayground(Widget):
     def _build_controls(self) -> dict:
         import ipywidgets as w
 
-        half = 0.5 * TaskConfig().workspace
+        reach = self.reach()
         style = {"description_width": "110px"}
         sliders = {
-            "x": w.FloatSlider(value=self.robot[0], min=-half - 0.2, max=half + 0.2, step=0.05,
+            "x": w.FloatSlider(value=self.robot[0], min=-reach, max=reach, step=0.05,
                                description="target x (m)", continuous_update=False,
                                style=style),
-            "y": w.FloatSlider(value=self.robot[1], min=-half - 0.2, max=half + 0.2, step=0.05,
+            "y": w.FloatSlider(value=self.robot[1], min=-reach, max=reach, step=0.05,
                                description="target y (m)", continuous_update=False,
                                style=style),
             "duration": w.FloatSlider(value=self.duration, min=0.1, max=5.0, step=0.1,
@@ -361,14 +405,16 @@ class HosePlayground(Widget):
 
     _syncing = False
 
-    def _sync_sliders(self) -> None:
-        """Put the target sliders at the robot (after a reset or an undo) without moving it."""
-        if "controls" not in self.__dict__:
-            return
+    def _sync_controls(self) -> None:
+        """Put the target sliders at the robot's real position, within :meth:`reach`, without
+        moving it (after every move, refused or not, an undo, a reset, a new length)."""
         self._syncing = True
         try:
-            self.controls["x"].value = float(self.robot[0])
-            self.controls["y"].value = float(self.robot[1])
+            reach = self.reach()
+            for axis, value in zip(("x", "y"), self.robot, strict=True):
+                slider = self.controls[axis]
+                slider.min, slider.max = -reach, reach
+                slider.value = float(np.clip(value, -reach, reach))
         finally:
             self._syncing = False
 

@@ -29,7 +29,7 @@ from hosekit.deploy.settings import (
     TEAM_REWARD_CODES_ALL,
 )
 from hosekit.deploy.team import HoseTeamEnv, StateIndex, TabularIndex
-from hosekit.interactive._display import Widget, figure
+from hosekit.interactive._display import FONT, Widget, figure
 from hosekit.report import show_widgets
 from hosekit.sweeps import canonical, default_cache_dir, job_rng
 
@@ -269,33 +269,72 @@ class PolicyReplay(Widget):
                 "inconclusive": "inconclusive (step limit)"}[self.outcome]
         return f"{kind} after {self.steps} steps" + (f": {self.reason}" if self.reason else "")
 
-    def draw(self):
+    def _build_figure(self):
         """Left: the workspace, the goal cell, the hose and the robots (the task's own
-        drawing); right: the Q values of the current state, the greedy action marked."""
-        fig = figure(9.0, 4.4, left=0.08, top=0.86)
+        drawing, made anew at each step); right: the Q values of the current state, the
+        greedy action marked."""
+        fig = figure(9.0, 4.9, left=0.08, top=0.85, bottom=0.24)
         scene, values = fig.subplots(1, 2, width_ratios=(1.25, 1))
-        self.task_env.draw(scene)
-        scene.legend(loc="lower left", fontsize=6)
-        scene.set_title(self.outcome_text(), fontsize=9)
-        q = self.q_values
         names = self.task_env.actions
-        colours = ["#adb5bd"] * len(names)
-        if not self.done:
-            colours[self.greedy_action] = "#d9480f"
-        finite = np.where(np.isfinite(q), q, 0.0)
-        values.bar(range(len(names)), finite, color=colours)
-        if np.all(q == q[0]):
-            values.annotate("all Q values equal: a state training never updated\n"
-                            "(the greedy action is the first of the ties)",
-                            (0.5, 0.5), xycoords="axes fraction", ha="center", fontsize=8,
-                            color="0.35")
-        values.set_xticks(range(len(names)), names, fontsize=8)
+        art = {"bars": values.bar(range(len(names)), np.zeros(len(names)), color="#adb5bd"),
+               "note": values.text(0.5, 0.5, "", transform=values.transAxes, ha="center",
+                                   va="center", fontsize=FONT, color="0.3", wrap=True),
+               "scene title": scene.set_title("", fontsize=FONT),
+               "values title": values.set_title("", fontsize=FONT)}
+        values.set_xticks(range(len(names)), names, fontsize=FONT)
         values.axhline(0, color="0.4", lw=0.6)
-        values.set_ylabel("Q(s, a)")
-        turn = f"robot {self.task_env.turn + 1}'s turn; " if self.task == "team" else ""
-        values.set_title(f"{turn}{'next: ' + names[self.greedy_action] if not self.done else ''}"
-                         f"\n{_wrap(self.state_text(), 60)}", fontsize=8)
+        values.set_ylabel("Q(s, a)", fontsize=FONT)
+        values.tick_params(labelsize=FONT)
+        self._axes, self._artists, self._scene_artists, self._drawn = (scene, values), art, [], {}
         return fig
+
+    def _update_figure(self) -> None:
+        scene, values = self._axes
+        art = self._artists
+        for artist in self._scene_artists:  # the task's drawing of the step before
+            artist.remove()
+        before = set(scene.get_children())
+        self.task_env.draw(scene)
+        self._scene_artists = [a for a in scene.get_children() if a not in before
+                               and a is not scene.get_legend()]
+        if self._drawn.get("agent") is not self.agent:  # a new run: its scale and legend
+            self._drawn["agent"] = self.agent
+            finite = self.agent.q[np.isfinite(self.agent.q)]
+            low, high = (float(finite.min()), float(finite.max())) if finite.size else (0, 1)
+            margin = 0.08 * max(high - low, 1e-9)
+            values.set_ylim(min(low, 0.0) - margin, max(high, 0.0) + margin)
+            scene.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=4,
+                         fontsize=FONT, frameon=False, columnspacing=1.0)
+            self._background = None
+        scene.tick_params(labelsize=FONT)
+        art["scene title"].set_text(self.outcome_text())
+        q = self.q_values
+        for k, bar in enumerate(art["bars"]):
+            bar.set_height(float(q[k]) if np.isfinite(q[k]) else 0.0)
+            bar.set_color("#d9480f" if (k == self.greedy_action and not self.done)
+                          else "#adb5bd")
+        art["note"].set_text(self.q_note())
+        names = self.task_env.actions
+        turn = f"robot {self.task_env.turn + 1}'s turn; " if self.task == "team" else ""
+        after = "next: " + names[self.greedy_action] if not self.done else "episode over"
+        art["values title"].set_text(f"{turn}{after}\n{_wrap(self.state_text(), 60)}")
+
+    def _moving(self) -> list:
+        art = self._artists
+        return [*self._scene_artists, *art["bars"], art["note"], art["scene title"],
+                art["values title"]]
+
+    def q_note(self) -> str:
+        """What the Q chart says of the state beyond its bars: the episode's end, or a state
+        whose Q values training left all equal."""
+        if self.done:
+            return ("the episode has ended: no action is taken\nfrom a terminal state, "
+                    "and learning never\nupdates its Q values")
+        q = self.q_values
+        if np.all(q == q[0]):
+            return ("all Q values equal: a state training never updated\n"
+                    "(the greedy action is the first of the ties)")
+        return ""
 
     def status_html(self) -> str:
         """The run, the state, the Q values and the outcome, as HTML."""
@@ -309,8 +348,8 @@ class PolicyReplay(Widget):
     def _build_controls(self) -> dict:
         import ipywidgets as w
 
-        style = {"description_width": "95px"}
-        wide = w.Layout(width="230px")
+        style = {"description_width": "120px"}
+        wide = w.Layout(width="260px")
         config = self.config
         single = self.task == "single"
         rewards = REWARD_CODES if single else TEAM_REWARD_CODES_ALL
@@ -334,7 +373,9 @@ class PolicyReplay(Widget):
                                                    max=2**31 - 1,
                                                    description="config. seed",
                                                    style=style, layout=wide),
-            "step": w.Button(description="step", icon="step-forward"),
+            "step": w.Button(description="step", icon="step-forward",
+                             tooltip="take the greedy action"),
+            "outcome": w.HTML(),
             "restart": w.Button(description="restart", icon="fast-backward"),
             "play": w.Play(value=0, min=0, max=self.task_env.config.step_limit, interval=700,
                            description="play"),
@@ -383,6 +424,15 @@ class PolicyReplay(Widget):
 
     _syncing = False
 
+    def _sync_controls(self) -> None:
+        """The step button off once the episode has ended, its outcome beside it."""
+        step = self.controls["step"]
+        step.disabled = self.done
+        step.tooltip = (f"the episode has ended: {self.outcome_text()}" if self.done
+                        else "take the greedy action")
+        self.controls["outcome"].value = (f"<b>episode over</b>: {self.outcome_text()}"
+                                          if self.done else "")
+
     def _sync_play(self) -> None:
         """Put the play control at the current step without stepping."""
         if "controls" not in self.__dict__:
@@ -401,7 +451,8 @@ class PolicyReplay(Widget):
         run = [controls[name] for name in ("reading", "state_model", "algorithm", "reward_code",
                                            "cell_size", "seed", "replicate") if name in controls]
         episode = w.VBox([controls["configuration_seed"],
-                          w.HBox([controls["restart"], controls["step"]]), controls["play"]])
+                          w.HBox([controls["restart"], controls["step"]]), controls["outcome"],
+                          controls["play"]])
         return w.VBox([w.HBox([w.VBox(run[:4]), w.VBox([*run[4:], controls["load"]]), episode]),
                        image, status])
 
