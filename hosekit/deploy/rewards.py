@@ -19,6 +19,7 @@ from hosekit import linalg
 from hosekit.deploy.settings import REWARD_CODES, TEAM_REWARD_CODES_ALL
 
 OUTCOMES = ("goal", "failure", "inconclusive")
+"""Outcome classes of an episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
 
 TERMINAL_REWARDS = {
     10: (1.0, -1.0), 20: (100.0, -100.0), 30: (100.0, -1000.0), 40: (100.0, -100.0),

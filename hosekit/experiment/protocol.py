@@ -26,14 +26,12 @@ from hosekit import validate
 from hosekit.agents import AgentSettings
 from hosekit.deploy import TaskSettings
 from hosekit.deploy.base import REFUSED
+from hosekit.deploy.rewards import OUTCOMES
 from hosekit.deploy.settings import ComposedRun
 from hosekit.experiment import harness as harnesses
 from hosekit.geds import HoseParams
 from hosekit.stats import OUTCOME_RATES as RATES  # noqa: F401 (the outcome rates' columns)
 from hosekit.stats import summarise  # noqa: F401 (the experiments' summary over seeds)
-
-OUTCOMES = ("goal", "failure", "inconclusive")
-"""Outcome classes of a test episode (§5.3): S_G, S_F, or the step limit reached in S_I."""
 
 ALGORITHM_LABELS = {"q_learning": "Q-learning", "trq": "TRQ-learning"}
 """Display names of the algorithms used in chapter 5."""
