@@ -14,7 +14,6 @@ import math
 
 import pandas as pd
 
-from hosekit.ch6 import deep
 from hosekit.report import (
     REPO_ROOT,
     TIMINGS_FILE,
@@ -193,6 +192,8 @@ def deep_rl_commentary(summary: pd.DataFrame, refs: dict | None, curves: pd.Data
     """The ``ch6_deep_rl`` commentary: :func:`~hosekit.ch6.deep.comparison_text` and the long
     run's sentence, then whether any agent learns the two-robot task (success above 90 % of
     the thesis's "almost 90 %")."""
+    from hosekit.ch6 import deep  # the deep-RL module only where its text is wanted
+
     team = summary[summary.n_robots == 2]
     best = team.loc[team.success.idxmax()] if len(team) else None
     verdict = None if best is None else (
@@ -231,6 +232,8 @@ def _still_rising(curves: pd.DataFrame) -> bool:
 
 def deep_headline(data_dir=DATA) -> str | None:
     """README's deep-RL sentence, from ``ch6_deep_rl.csv`` (and its curves and long run)."""
+    from hosekit.ch6 import deep
+
     summary = read_table(data_dir, "ch6_deep_rl")
     if summary is None:
         return None
