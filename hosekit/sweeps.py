@@ -78,6 +78,7 @@ import sys
 import tempfile
 import time
 import traceback
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -132,7 +133,8 @@ def canonical(value, *, seed: bool = False) -> str:
     always uses the full text. Fields whose metadata says ``{"omit_default": True}`` are left
     out of both texts while they hold their default: options added to a run class after
     results were committed, so that those runs keep their seeds and cache keys, and a run that
-    sets the option gets its own.
+    sets the option gets its own. A dataclass whose class sets ``canonical_mapping = True`` is
+    written as the mapping of its fields, the text of a dict with the same keys and values.
     """
     return _canonical(value, "config", seed)
 
@@ -163,6 +165,9 @@ def _canonical(value, where: str, seed: bool = False) -> str:
         digest = hashlib.sha256(data.tobytes()).hexdigest()
         return f"ndarray({data.dtype.str},{data.shape},{digest})"
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        if getattr(type(value), "canonical_mapping", False):
+            return _canonical({f.name: getattr(value, f.name) for f in dataclasses.fields(value)},
+                              where, seed)
         parts = []
         for f in dataclasses.fields(value):
             if seed and f.metadata.get("seed") is False:
@@ -252,6 +257,31 @@ def job_seed(root_seed: int, config, replicate: int = 0) -> np.random.SeedSequen
 def job_rng(root_seed: int, config, replicate: int = 0) -> np.random.Generator:
     """The generator a job ``(config, replicate)`` receives in a sweep under ``root_seed``."""
     return np.random.default_rng(job_seed(root_seed, config, replicate))
+
+
+def job_streams(source, n: int) -> list[np.random.SeedSequence]:
+    """``n`` independent seed streams, the children of one ``SeedSequence``: the one home of a
+    job's (or a notebook's) split of its randomness into named parts (training, tests, ...).
+
+    ``source`` is a root seed (an integer >= 0: ``SeedSequence(source).spawn(n)``) or the
+    ``numpy.random.Generator`` a sweep hands a job (:func:`job_rng`): four 63-bit words drawn
+    from it seed the parent, ``SeedSequence(source.integers(0, 2**63 - 1, size=4)).spawn(n)``,
+    which advances the generator by those four draws. The streams depend on ``source`` and on
+    their index only, so the first ``k`` of ``n`` streams are the same for every ``n >= k``.
+    """
+    n = _check_stream_count(n)
+    if isinstance(source, np.random.Generator):
+        return np.random.SeedSequence(source.integers(0, 2**63 - 1, size=4)).spawn(n)
+    if isinstance(source, bool) or not isinstance(source, int | np.integer) or source < 0:
+        raise ValueError(f"source must be a root seed (an integer >= 0) or a "
+                         f"numpy.random.Generator, got {source!r}")
+    return np.random.SeedSequence(int(source)).spawn(n)
+
+
+def _check_stream_count(n) -> int:
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    return int(n)
 
 
 def function_name(fn: Callable) -> str:
@@ -581,68 +611,25 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
     Results are cached as they arrive, so interrupting a sweep loses only the running jobs.
     """
     start = time.perf_counter()
-    jobs = list(jobs)
-    root_seed = _check_root_seed(root_seed)
-    for index, job in enumerate(jobs):
-        if not isinstance(job, Job):
-            raise ValueError(f"jobs[{index}] must be a hosekit.sweeps.Job, got {job!r}")
-    keys = [job.key(root_seed) for job in jobs]  # validates every function and configuration
-    if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) \
-            or checkpoint_every < 1:
-        raise ValueError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
+    jobs, root_seed, keys = _checked_jobs(jobs, root_seed, checkpoint_every)
     mode = _choose_executor(executor, scheduler)
     if mode[0] == "processes":
         mode = ("processes", worker_count(workers))
     folder = cache_folder(cache_dir)
-
-    results: dict[str, Any] = {}
-    if use_cache:
-        for key in dict.fromkeys(keys):
-            found, value = _load(folder / f"{key}.pkl", key)
-            if found:
-                results[key] = value
+    results = _cached_results(keys, folder) if use_cache else {}
     first_job = dict(zip(keys, jobs, strict=True))
     missing = [(key, first_job[key]) for key in dict.fromkeys(keys) if key not in results]
     cached = sum(key in results for key in keys)
-
     failed: dict[str, JobFailure] = {}
     backend = "cache"
     bar = _progress_bar()(total=len(jobs), initial=cached, desc=description, unit="job",
                           disable=not progress, file=sys.stderr)
-    counts = {key: 0 for key in keys}
-    for key in keys:
-        counts[key] += 1
     try:
         if missing:
-            takes = {fn: _takes_checkpoint(fn) for fn in {job.fn for _, job in missing}}
-            calls = [(key, (job.fn, job.config, root_seed, job.replicate,
-                            (str(folder / "checkpoints" / f"{key}.npz"), checkpoint_every, key)
-                            if use_cache and takes[job.fn] else None))
-                     for key, job in missing]
-            backend, outcomes, close = _start(mode, calls)
-            interrupted = True
-            try:
-                for key, outcome, seconds in outcomes:
-                    if isinstance(outcome, _Raised):
-                        failed[key] = JobFailure(first_job[key], key, outcome.error,
-                                                 outcome.traceback)
-                    elif use_cache and not _store(folder, key, first_job[key], root_seed,
-                                                  outcome, seconds):
-                        failed[key] = JobFailure(first_job[key], key, "TypeError: the job's "
-                                                 "result cannot be pickled, so it cannot be "
-                                                 "cached", "")
-                    else:
-                        results[key] = outcome
-                    if key in failed:
-                        bar.write(f"[hosekit.sweeps] {failed[key]}", file=sys.stderr)
-                    bar.update(counts[key])
-                    bar.set_postfix(failed=len(failed), refresh=False)
-                interrupted = False
-            finally:
-                close(interrupted)
+            backend = _compute(missing, root_seed, mode, folder if use_cache else None,
+                               checkpoint_every, Counter(keys), bar, results, failed)
     finally:
         bar.close()
-
     failures = [failed[key] if job is first_job[key] else
                 dataclasses.replace(failed[key], job=job)
                 for key, job in zip(keys, jobs, strict=True) if key in failed]
@@ -656,6 +643,64 @@ def run_sweep(jobs: Iterable[Job], root_seed: int, *, executor: Executor | str |
     if raise_on_error:
         result.raise_if_failed()
     return result
+
+
+def _checked_jobs(jobs, root_seed, checkpoint_every) -> tuple[list[Job], int, list[str]]:
+    """:func:`run_sweep`'s arguments checked: the jobs as a list, the root seed and every job's
+    key (which validates every function and configuration)."""
+    jobs = list(jobs)
+    root_seed = _check_root_seed(root_seed)
+    for index, job in enumerate(jobs):
+        if not isinstance(job, Job):
+            raise ValueError(f"jobs[{index}] must be a hosekit.sweeps.Job, got {job!r}")
+    keys = [job.key(root_seed) for job in jobs]
+    if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) \
+            or checkpoint_every < 1:
+        raise ValueError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
+    return jobs, root_seed, keys
+
+
+def _cached_results(keys, folder: Path) -> dict[str, Any]:
+    """The results of ``keys`` (each once) found in the cache ``folder``."""
+    results: dict[str, Any] = {}
+    for key in dict.fromkeys(keys):
+        found, value = _load(folder / f"{key}.pkl", key)
+        if found:
+            results[key] = value
+    return results
+
+
+def _compute(missing, root_seed: int, mode, folder: Path | None, checkpoint_every: int,
+             counts: Counter, bar, results: dict, failed: dict) -> str:
+    """Run the ``missing`` ``(key, job)`` pairs on the executor ``mode``, storing each result in
+    the cache ``folder`` (``None``: no cache) as it arrives, into ``results`` or, failed, into
+    ``failed``; advance ``bar`` by each key's ``counts``. Returns the backend's name."""
+    takes = {fn: _takes_checkpoint(fn) for fn in {job.fn for _, job in missing}}
+    calls = [(key, (job.fn, job.config, root_seed, job.replicate,
+                    (str(folder / "checkpoints" / f"{key}.npz"), checkpoint_every, key)
+                    if folder is not None and takes[job.fn] else None))
+             for key, job in missing]
+    jobs_of = dict(missing)
+    backend, outcomes, close = _start(mode, calls)
+    interrupted = True
+    try:
+        for key, outcome, seconds in outcomes:
+            if isinstance(outcome, _Raised):
+                failed[key] = JobFailure(jobs_of[key], key, outcome.error, outcome.traceback)
+            elif folder is not None and not _store(folder, key, jobs_of[key], root_seed,
+                                                   outcome, seconds):
+                failed[key] = JobFailure(jobs_of[key], key, "TypeError: the job's result "
+                                         "cannot be pickled, so it cannot be cached", "")
+            else:
+                results[key] = outcome
+            if key in failed:
+                bar.write(f"[hosekit.sweeps] {failed[key]}", file=sys.stderr)
+            bar.update(counts[key])
+            bar.set_postfix(failed=len(failed), refresh=False)
+        interrupted = False
+    finally:
+        close(interrupted)
+    return backend
 
 
 def _choose_executor(executor, scheduler):

@@ -10,6 +10,7 @@ from hosekit.ch3.experiments import (
     THESIS_TABLE_3_2,
     ControlParams,
     ExperimentConfig,
+    GrowthRun,
     growth_configs,
     growth_job,
     growth_measures,
@@ -44,11 +45,25 @@ def test_one_sided_hose_leaves_the_rear_robot_alone_and_drags_the_others():
 
 
 def test_models_agree_without_hose():
-    result = growth_job({"weak_robot": 2, "weak_fmax": 2.5, "healthy_fmax": 5.0,
-                         "stiffnesses": (0.0,), "models": tuple(MODELS),
-                         "params": ControlParams()}, np.random.default_rng(5))
+    result = growth_job(GrowthRun(weak_robot=2, weak_fmax=2.5, healthy_fmax=5.0,
+                                  stiffnesses=(0.0,), models=tuple(MODELS),
+                                  params=ControlParams(), labels={}),
+                        np.random.default_rng(5))
     for model in MODELS:
         np.testing.assert_array_equal(result["e_pos_with"][model][0], result["e_pos_without"])
+
+
+def test_a_growth_run_keeps_the_seed_and_key_of_its_mapping():
+    """A GrowthRun's canonical text is that of the dict of its fields, so each committed sweep
+    configuration keeps its random stream."""
+    from dataclasses import fields
+
+    from hosekit.sweeps import canonical, job_seed
+
+    for run in growth_configs(["literal", "net"], (40.0,), speed=[0.2, 0.25]):
+        mapping = {f.name: getattr(run, f.name) for f in fields(run)}
+        assert canonical(run) == canonical(mapping)
+        assert job_seed(3, run, 1).spawn_key == job_seed(3, mapping, 1).spawn_key
 
 
 def test_cruise_start_removes_the_start_up_transient():

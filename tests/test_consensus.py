@@ -9,13 +9,13 @@ from hosekit.ch3.experiments import (
     ControlParams,
     ExperimentConfig,
     hose_effect,
-    mean_confidence_interval,
     run_experiment,
     seed_streams,
     weak_robot_config,
 )
 from hosekit.control import Path, simulate_consensus
 from hosekit.control.controllers import cooperation_velocity, tracker_force
+from hosekit.stats import mean_ci
 
 
 def test_formation_on_a_straight_path_is_exactly_L_apart():
@@ -117,7 +117,7 @@ def test_hose_effect_pairs_runs_on_the_same_draws():
 
 
 def test_confidence_interval():
-    mean, low, high = mean_confidence_interval([1.0, 2.0, 3.0])
+    mean, low, high = mean_ci([1.0, 2.0, 3.0])
     assert mean == 2.0
     assert low == pytest.approx(2.0 - 4.302653 / math.sqrt(3), rel=1e-5)
     assert high == pytest.approx(2.0 + 4.302653 / math.sqrt(3), rel=1e-5)

@@ -190,7 +190,7 @@ def test_consensus_plan_counts_every_sweep_job_and_simulator_step():
     tables = [item for item in items if item.sweep is None]
     assert len(tables) == 2 * len(MODELS) and all(t.jobs == sizes["n_seeds"] for t in tables)
     speed = next(item for item in items if item.sweep == "speed")
-    steps = weak_robot_config(0, 0.0, params=sweeps["speed"][0][0]["params"]).steps
+    steps = weak_robot_config(0, 0.0, params=sweeps["speed"][0][0].params).steps
     assert speed.sim_steps == (1 + len(MODELS)) * steps
     assert all(item.sweep is None for item in ch3_costs.consensus_control_plan("smoke"))
 

@@ -66,3 +66,25 @@ def test_imports_follow_the_layers():
 def test_the_test_sees_a_crossing():
     importers = {(importer, target) for _, importer, target in _imports()}
     assert ("deploy", "geds") in importers and ("ch6", "experiment") in importers
+
+
+MAX_LINES = 100
+"""No function or method, kernel or not, is longer than this (its ``def`` to its last line,
+decorators left out, docstring in)."""
+LONG_FUNCTIONS = {("ch5/tables.py", "single_robot_rows")}
+"""Functions still over :data:`MAX_LINES` (module, name), the departures still to remove."""
+
+
+def _long_functions():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and \
+                    node.end_lineno - node.lineno + 1 > MAX_LINES:
+                yield str(path.relative_to(PACKAGE)), node.name
+
+
+def test_no_function_is_longer_than_a_screen_or_two():
+    long = set(_long_functions())
+    assert long <= LONG_FUNCTIONS, long - LONG_FUNCTIONS
+    # a function split since is removed from the list
+    assert long == LONG_FUNCTIONS

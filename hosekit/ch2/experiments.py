@@ -44,6 +44,7 @@ from hosekit.ch2.robots import (
 from hosekit.control.path import Path
 from hosekit.geds import HoseParams, SolverParams
 from hosekit.stats import mean_ci
+from hosekit.sweeps import job_streams
 
 CASES = ("unlinked", "linked", "slowed", "switched_off")
 """The four path-following experiments of §2.2.2.3 (Figs. 2.4, 2.5, 2.6, 2.7)."""
@@ -482,8 +483,7 @@ def proof_of_concept_setup(profile: str, seed: int = 0, n_seeds: int = 0,
 
     size = PROOF_OF_CONCEPT_SIZES[check_profile(profile)]
     n_seeds = n_seeds or size["n_seeds"]
-    seeds = [int(s.generate_state(1)[0] % 2**31)
-             for s in np.random.SeedSequence(seed).spawn(n_seeds)]
+    seeds = [int(s.generate_state(1)[0] % 2**31) for s in job_streams(seed, n_seeds)]
     robot = RobotParams()
     return ProofOfConceptSetup(
         seeds=seeds,

@@ -56,10 +56,10 @@ def consensus_control_plan(profile: str, stiffness: float = 40.0, weak_fmax: flo
     sweeps = ex.sensitivity_sweeps(sizes, models, stiffness, params, weak_fmax, healthy_fmax)
     for name, (configs, n_seeds) in sweeps.items():
         for config in configs:
-            runs = 1 + len(config["models"]) * len(config["stiffnesses"])
-            steps = runs * _steps(config["weak_robot"], config["params"])
+            runs = 1 + len(config.models) * len(config.stiffnesses)
+            steps = runs * _steps(config.weak_robot, config.params)
             labels = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}"
-                               for k, v in config["labels"].items())
+                               for k, v in config.labels.items())
             items.append(Work(f"{name} sweep: {labels}", ((probe, float(steps)),),
                               jobs=n_seeds, sweep=None if serial else name,
                               sim_steps=float(steps)))

@@ -276,7 +276,7 @@ def plot_growth_lines(summary, axis, xlabel, thesis_growth, labels=None, xscale=
     """Line plots of e_pos growth (%) against one unstated value, one panel per experiment, one
     line per model with its 95 % interval as a band; the thesis's growth dashed.
 
-    ``summary`` comes from :func:`hosekit.ch3.experiments.summarise` grouped by
+    ``summary`` comes from :func:`hosekit.ch3.tables.growth_summary` grouped by
     ``experiment, axis, model``; ``thesis_growth`` maps an experiment to the thesis's growth.
     """
     plt = _plt()

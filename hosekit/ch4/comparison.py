@@ -24,6 +24,7 @@ from tqdm.auto import tqdm
 from hosekit.agents import ALGORITHMS, AgentSettings, QLearning, make_agent, optimal_q_values
 from hosekit.agents import kernels as agent_kernels
 from hosekit.stats import mean_ci
+from hosekit.sweeps import job_streams
 
 LABELS = {"q_learning": "Q-learning", "dyna_q": "Dyna-Q", "trq": "TRQ-learning"}
 """Display names of the algorithms."""
@@ -96,7 +97,7 @@ def run_comparison(config: ComparisonConfig, seed: int = 0, progress: bool = Tru
                    ) -> ComparisonResult:
     """Train and test every algorithm of ``config`` for ``config.n_seeds`` seeds."""
     agent_kernels.warm_up()  # compile outside the timed episodes
-    train_root, test_root = np.random.SeedSequence(seed).spawn(2)
+    train_root, test_root = job_streams(seed, 2)
     train_seeds = train_root.spawn(config.n_seeds)
     test_seeds = test_root.spawn(config.n_seeds)
     train_env, test_env = make_env(config), make_env(config)

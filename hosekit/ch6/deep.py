@@ -40,6 +40,7 @@ from hosekit.experiment import OUTCOMES, greedy_outcomes
 from hosekit.geds import HoseParams
 from hosekit.report import replication_row
 from hosekit.stats import summarise
+from hosekit.sweeps import job_streams
 
 EXTRA = ("torch", "stable_baselines3")
 """The modules of the optional extra ``hosekit[deep]``."""
@@ -168,8 +169,7 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     if not isinstance(config, DeepRun):
         raise ValueError(f"config must be a DeepRun, got {type(config).__name__}")
     tic = time.perf_counter()
-    seeds = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(3)
-    train_seed, curve_seed, validation_seed = seeds
+    train_seed, curve_seed, validation_seed = job_streams(rng, 3)
     model_seed = int(train_seed.generate_state(1)[0] % (2**31 - 1))
     torch.manual_seed(model_seed)
     train_env, test_env = config.make_env(), config.make_env()

@@ -40,6 +40,7 @@ from hosekit.experiment.protocol import OUTCOMES, RATES, LearningRun, greedy_out
 from hosekit.geds import HoseParams
 from hosekit.report import replication_row
 from hosekit.stats import mean_ci, wilson_interval
+from hosekit.sweeps import job_streams
 
 PROTOCOLS = ("geds", "simple_only", "simple_then_trq", "simple_then_q")
 """The transfer protocols (a)–(d) (see the module docstring)."""
@@ -196,8 +197,7 @@ def transfer_job(config: TransferRun, rng: np.random.Generator) -> dict:
     if not isinstance(config, TransferRun):
         raise ValueError(f"config must be a TransferRun, got {type(config).__name__}")
     tic = time.perf_counter()
-    pretrain_seed, train_seed, curve_seed, validation_seed = np.random.SeedSequence(
-        rng.integers(0, 2**63 - 1, size=4)).spawn(4)
+    pretrain_seed, train_seed, curve_seed, validation_seed = job_streams(rng, 4)
     settings = config.settings()
     make_env, restore_state, index = _environments(config)
     test_env = make_env(config.task)

@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -208,60 +209,89 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
     budget = validate.integer("max_nodes", max_nodes, 1)
     resolution = None if dedupe_resolution is None else \
         validate.positive("dedupe_resolution", dedupe_resolution, "m")
-
     tic = time.perf_counter()
-    start = task.snapshot()
-    start_steps, start_trajectory = task.steps, task.trajectory
-    saved = {name: getattr(task, name) for name in _BOOKKEEPING}
-    state_pool = task.state_pool
-    visited: dict[bytes, int] = {}
-    path: list[int] = []
-    counts = {"nodes": 0, "merged": 0, "bounded": 0}
-    n_robots = task.n_robots
+    search = _Search(task, depth, budget, resolution)
+    with _scratch_bookkeeping(task):
+        try:
+            found = depth > 0 and search.worth_searching(depth) and search.branch(0)
+            answer = "reachable" if found else "unreachable"
+        except _OutOfNodes:
+            answer = "unknown"
+    return PlanResult(answer=answer, actions=tuple(search.path) if answer == "reachable" else (),
+                      nodes=search.nodes, merged=search.merged, bounded=search.bounded,
+                      max_steps=depth, seconds=time.perf_counter() - tic)
 
-    def worth_searching(steps_left: int) -> bool:
-        if _moves_to_goal(task) > _lead_moves_left(task.turn, n_robots, steps_left):
-            counts["bounded"] += 1
+
+class _Search:
+    """The depth-first search of :func:`plan` on ``task`` from its current configuration: the
+    branch taken so far (``path``) and the counts of nodes simulated, configurations merged by
+    dedupe and bounded away."""
+
+    def __init__(self, task: HoseTaskEnv, depth: int, budget: int, resolution: float | None):
+        self.task, self.depth, self.budget, self.resolution = task, depth, budget, resolution
+        self.start_steps = task.steps
+        self.visited: dict[bytes, int] = {}
+        self.path: list[int] = []
+        self.nodes = self.merged = self.bounded = 0
+
+    def worth_searching(self, steps_left: int) -> bool:
+        """Whether the current configuration, with ``steps_left`` steps, may still reach the
+        goal (the admissible bound) and was not searched with as many steps left (dedupe)."""
+        task = self.task
+        if _moves_to_goal(task) > _lead_moves_left(task.turn, task.n_robots, steps_left):
+            self.bounded += 1
             return False
-        if resolution is not None:
-            key = _dedupe_key(task, resolution)
-            if visited.get(key, -1) >= steps_left:
-                counts["merged"] += 1
+        if self.resolution is not None:
+            key = _dedupe_key(task, self.resolution)
+            if self.visited.get(key, -1) >= steps_left:
+                self.merged += 1
                 return False
-            visited[key] = steps_left
+            self.visited[key] = steps_left
         return True
 
-    def search(done: int) -> bool:
+    def branch(self, done: int) -> bool:
+        """Try every action, best first, from the configuration ``done`` steps deep; True once
+        a sequence reaches the goal (then in ``path``). Raises :class:`_OutOfNodes` when the
+        budget is spent."""
+        task = self.task
         parent = task.snapshot()
         for k, action in enumerate(_action_order(task)):
-            if counts["nodes"] >= budget:
+            if self.nodes >= self.budget:
                 raise _OutOfNodes
             if k:
                 task.load_snapshot(parent)
                 task.observe()
             for name in _BOOKKEEPING:
                 getattr(task, name).clear()
-            task.steps = start_steps + done
+            task.steps = self.start_steps + done
             task.trajectory = []
             _, _, terminated, _, info = task.step(action)
-            counts["nodes"] += 1
-            path.append(action)
+            self.nodes += 1
+            self.path.append(action)
             if info["outcome"] == "goal":
                 return True
-            left = depth - done - 1
-            if not terminated and left > 0 and worth_searching(left) and search(done + 1):
+            left = self.depth - done - 1
+            if not terminated and left > 0 and self.worth_searching(left) \
+                    and self.branch(done + 1):
                 return True
-            path.pop()
+            self.path.pop()
         return False
 
+
+@contextmanager
+def _scratch_bookkeeping(task: HoseTaskEnv):
+    """Run a search on ``task`` with scratch containers for what ``step`` records (the TRQ
+    bookkeeping and the pool) and the pool off; afterwards the configuration, step count,
+    trajectory, containers and pool setting are those it started with."""
+    start = task.snapshot()
+    start_steps, start_trajectory = task.steps, task.trajectory
+    saved = {name: getattr(task, name) for name in _BOOKKEEPING}
+    state_pool = task.state_pool
     for name in _BOOKKEEPING:
         setattr(task, name, [] if name == "pool" else {})
     task.state_pool = False
     try:
-        found = depth > 0 and worth_searching(depth) and search(0)
-        answer = "reachable" if found else "unreachable"
-    except _OutOfNodes:
-        answer = "unknown"
+        yield
     finally:
         task.load_snapshot(start)
         task.observe()
@@ -269,9 +299,6 @@ def plan(env, max_steps: int | None = None, max_nodes: int = DEFAULT_MAX_NODES,
             setattr(task, name, container)
         task.state_pool = state_pool
         task.steps, task.trajectory = start_steps, start_trajectory
-    return PlanResult(answer=answer, actions=tuple(path) if answer == "reachable" else (),
-                      nodes=counts["nodes"], merged=counts["merged"], bounded=counts["bounded"],
-                      max_steps=depth, seconds=time.perf_counter() - tic)
 
 
 def ceiling(env, n_configurations: int, rng: np.random.Generator, *,
