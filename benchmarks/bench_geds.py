@@ -1,6 +1,6 @@
 """GEDS speed: the cost of one chapter-5 action (the tip robot moving one 0.5 m cell in 1 s)
 and the wall time per simulated second of a drag, at 10, 20 and 50 control points, for the
-banded KKT solve (the default) and the plain dense LU it replaced, measured side by side in one
+banded KKT solve (the default) and the plain dense LU reference, measured side by side in one
 run (interleaved, so machine load hits both alike).
 
 Run: ``.venv/bin/python benchmarks/bench_geds.py``. Target: one action at 10 control
@@ -12,12 +12,12 @@ action (a move from rest, where the lagged law overstates friction) against the 
 
 The last table (target: one action in at most 60 us) puts the speed levers side by side:
 ``SolverParams`` fields alone and in combination, the task's own (``TASK_SOLVER``) among them,
-against the earlier task solver (``EARLIER_SOLVER``), timed interleaved (every round runs
-each lever on the same start and action, in a rotating order) over chapter-5 actions on
-Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over the moves
-both accept, the median against the implicit friction law's dt = 0.002 s too, and the arc above
-after four actions) and how many 10 N force verdicts
-(``ok``, ``force``, or the refusal's kind) agree with the earlier solver and with the fine
+against ``EARLIER_SOLVER`` (SolverParams' defaults at a 0.2 s step), timed interleaved
+(every round runs each lever on the same start and action, in a rotating order) over chapter-5
+actions on Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over
+the moves both accept, the median against the implicit friction law's dt = 0.002 s too, and the
+arc above after four actions) and how many 10 N force verdicts (``ok``, ``force``, or the
+refusal's kind) agree with ``EARLIER_SOLVER`` and with the fine
 reference. ``--levers`` prints that table alone. The machine is shared: read the ratios, not
 the microseconds, and run it twice before trusting a difference of 10 %.
 """
@@ -100,7 +100,7 @@ FORCE_LIMIT = 10.0
 """The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
 is whether its peak robot force exceeds it (or the simulator refuses the move)."""
 EARLIER = EARLIER_SOLVER
-"""The earlier chapter-5 solver (SolverParams' defaults at dt 0.2 s); every lever is timed
+"""``EARLIER_SOLVER`` (SolverParams' defaults at dt 0.2 s); every lever is timed
 against it. The task's solver is the row marked ``(task)``."""
 LEVERS = {
     "earlier (dt 0.2)": {},

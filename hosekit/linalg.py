@@ -4,9 +4,9 @@ NumPy's ``@``, ``np.linalg.solve`` and ``np.linalg.inv`` call OpenBLAS and LAPAC
 their kernels by the CPU they run on (Haswell's, SkylakeX's, Zen's, ...). The kernels sum in
 different orders and some fuse multiply-adds, so the same product can differ in its last bit
 from one host to another. In a training run such a bit decides, sooner or later, a failed move
-or a tie between two actions, and the run's outputs differ after that: the committed
-``data/`` and ``figures/`` of the physical reading changed in 13 files between an AVX2 host and
-an AVX-512 one. The simulation path (laying, constraints, spline evaluation and interpolation,
+or a tie between two actions, and the run's outputs differ after that: with BLAS, the
+physical reading's ``data/`` and ``figures/`` differ in 13 files between an AVX2 host and an
+AVX-512 one. The simulation path (laying, constraints, spline evaluation and interpolation,
 the mass matrix) therefore uses these loops instead: plain sequential sums, no BLAS, compiled by
 numba without ``fastmath`` (so no reassociation and no fused multiply-adds).
 

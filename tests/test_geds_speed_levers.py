@@ -16,9 +16,9 @@ PARAMS = HoseParams()
 REFERENCE = Path(__file__).parent / "data" / "geds_default_sequence.npz"
 """50 chapter-5 moves of the default integrator, refusals included (control points after each
 move, the robot's forces, NaN where refused, and the refusal kinds); written by
-``python tests/test_geds_speed_levers.py`` from the default path. It replaced a SHA-256 digest
-of the same sequence, which pinned the last bit and so failed on another CPU (an AMD EPYC gave
-a different digest from the same code): the comparison is now to ``TOLERANCE``."""
+``python tests/test_geds_speed_levers.py`` from the default path. Compared to ``TOLERANCE``,
+not by a digest: a digest pins the last bit, which differs between CPUs (an AMD EPYC gives
+another digest of the same sequence from the same code)."""
 TOLERANCE = 1e-9
 """Largest difference of a control point (m) or force (N) from the reference that still counts
 as the same path: far below the Newton tolerance (1e-8 m), far above rounding (1e-15 m)."""

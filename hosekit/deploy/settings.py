@@ -122,9 +122,8 @@ sets. "centimetres" is the suite's default (our reading); "cells" and "cell_cent
 ways to read §5.6's discrete coordinates."""
 
 SEED_NEUTRAL = {"seed": False}
-"""Field metadata of rules added after results were committed: they enter the sweep cache key
-but not the seed (:func:`hosekit.sweeps.canonical`), so earlier configurations keep their
-random streams."""
+"""Field metadata of a rule that must not move a run's random stream: it enters the sweep cache
+key but not the seed (:func:`hosekit.sweeps.canonical`)."""
 
 
 @dataclass(frozen=True)
