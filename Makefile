@@ -10,12 +10,16 @@ PROFILE ?= quick
 
 env: $(STAMP)
 
-$(STAMP): environment.txt pyproject.toml
+# JupyterLab's kernels get CurveZMQ keys from the server (tools/jupyter_server_config.json), so
+# they do not warn that their TCP traffic is unencrypted; the kernels are warmed once.
+$(STAMP): environment.txt pyproject.toml tools/jupyter_server_config.json
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r environment.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	mkdir -p $(VENV)/etc/jupyter
+	cp tools/jupyter_server_config.json $(VENV)/etc/jupyter/jupyter_server_config.json
 	$(PY) -m hosekit.run --warm-up
 	touch $(STAMP)
 

@@ -36,12 +36,12 @@ announces its own warm-up)."""
 COMPILE_LOGGER = "hosekit.compile"
 """The logger of the one-line compile notice."""
 
-COLD_SECONDS = 140
-"""What a cold first simulator call costs on a 2-core machine, the order the notice gives:
-the README's Quickstart took 2 min 19 s on a fresh clone (docs/running.md, *First run*)."""
+COLD_TIME = "1 to 2 min"
+"""What compiling costs on a 2-core machine, as the notice gives it: the README's Quickstart
+54 s with an empty cache, every notebook's kernels 112 s (docs/running.md, *The first run*)."""
 
-NOTICE = ("hosekit: compiling the GEDS and learning kernels once into {folder}, about {minutes} "
-          "min on 2 cores; later calls load them in seconds (`make env` compiles them ahead; "
+NOTICE = ("hosekit: compiling the GEDS and learning kernels once into {folder}, about {time} "
+          "on 2 cores; later calls load them in seconds (`make env` compiles them ahead; "
           "silence this with logging.getLogger('hosekit.compile').setLevel(logging.ERROR))")
 
 
@@ -105,8 +105,7 @@ def _compile_notice():
                 return
             self.said = True
             logging.getLogger(COMPILE_LOGGER).warning(NOTICE.format(
-                folder=os.environ.get("NUMBA_CACHE_DIR", "numba's cache"),
-                minutes=f"{COLD_SECONDS / 60:.0f}"))
+                folder=os.environ.get("NUMBA_CACHE_DIR", "numba's cache"), time=COLD_TIME))
 
         def on_end(self, ended):
             pass

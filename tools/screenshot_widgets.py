@@ -75,6 +75,7 @@ def _notebook(source: str) -> dict:
 
 def _start_lab(folder: Path, jupyter: str, port: int, token: str) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if not k.startswith("HOSEKIT_WIDGETS")}
+    env["HOSEKIT_COMPILE_NOTICE"] = "0"  # a first call's compile line is not the widget
     process = subprocess.Popen(
         [jupyter, "lab", "--no-browser", f"--port={port}", "--ip=127.0.0.1",
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={folder}",
@@ -112,11 +113,15 @@ def _interact(page, kind: str, label: str, value) -> None:
             button = page.locator("button.jupyter-button", has_text=label).first
             if button.is_enabled():
                 button.click()
-            time.sleep(2.0)
+            time.sleep(1.0)
+            _idle(page, 180.0)
         return
-    if kind == "select":
-        page.locator(".widget-dropdown", has=page.locator("label", has_text=label)
-                     ).first.locator("select").select_option(value)
+    if kind == "select":  # the first option whose label starts with ``value``
+        select = page.locator(".widget-dropdown", has=page.locator("label", has_text=label)
+                              ).first.locator("select")
+        options = select.locator("option").all_text_contents()
+        select.select_option(index=next(k for k, text in enumerate(options)
+                                        if text.strip().startswith(value)))
         return
     slider = page.locator(".widget-slider", has=page.locator("label", has_text=label)).first
     readout = slider.locator(".widget-readout")
@@ -124,6 +129,10 @@ def _interact(page, kind: str, label: str, value) -> None:
     page.keyboard.press("Control+A")
     page.keyboard.type(value)
     page.keyboard.press("Enter")
+
+
+def _idle(page, timeout_s: float) -> None:
+    page.get_by_text("Python 3 (ipykernel) | Idle").wait_for(timeout=timeout_s * 1000)
 
 
 def shoot(name: str, spec: dict, page, base: str, out: Path, label: str,
@@ -147,7 +156,9 @@ def shoot(name: str, spec: dict, page, base: str, out: Path, label: str,
             shots.append(path.name)
         else:
             _interact(page, *step)
-            time.sleep(3.0)  # the callback and the redraw
+            time.sleep(1.0)
+            _idle(page, timeout_s)  # the callback ran
+            time.sleep(1.0)  # the redraw reached the page
     return {"widget": name, "steps": spec["what"], "screenshots": shots}
 
 
