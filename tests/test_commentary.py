@@ -1,0 +1,259 @@
+"""Every number of ours that a reader sees in prose is rendered from ``data/``.
+
+Two checks: the commentaries (``hosekit.<chapter>.commentary``, README's generated headline
+block) change when a data file changes; and no markdown cell of a notebook, nor README's
+hand-written prose, types a number that equals, at its shown precision, a value of ours in
+``data/`` (:data:`ALLOWED` lists the declared coincidences; :data:`PENDING_CONVERSION` the
+notebooks whose commentary is still typed, reported on every run).
+"""
+
+import json
+import math
+import re
+import shutil
+import warnings
+
+import pandas as pd
+import pytest
+
+from hosekit import REPO_ROOT
+from hosekit.report import (
+    HEADLINE_BEGIN,
+    HEADLINE_END,
+    README_BEGIN,
+    README_END,
+    headline_markdown,
+)
+
+DATA = REPO_ROOT / "data"
+NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("ch*.ipynb"))
+
+PENDING_CONVERSION = {
+    "ch5_single_robot": "being rewritten with the chapter 5 harness; its commentary is typed",
+    "ch5_two_robots": "being rewritten with the chapter 5 harness; its commentary is typed",
+    "ch5_test_harness": "the chapter 5 harness notebook, being written; its commentary is typed",
+}
+"""Notebooks whose markdown still types numbers of ours, with why. Each run reports how many
+(a warning), and fails once one of them has none left, so that it leaves this list."""
+
+ALLOWED = {
+    "0.95": "γ of chapter 4 (our choice) and the message loss of §3.3.4",
+    "1.1": "the light cable's length, m (ch2.robots.LIGHT_CABLE, our choice)",
+    "1.5": "the electrical cable's length, m, and the robots' traction, N (our choices)",
+    "2.5": "the weak robot's Fmax, N (thesis §3.4)",
+    "3.5": "the light cable's mass per length, g/m (our choice)",
+    "5.64": "the length of our s-curve path, m (control.Path.s_curve, our choice)",
+    "1e-3": "the unit of e_pos and e_dis, 1e-3 m² (thesis Tables 3.1-3.2)",
+    "12": "CliffWalking's 4 × 12 grid (Gymnasium)",
+    "48": "CliffWalking's 48 states (Gymnasium)",
+    "64": "the networks' hidden units (Stable-Baselines3's default)",
+    "2012": "the thesis's year",
+}
+"""Numbers that equal a value of ours by coincidence, each with what it is: a declared choice,
+a size of a task, a unit. The thesis's own numbers (any value of a ``thesis`` column) are
+allowed without being listed."""
+
+SETTING_COLUMNS = {
+    "alpha", "cell_size", "count", "episode", "hose_length", "i", "Ks", "n_configurations",
+    "n_control", "n_robots", "n_seeds", "off_resistance_N", "pairs", "replicate", "reward_code",
+    "robot", "seed", "speed", "step_limit", "tolerance", "tracker_kp", "weak_fmax",
+}
+"""Columns of ``data/`` tables that hold a run's settings (our declared choices), not results."""
+
+NUMBER = re.compile(r"(?<![\w.])(\d{1,3}(?:,\d{3})+|\d+)(\.\d+)?(?:e(-?\d+))?(?!\w)")
+REFERENCE = re.compile(
+    r"(Figs?\.|Tables?|§|[Ee]qs?\.|Algorithms?|[Cc]hapters?|ch\.|Exp\.|reward(?: systems?)?"
+    r"|rewards|#)\s*\d+(?:\.\d+)*[a-z]?(?:\s*(?:–|-|,|and|or|/)\s*\d+(?:\.\d+)*[a-z]?)*")
+"""A reference to the thesis (Figs. 2.8–2.12, §5.3, eq. 3.3, reward systems 10 and 210)."""
+MEASURED = re.compile(r"(?<![\w.])\d[\d,.]*\s*(?:s|ms|min|minutes|h|hours|GiB|MB)\b")
+"""A number with a unit of time or memory: a wall time or a machine's size, which ``data/``
+never holds (wall times go to ``timings.csv``, :func:`hosekit.report.is_wall_time`)."""
+NAMES = re.compile(r"`[^`]*`|\]\([^)]*\)|X\(\d\)|p_\d+|\b[A-Za-z_]+\d+\w*")
+"""Code, link targets and names with digits (X(1), p_4, ch5, v4) are not numbers."""
+
+
+# --- (a) a changed data file changes the rendered commentary -----------------------------------
+
+@pytest.fixture
+def data_copy(tmp_path):
+    folder = tmp_path / "data"
+    shutil.copytree(DATA, folder)
+    return folder
+
+
+def _set(folder, table, column, value, **where):
+    path = folder / f"{table}.csv"
+    frame = pd.read_csv(path, dtype=object)
+    chosen = pd.Series(True, index=frame.index)
+    for key, wanted in where.items():
+        chosen &= frame[key].astype(str) == str(wanted)
+    assert chosen.sum() == 1, (table, where)
+    frame.loc[chosen, column] = str(value)
+    frame.to_csv(path, index=False)
+
+
+def _render(name: str, data_dir) -> str:
+    """The text of the commentary ``module:function`` rendered from ``data_dir``."""
+    import importlib
+
+    module, _, function = name.partition(":")
+    rendered = getattr(importlib.import_module(module), function)(data_dir)
+    return rendered.data if hasattr(rendered, "data") else str(rendered)
+
+
+CHANGES = {
+    "hosekit.ch2.commentary:hose_model_commentary":
+        (("ch2_interpolation_prestrain", "50%", 0.4321, {"selection": "uniform"}), "43.2 %"),
+    "hosekit.ch2.commentary:proof_of_concept_commentary":
+        (("replication", "ours", 3.21,
+          {"quantity": "switched_off_travel_linked_m", "profile": "quick"}), "3.21 m"),
+    "hosekit.ch3.commentary:consensus_control_commentary":
+        (("ch3_summary", "growth_percent", -12.345, {"experiment": "A", "model": "literal"}),
+         "−12.3 %"),
+    "hosekit.ch4.commentary:rl_algorithms_commentary":
+        (("table_4_7_taxi", "total_sim_steps", 2345.0, {"algorithm": "TRQ-learning"}),
+         "2,345 calls"),
+    "hosekit.ch6.commentary:future_work_commentary":
+        (("ch6_transfer", "success", 0.4567,
+          {"reading": "thesis", "cell_size": "0.5", "protocol": "geds"}), "45.7 %"),
+    "hosekit.report:headline_markdown":
+        (("replication", "ours", -41.234,
+          {"item": "Table 3.1 (Exp. A, rear robot weak)", "profile": "quick",
+           "quantity": "e_pos growth with hose (%), eq. 3.3 as printed (not replicated: the "
+                       "printed model predicts the opposite sign)"}), "−41 %"),
+    "hosekit.ch5.commentary:single_robot_headline":
+        (("table_5_3_summary_thesis", "success", 0.912,
+          {"state_model": "X0", "algorithm": "q_learning", "alpha": "0.1"}), "gives 91 %"),
+}
+"""Per commentary: one value changed in a copy of data/ (table, column, new value, row) and
+the text it must then show."""
+
+
+@pytest.mark.parametrize("name", list(CHANGES))
+def test_a_changed_data_file_changes_the_commentary(name, data_copy):
+    (table, column, value, where), shown = CHANGES[name]
+    before = _render(name, data_copy)
+    assert shown not in before
+    _set(data_copy, table, column, value, **where)
+    after = _render(name, data_copy)
+    assert after != before and shown in after
+
+
+def test_commentary_waits_for_its_tables(tmp_path):
+    from hosekit.ch3.commentary import consensus_control_commentary
+    from hosekit.ch4.commentary import rl_algorithms_commentary
+
+    for render in (consensus_control_commentary, rl_algorithms_commentary):
+        assert "appears once" in render(tmp_path).data
+    assert "No results yet" in headline_markdown(tmp_path)
+
+
+def test_the_readme_block_is_the_committed_data():
+    text = (REPO_ROOT / "README.md").read_text()
+    block = text.split(HEADLINE_BEGIN, 1)[1].split(HEADLINE_END, 1)[0].strip()
+    assert block == headline_markdown(DATA).strip()
+
+
+def test_verdicts():
+    from hosekit.report import interval, verdict
+
+    assert verdict(80, 100, 95) == "replicated" and verdict(-34, -29, 95) == "contradicts"
+    assert verdict(-34, -29, side=1) == "contradicts"
+    assert verdict(0.9, 1.1, 1.0, side=1) == "not separated"
+    assert verdict(1.1, 1.3, 1.0, side=1) == "replicated"
+    assert interval(-31.55, -33.85, -29.25, unit="%") == "−31.6 % [−33.9, −29.2]"
+
+
+# --- (b) no number of ours typed in prose -------------------------------------------------------
+
+def _values():
+    """Our values in ``data/`` (results: not the thesis's columns, the settings, or the wall
+    times of ``timings.csv``), and the thesis's values."""
+    ours, thesis = set(), set()
+    for path in sorted(DATA.glob("*.csv")):
+        if path.name == "timings.csv":
+            continue
+        frame = pd.read_csv(path)
+        if path.name == "replication.csv":
+            columns, thesis_columns = ["ours", "ci_low", "ci_high"], ["thesis"]
+        else:
+            thesis_columns = [c for c in frame.columns if "thesis" in str(c)]
+            columns = [c for c in frame.columns
+                       if c not in thesis_columns and c not in SETTING_COLUMNS]
+        for target, names in ((ours, columns), (thesis, thesis_columns)):
+            for column in names:
+                numbers = pd.to_numeric(frame[column], errors="coerce").dropna()
+                target.update(float(v) for v in numbers if math.isfinite(v))
+    return ours, thesis
+
+
+def _numbers(text: str):
+    """The numbers of a prose text with their shown decimals (references, code and names
+    left out), as (shown, value, decimals, exponent)."""
+    text = NAMES.sub(" ", MEASURED.sub(" ", REFERENCE.sub(" ", text)))
+    for match in NUMBER.finditer(text):
+        whole, fraction, exponent = match.group(1), match.group(2) or "", match.group(3)
+        digits = whole.replace(",", "")
+        significant = (digits + fraction[1:]).lstrip("0") if fraction else \
+            digits.strip("0")
+        if len(significant) < 2 and exponent is None:
+            continue  # one significant digit (5, 40, 1,000) tells no result from a count
+        value = float(f"{digits}{fraction}" + (f"e{exponent}" if exponent else ""))
+        yield match.group(0), value, max(len(fraction) - 1, 0), exponent
+
+
+def _equal(value: float, decimals: int, exponent, candidates) -> bool:
+    if exponent is not None:
+        shown = f"{value:.{decimals}e}"
+        return any(v != 0 and f"{v:.{decimals}e}" == shown for v in candidates)
+    return any(round(v, decimals) == value or round(100 * v, decimals) == value
+               for v in candidates)
+
+
+def _typed(text: str, ours, thesis) -> list[str]:
+    return [shown for shown, value, decimals, exponent in _numbers(text)
+            if shown not in ALLOWED and _equal(value, decimals, exponent, ours)
+            and not _equal(value, decimals, exponent, thesis)]
+
+
+def _readme_prose() -> str:
+    text = (REPO_ROOT / "README.md").read_text()
+    for begin, end in ((HEADLINE_BEGIN, HEADLINE_END), (README_BEGIN, README_END)):
+        head, rest = text.split(begin, 1)
+        text = head + rest.split(end, 1)[1]
+    return re.sub(r"```.*?```", " ", text, flags=re.S)
+
+
+@pytest.fixture(scope="module")
+def values():
+    return _values()
+
+
+def test_the_scan_sees_a_typed_number(values):
+    ours, thesis = values
+    assert _typed("the literal model lowers e_pos by 31.5 % [−33.8, −29.2]", ours, thesis)
+    assert not _typed("Figs. 2.8–2.12, §5.3, eq. 3.3, X(1), reward systems 10 and 210", ours,
+                      thesis)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_no_number_of_ours_is_typed_in_markdown(path, values):
+    ours, thesis = values
+    cells = json.loads(path.read_text())["cells"]
+    typed = {index: _typed("".join(cell["source"]), ours, thesis)
+             for index, cell in enumerate(cells) if cell["cell_type"] == "markdown"}
+    typed = {index: numbers for index, numbers in typed.items() if numbers}
+    count = sum(len(numbers) for numbers in typed.values())
+    if path.stem in PENDING_CONVERSION:
+        assert count, (f"{path.stem} types no number of ours any more: remove it from "
+                       "PENDING_CONVERSION")
+        warnings.warn(f"{path.stem}: {count} numbers of ours typed in {len(typed)} markdown "
+                      f"cells, pending conversion ({PENDING_CONVERSION[path.stem]})",
+                      stacklevel=1)
+        return
+    assert not typed, f"{path.stem}: numbers of ours typed in markdown cells {typed}"
+
+
+def test_no_number_of_ours_is_typed_in_the_readme(values):
+    ours, thesis = values
+    assert not _typed(_readme_prose(), ours, thesis)
