@@ -107,7 +107,7 @@ def test_every_notebook_run_gets_an_estimate_with_a_time(profile, tmp_path, caps
         assert lines, name
         assert plan_reference(REPO_ROOT / "notebooks" / f"{name}.ipynb") is not None, name
         assert all(time_column.search(line) for line in lines), lines
-    assert sum(line.startswith("ch5_") for line in printed.splitlines()) == 4  # two readings
+    assert sum(line.startswith("ch5_") for line in printed.splitlines()) == 6  # two readings
     assert not any(tmp_path.iterdir())  # nothing ran
 
 

@@ -174,3 +174,42 @@ def two_robots_plan(profile: str, reading: str = "thesis", n_seeds: int = 0,
     items.append(run_work("example episode (one training run)", example, 1, None, calls_model,
                           reading))
     return items
+
+
+def harness_plan(profile: str, reading: str = "thesis", n_seeds: int = 0, data_dir=None,
+                 **_) -> list[Work]:
+    """The jobs of ``notebooks/ch5_test_harness.ipynb`` at ``profile``: Table 5.3's runs, the
+    two-robot grid and the one-change runs, each tested under three harnesses (the model and
+    hybrid tests are charged as simulator test episodes: an upper bound)."""
+    from hosekit.ch5 import harness
+
+    check_profile(profile)
+    single_base, _ = notebook_base(single.DeployRun, reading, robot_max_force=0.0,
+                                   youngs_modulus=0.0, hose_length=0.0, max_strain=0.0,
+                                   max_turn_deg=0.0)
+    team_base, _ = notebook_base(team.TeamRun, reading, robot_max_force=0.0,
+                                 youngs_modulus=0.0, hose_length=0.0, max_strain=0.0,
+                                 max_turn_deg=0.0)
+    singles, single_seeds = harness.single_study(profile, single_base, n_seeds)
+    teams, team_seeds = harness.team_study(profile, team_base, n_seeds)
+    points, tail, single_note = single_robot_trq_model(reading, data_dir)
+    team_points, team_note = _team_trq_model(reading, data_dir)
+
+    def calls_model(config):
+        cap = config.task.step_limit
+        if isinstance(config, team.TeamRun):
+            key = (config.task.n_robots, config.task.cell_size)
+            return trq_calls(config.n_episodes, team_points.get(key, []), cap), team_note
+        return trq_calls(config.n_episodes, points.get(config.state_model, []), cap,
+                         tail), single_note
+
+    items = []
+    for configs, seeds, sweep in ((singles, single_seeds, "one robot"),
+                                  (teams, team_seeds, "two robots"),
+                                  (harness.one_change_configs(singles, teams), single_seeds,
+                                   "one change")):
+        items += [run_work(f"harness, {sweep}: {c.algorithm} r{c.reward_code} "
+                           f"{c.task.cell_size:g} m", c, seeds, sweep, calls_model, reading,
+                           tests=3 * c.n_validation) for c in configs]
+    return items
+

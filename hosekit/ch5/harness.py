@@ -149,15 +149,23 @@ def team_configs(base: team.TeamRun, sizes: dict) -> list[team.TeamRun]:
 
 
 RUN_COLUMNS = ("cell_size", "state_model", "reward_code", "algorithm", "n_episodes")
-"""The configuration columns of a harness run."""
+"""The configuration columns of a single-robot harness run."""
+
+TEAM_COLUMNS = ("cell_size", "reward_code", "algorithm", "n_episodes")
+"""The configuration columns of a two-robot harness run."""
 
 
-def runs_frame(sweep, columns=RUN_COLUMNS) -> pd.DataFrame:
-    """One row per finished harness job: its configuration columns, replicate and results."""
+def runs_frame(sweep, columns=RUN_COLUMNS, of: type | None = None) -> pd.DataFrame:
+    """One row per finished harness job (of the configuration class ``of`` only, if given):
+    its configuration columns, the :data:`ONE_CHANGES` reading of its task, replicate and
+    results."""
     rows = []
     for job, result in sweep.done():
+        if of is not None and not isinstance(job.config, of):
+            continue
         row = {name: getattr(job.config, name) for name in columns}
-        rows.append({**row, "replicate": job.replicate, **result})
+        rows.append({**row, "task_reading": reading_of(job.config), "replicate": job.replicate,
+                     **result})
     return pd.DataFrame(rows)
 
 
@@ -183,5 +191,52 @@ def harness_table(runs: pd.DataFrame, keys) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-__all__ = ["GAP_COLUMNS", "HARNESS_OUTCOMES", "RATES", "harness_table", "runs_frame", "score",
-           "single_configs", "single_job", "team_configs", "team_job"]
+# --- the study's size and runs ------------------------------------------------------------
+
+HARNESS_SEEDS = {"smoke": 1, "quick": 5, "full": 5}
+"""Seeds of every configuration of the harness study per profile (our choice: 5 at quick, the
+Table 5.3 runs' own)."""
+
+ONE_CHANGES = {"cell centres": {"robot_positions": "cell_centres"},
+               "V lookahead": {"collision_flags": "lookahead"}}
+"""The Markov-gap study's one-change readings of the task (each a seed-neutral field of
+:class:`~hosekit.deploy.settings.TaskSettings`, so every run is paired with its base run)."""
+
+
+def single_study(profile: str, base: single.DeployRun, n_seeds: int = 0):
+    """``(configs, seeds)`` of the single-robot harness runs: Table 5.3's runs at the
+    profile's size, as the chapter's notebook runs them."""
+    seeds = n_seeds or HARNESS_SEEDS[profile]
+    size = single.STUDY_SIZES[profile].with_seeds(seeds)
+    return single_configs(size, base), seeds
+
+
+def team_study(profile: str, base: team.TeamRun, n_seeds: int = 0):
+    """``(configs, seeds)`` of the two-robot harness runs: every cell of Figs. 5.20-5.22."""
+    sizes = team.TEAM_SIZES[profile]
+    return team_configs(team.sized_base(base, sizes), sizes), n_seeds or HARNESS_SEEDS[profile]
+
+
+def one_change_configs(single_configs_, team_configs_) -> list:
+    """The Markov-gap runs: Table 5.3's TRQ runs on X1 and X2 and its Q-learning run, and
+    TRQ-learning with #10 and #210 at 0.5 m on two robots, each under every
+    :data:`ONE_CHANGES` reading."""
+    picked = [c for c in single_configs_ if c.state_model in ("X1", "X2") or
+              c.algorithm == "q_learning"]
+    picked += [c for c in team_configs_ if c.algorithm == "trq" and c.cell_size == 0.5
+               and c.reward_code in (10, 210)]
+    return [c.replace(**change) for c in picked for change in ONE_CHANGES.values()]
+
+
+def reading_of(config) -> str:
+    """The :data:`ONE_CHANGES` name of a run's task reading, ``"as declared"`` for neither."""
+    for name, change in ONE_CHANGES.items():
+        if all(getattr(config, k) == v for k, v in change.items()):
+            return name
+    return "as declared"
+
+
+__all__ = ["GAP_COLUMNS", "HARNESS_OUTCOMES", "HARNESS_SEEDS", "ONE_CHANGES", "RATES",
+           "RUN_COLUMNS", "TEAM_COLUMNS", "harness_table", "one_change_configs", "reading_of",
+           "runs_frame", "score", "single_configs", "single_job", "single_study",
+           "team_configs", "team_job", "team_study"]

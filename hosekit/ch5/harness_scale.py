@@ -94,7 +94,35 @@ def run_one(reward: int, cell_size: float, sign: float, seed: int, *, episodes: 
         _append(data_dir / "ch5_harness_long.csv", frame, [*KEYS, "harness"])
         _append(data_dir / "ch5_harness_long_curves.csv", result["curve"].assign(**keys),
                 list(KEYS))
+        record(data_dir)
     return frame
+
+
+def record(data_dir) -> pd.DataFrame | None:
+    """Write the tables the recorded long runs give (``ch5_harness_long_summary.csv``, and
+    ``ch5_harness_verdicts_long.csv``: each run against Fig. 5.20's "almost 90 %") and their
+    replication rows (profile ``full``, harness and length in the quantity); returns the
+    verdicts, None without a recorded run."""
+    from hosekit.ch5.harness_tables import team_verdicts
+    from hosekit.experiment.protocol import tag_rows
+    from hosekit.report import replication_row, update_replication, write_table
+
+    summary = long_harness_table(data_dir)
+    if summary is None:
+        return None
+    write_table(summary, "ch5_harness_long_summary", data_dir)
+    verdicts = team_verdicts(None, summary)
+    write_table(verdicts, "ch5_harness_verdicts_long", data_dir)
+    rows = []
+    for r in summary.itertuples():
+        name = f"TRQ, reward {r.reward_code}" + ("" if r.reward_code < 200 else (
+            ", o(V) added as printed" if r.collision_sign > 0 else ", o(V) subtracted"))
+        rows += tag_rows([replication_row(
+            "fig_5_20", f"success, {name}, {r.cell_size:g} m, two robots, after "
+                        f"{r.episodes:,} episodes, {r.harness} harness", "almost 90 % (0.9)",
+            r.success, r.success_low, r.success_high, r.n_seeds, "full")], r.reading)
+    update_replication(rows, data_dir)
+    return verdicts
 
 
 def recorded(data_dir=REPO_ROOT / "data") -> set[tuple]:
@@ -149,11 +177,17 @@ def main(argv=None) -> int:
     parser.add_argument("--all", action="store_true",
                         help="every run of the plan not yet recorded, in order")
     parser.add_argument("--workers", type=int, default=1, help="processes for --all")
+    parser.add_argument("--tables", action="store_true",
+                        help="only rewrite the tables and replication rows of the recorded runs")
     parser.add_argument("--data", type=Path, default=REPO_ROOT / "data")
     parser.add_argument("--checkpoints", type=Path, default=CHECKPOINT_DIR)
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be at least 1, got {args.workers}")
+    if args.tables:
+        verdicts = record(args.data)
+        print("no long run recorded" if verdicts is None else verdicts.round(3).to_string())
+        return 0
     if not args.all:
         frame = run_one(args.reward, args.cell_size, args.sign, args.seed,
                         episodes=args.episodes, data_dir=args.data,
@@ -170,8 +204,8 @@ def main(argv=None) -> int:
     return 0
 
 
-__all__ = ["EPISODES", "KEYS", "PLAN", "long_config", "long_harness_table", "main", "recorded",
-           "run_one"]
+__all__ = ["EPISODES", "KEYS", "PLAN", "long_config", "long_harness_table", "main", "record",
+           "recorded", "run_one"]
 
 if __name__ == "__main__":
     sys.exit(main())

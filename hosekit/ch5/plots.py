@@ -439,3 +439,43 @@ def sensitivity_figure(summary):
     axes[1].set_title("why episodes fail")
     fig.tight_layout()
     return fig, axes
+
+
+HARNESS_COLORS = {"success": "#2a9d8f", "failure": "#e76f51", "inconclusive": "#e9c46a",
+                  "off_model": "#8d99ae"}
+"""Colours of the outcome classes in :func:`harness_figure`."""
+
+
+def harness_figure(table, label_of, title: str):
+    """The outcome split of every run of a harness table (one group of bars per row label,
+    one stacked bar per harness: success, failure, inconclusive, off_model; means over seeds,
+    the success interval as an error bar). ``label_of(row)`` names a configuration."""
+    from hosekit.experiment.harness import HARNESSES
+
+    groups = list(dict.fromkeys(label_of(row) for _, row in table.iterrows()))
+    width = 0.8 / len(HARNESSES)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(groups)), 4.2))
+    for k, name in enumerate(HARNESSES):
+        part = table[table["harness"] == name]
+        x = np.array([groups.index(label_of(row)) for _, row in part.iterrows()]) \
+            + (k - (len(HARNESSES) - 1) / 2) * width
+        bottom = np.zeros(len(part))
+        for outcome, colour in HARNESS_COLORS.items():
+            values = part[outcome].to_numpy()
+            ax.bar(x, values, width * 0.92, bottom=bottom, color=colour,
+                   label=outcome.replace("_", " ") if k == 0 else None,
+                   edgecolor="white", linewidth=0.5)
+            bottom += values
+        ax.errorbar(x, part["success"], yerr=[part["success"] - part["success_low"],
+                                              part["success_high"] - part["success"]],
+                    fmt="none", ecolor="black", elinewidth=0.8, capsize=2)
+        for xi in x:
+            ax.text(xi, 1.01, name[0].upper(), ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(range(len(groups)))
+    ax.set_xticklabels(groups, rotation=30, ha="right", fontsize=8)
+    ax.set_ylim(0, 1.08)
+    ax.set_ylabel("share of test episodes")
+    ax.set_title(f"{title}\nS = simulator, M = model, H = hybrid harness", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
+    fig.tight_layout()
+    return fig, ax
