@@ -29,8 +29,6 @@ DATA = REPO_ROOT / "data"
 NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("ch*.ipynb"))
 
 PENDING_CONVERSION = {
-    "ch5_single_robot": "being rewritten with the chapter 5 harness; its commentary is typed",
-    "ch5_two_robots": "being rewritten with the chapter 5 harness; its commentary is typed",
     "ch5_test_harness": "the chapter 5 harness notebook, being written; its commentary is typed",
 }
 """Notebooks whose markdown still types numbers of ours, with why. Each run reports how many
@@ -48,6 +46,11 @@ ALLOWED = {
     "48": "CliffWalking's 48 states (Gymnasium)",
     "64": "the networks' hidden units (Stable-Baselines3's default)",
     "2012": "the thesis's year",
+    "14": "the thesis's 14 million training episodes of X(2) (Table 5.3, ch5_single_robot)",
+    "25": "the step limit at 0.2 m (ch5 single robot, our choice)",
+    "76": "the thesis's 76 million training episodes of X(0) (Table 5.3, ch5_single_robot)",
+    "0.33": "L/3, the longest hose between two of three robots, m (ch5_two_robots)",
+    "256,000": "the two-robot long runs' training length (hosekit.ch5.team_scale, our choice)",
 }
 """Numbers that equal a value of ours by coincidence, each with what it is: a declared choice,
 a size of a task, a unit. The thesis's own numbers (any value of a ``thesis`` column) are
@@ -113,6 +116,15 @@ CHANGES = {
     "hosekit.ch4.commentary:rl_algorithms_commentary":
         (("table_4_7_taxi", "total_sim_steps", 2345.0, {"algorithm": "TRQ-learning"}),
          "2,345 calls"),
+    "hosekit.ch5.commentary:single_robot_intro":
+        (("ch5_inconclusive_causes", "positive_inconclusive_share", 0.4321,
+          {"state_model": "X0", "counterfactual": "unchanged"}), "In 43.2 % of the looping"),
+    "hosekit.ch5.commentary:single_robot_commentary":
+        (("ch5_sensitivity_physical", "success", 0.8765,
+          {"robot_max_force": "100.0", "youngs_modulus": "1000000.0"}), "The highest, 88 %"),
+    "hosekit.ch5.commentary:two_robots_commentary":
+        (("ch5_two_robots_strain_rule_thesis", "success", 0.4321,
+          {"strain_rule": "no strain cap"}), "No cap at all gives 43.2 %"),
     "hosekit.ch6.commentary:future_work_commentary":
         (("ch6_transfer", "success", 0.4567,
           {"reading": "thesis", "cell_size": "0.5", "protocol": "geds"}), "45.7 %"),
@@ -257,3 +269,27 @@ def test_no_number_of_ours_is_typed_in_markdown(path, values):
 def test_no_number_of_ours_is_typed_in_the_readme(values):
     ours, thesis = values
     assert not _typed(_readme_prose(), ours, thesis)
+
+
+CH5_COMMENTARY = ("hosekit.ch5.commentary:single_robot_intro",
+                  "hosekit.ch5.commentary:single_robot_commentary",
+                  "hosekit.ch5.commentary:two_robots_commentary",
+                  "hosekit.ch5.commentary:single_robot_headline")
+
+
+def test_ch5_commentary_reads_either_name_of_the_empirical_mdp_policy(data_copy):
+    before = {name: _render(name, data_copy) for name in CH5_COMMENTARY}
+    path = data_copy / "replication.csv"
+    frame = pd.read_csv(path, dtype=object)
+    old, new = "tabular ceiling estimate:", "empirical-MDP policy (not a bound):"
+    frame["quantity"] = frame["quantity"].str.replace(old, new, regex=False)
+    frame.to_csv(path, index=False)
+    assert {name: _render(name, data_copy) for name in CH5_COMMENTARY} == before
+
+
+def test_ch5_commentary_calls_no_tabular_policy_a_ceiling():
+    for name in CH5_COMMENTARY[:3]:
+        text = _render(name, DATA)
+        assert "tabular ceiling" not in text and "ceiling estimate" not in text
+        assert "can reach" not in text.replace("no policy can reach 90 % on this task in the "
+                                               "simulator", "")
