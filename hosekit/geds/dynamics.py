@@ -404,253 +404,6 @@ N_MODIFY = 8
 """Attempts at a descent direction per Newton iteration: the exact Hessian, the projected one,
 then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
 
-# The named steps of :func:`_step` below take the step's state ``(p, v, cons, b, f_ext, h)``
-# and the three structures, and are inlined by numba into :func:`_step` (``inline="always"``):
-# a Newton iteration calls them several times, and an ordinary call would update the reference
-# count of every array argument each time.
-
-
-@njit(cache=True, inline="always")
-def _merit(p, v, cons, b, f_ext, h, physics, numerics, work, exact, mode):
-    """Everything Newton needs at the iterate ``work.p_new``: ``grad``, ``hess`` (band) and
-    ``parts`` of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
-    :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
-    search: ``(phi, violation)``, the incremental potential
-
-        phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new)
-              - f . p_new
-
-    whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
-    :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``."""
-    n_ctrl = p.shape[0]
-    n = 2 * n_ctrl
-    theta = numerics.theta
-    mass, p_new, p_theta = physics.mass, work.p_new, work.p_theta
-    grad, hess = work.grad, work.hess
-    for i in range(n_ctrl):
-        for c in range(2):
-            p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
-    grad[:] = 0.0
-    for r in range(n):
-        for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-            hess[r, s] = 0.0
-    energy = potential(p_theta, physics.first, physics.d1, physics.d2, physics.weights,
-                       physics.stretch_k, physics.bend_k, physics.kappa0, mode, grad, hess,
-                       work.parts, exact)
-    phi = energy / theta
-    if not numerics.static:
-        dissipation = _friction_terms(p, p_new, h, physics.lumped, work.damping,
-                                      physics.coulomb_g, physics.viscous_per_mass, physics.v_reg,
-                                      numerics.implicit_friction, work.friction_force,
-                                      work.friction_jac)
-        # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
-        # neighbouring control points (eq. 2.18), and is symmetric
-        kinetic = 0.0
-        for i in range(n_ctrl):
-            for c in range(2):
-                di = p_new[i, c] - p[i, c] - h * v[i, c]
-                acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
-                for j in range(i + 1, min(n_ctrl, i + 4)):
-                    acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
-                kinetic += di * acc
-        phi += kinetic / (theta * h * h) + dissipation
-    for r in range(n):
-        phi -= f_ext[r] * p_new[r // 2, r % 2]
-    violation = 0.0
-    for k in range(cons.shape[0]):
-        acc = -b[k]
-        for s in range(n):
-            acc += cons[k, s] * p_new[s // 2, s % 2]
-        violation += abs(acc)
-    return phi, violation
-
-
-@njit(cache=True, inline="always")
-def _assemble(p, v, cons, b, f_ext, h, physics, numerics, work, shift, dense):
-    """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system into
-    ``work.kkt`` and ``work.rhs``: ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20
-    linearised), plus ``shift`` on the diagonal when Newton's matrix has to be made positive
-    definite. Only the band of K is written unless ``dense``, which also fills the rest of the
-    dense KKT matrix (zeros outside the band and the constraint blocks) for the LU solve.
-    ``work.inertia`` holds ``M / (theta h^2)`` on the band (divided once per step, not once
-    per Newton iteration: the same bits)."""
-    n = 2 * p.shape[0]
-    nc = cons.shape[0]
-    theta, mass = numerics.theta, physics.mass
-    kkt, rhs, hess, inertia = work.kkt, work.rhs, work.hess, work.inertia
-    grad, v_new, p_new = work.grad, work.v_new, work.p_new
-    friction_force, friction_jac = work.friction_force, work.friction_jac
-    for r in range(n):
-        i = r // 2
-        c = r % 2
-        low = max(0, r - BAND)
-        high = min(n, r + BAND + 1)
-        if dense:
-            for s in range(n + nc):
-                kkt[r, s] = 0.0
-        if numerics.static:
-            res = grad[r] - f_ext[r]
-            for s in range(low, high):
-                kkt[r, s] = hess[r, s]
-        else:
-            res = grad[r] - f_ext[r] + friction_force[i, c]
-            for s in range(low, high):
-                res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
-                kkt[r, s] = inertia[r, s] + theta * hess[r, s]
-            kkt[r, 2 * i] += friction_jac[i, c, 0]
-            kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
-        if shift > 0.0:
-            kkt[r, r] += shift
-        rhs[r] = -res
-        if dense:
-            for k in range(nc):
-                kkt[r, n + k] = cons[k, r]
-    for k in range(nc):
-        acc = b[k]
-        for s in range(n):
-            acc -= cons[k, s] * p_new[s // 2, s % 2]
-            if dense:
-                kkt[n + k, s] = cons[k, s]
-        rhs[n + k] = acc
-        if dense:
-            for s in range(nc):
-                kkt[n + k, n + s] = 0.0
-
-
-@njit(cache=True, inline="always")
-def _theta_velocities(p, v, h, theta, p_new, v_new):
-    """The velocities of the theta scheme at the step's end: ``v_new = ((p_new - p) / h -
-    (1 - theta) v) / theta`` (eq. 2.20 discretised)."""
-    for i in range(p.shape[0]):
-        for c in range(2):
-            v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
-
-
-@njit(cache=True, inline="always")
-def _predict(p, v, h, physics, numerics, work):
-    """Start a step: ``M / (theta h^2)`` into ``work.inertia`` when ``h`` has changed, the
-    explicit predictor ``p + h v`` (``p`` when static) into ``work.p_new`` and, with the lagged
-    law, the friction coefficients of the start velocity. Returns ``OK``, or ``NOT_FINITE``
-    for a state that is not finite."""
-    n_ctrl = p.shape[0]
-    n = 2 * n_ctrl
-    static = numerics.static
-    work.friction_force[:, :] = 0.0
-    work.friction_jac[:, :, :] = 0.0
-    if not static:
-        denominator = numerics.theta * h * h
-        if work.inertia_of[0] != denominator:  # M / (theta h^2) again only when h has changed
-            for r in range(n):
-                for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-                    work.inertia[r, s] = physics.mass[r, s] / denominator
-            work.inertia_of[0] = denominator
-    for i in range(n_ctrl):
-        for c in range(2):
-            if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
-                return NOT_FINITE
-    if static:
-        work.p_new[:, :] = p
-    else:
-        for i in range(n_ctrl):
-            for c in range(2):
-                work.p_new[i, c] = p[i, c] + h * v[i, c]
-    if not static and not numerics.implicit_friction:
-        _friction(v, physics.lumped, physics.coulomb_g, physics.viscous_per_mass, physics.v_reg,
-                  work.damping)
-    return OK
-
-
-@njit(cache=True, inline="always")
-def _descent_direction(p, v, cons, b, f_ext, h, physics, numerics, work, violation, rho):
-    """Newton's direction ``dp`` into ``work.rhs[:n]`` (the constraint forces after it) at the
-    iterate ``work.p_new``, made a descent direction of the merit ``phi + rho |C p - b|_1``:
-    the exact Newton matrix first, then the projected geometric stiffness, then a growing
-    diagonal shift (:data:`N_MODIFY` attempts). Returns ``(found, rho, largest, slope)``: whether
-    one descends (``found`` 1, 0 if none, ``NEWTON_FAILED`` if the solve is not finite), the
-    merit's weight ``rho`` it was found for, the largest ``|dp|`` and the merit's slope."""
-    n = 2 * p.shape[0]
-    nc = cons.shape[0]
-    kkt, rhs, residual = work.kkt, work.rhs, work.residual
-    shift = 0.0
-    scale = 0.0
-    slope = 0.0
-    largest = 0.0
-    for attempt in range(N_MODIFY):
-        if attempt == 1:
-            _merit(p, v, cons, b, f_ext, h, physics, numerics, work, False, 2)
-        elif attempt > 1:
-            shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
-        _assemble(p, v, cons, b, f_ext, h, physics, numerics, work, shift, False)
-        if attempt == 0:
-            for r in range(n):
-                scale = max(scale, abs(kkt[r, r]))
-        residual[:] = rhs[:n]
-        if numerics.banded:
-            solved = _schur_solve(kkt, rhs, cons, n, nc, work.fixed, work.value, work.saved_r,
-                                  work.general, work.is_fixed, work.target, work.schur, work.mu)
-        else:
-            _assemble(p, v, cons, b, f_ext, h, physics, numerics, work, shift, True)
-            solved = _solve_dense(kkt, rhs, n + nc)
-        if not solved:
-            continue
-        largest = 0.0
-        slope = 0.0
-        for r in range(n):
-            slope -= residual[r] * rhs[r]  # R . dp, with rhs holding -R before the solve
-            largest = max(largest, abs(rhs[r]))
-        force = 0.0
-        for k in range(nc):
-            force = max(force, abs(rhs[n + k]))
-        if not (np.isfinite(largest) and np.isfinite(force)):
-            return NEWTON_FAILED, rho, largest, slope
-        weight = max(rho, 2.0 * force)
-        slope -= weight * violation
-        if largest < numerics.tol or slope < 0.0:
-            return 1, weight, largest, slope
-    return 0, rho, largest, slope
-
-
-@njit(cache=True, inline="always")
-def _line_search(p, v, cons, b, f_ext, h, physics, numerics, work, base, rho, slope, mode):
-    """Backtracking along ``dp`` (``work.rhs[:n]``) from ``work.p_new`` on the merit
-    ``phi + rho |C p - b|_1``, whose value there is ``base`` and slope ``slope``: halve the step
-    until it decreases the merit by :data:`ARMIJO` of the prediction, evaluating each trial in
-    ``mode`` (2 with the Hessian, 1 without). Returns ``(accepted, phi, violation, alpha)`` at
-    the accepted point, left in ``work.p_new`` (``accepted`` False below :data:`MIN_STEP`)."""
-    n = 2 * p.shape[0]
-    p_new, p_base, rhs = work.p_new, work.p_base, work.rhs
-    p_base[:, :] = p_new
-    alpha = 1.0
-    while True:
-        for r in range(n):
-            p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
-        phi, violation = _merit(p, v, cons, b, f_ext, h, physics, numerics, work, True, mode)
-        merit = phi + rho * violation
-        if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
-                + 1e-12 * (1.0 + abs(base)):
-            return True, phi, violation, alpha
-        alpha *= 0.5
-        if alpha < MIN_STEP:
-            return False, phi, violation, alpha
-
-
-@njit(cache=True, inline="always")
-def _finish(p, v, h, physics, numerics, work, iterations):
-    """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
-    strain check; ``iterations``, or ``OVERSTRETCHED``."""
-    if not numerics.static:
-        _theta_velocities(p, v, h, numerics.theta, work.p_new, work.v_new)
-    # the strain of the last evaluation stands for the converged state when it was evaluated
-    # there (backward Euler, static); the midpoint scheme evaluated the midpoint, so check the
-    # end state itself
-    if numerics.theta != 1.0:
-        potential(work.p_new, physics.first, physics.d1, physics.d2, physics.weights,
-                  physics.stretch_k, physics.bend_k, physics.kappa0, 0, work.grad, work.hess,
-                  work.parts, True)
-    if work.parts[2] > numerics.max_strain:
-        return OVERSTRETCHED
-    return iterations
-
 
 @njit(cache=True)
 def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
@@ -667,99 +420,260 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
 
     Notes
     -----
-    The step is the stationary point of the incremental potential ``phi`` of :func:`_merit` on
+    The step is the stationary point of the incremental potential ``phi`` of ``evaluate`` on
     ``C p = b``, and Newton's method is globalised on it: a Newton step is taken in full only if
     it decreases the merit ``phi + rho |C p - b|_1`` (``rho`` twice the largest constraint
-    force, so that the KKT direction descends), and is halved until it does
-    (:func:`_line_search`). A direction that does not descend (Newton's matrix not positive
-    definite: the hose under compression or sharply bent) is recomputed with the projected
-    geometric stiffness, then with a growing diagonal shift (:func:`_descent_direction`). Plain
-    Newton from the explicit predictor could wander to a far, spuriously stretched root: the
-    chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s reaches 76 % strain in its
-    second step under plain Newton. Where the exact Newton matrix is positive definite and every
-    full step decreases the merit, the iterates are those of plain Newton bit for bit (the merit
-    comes from the evaluation the next iteration needs anyway).
+    force, so that the KKT direction descends), and is halved until it does. A direction that
+    does not descend (Newton's matrix not positive definite: the hose under compression or
+    sharply bent) is recomputed with the projected geometric stiffness, then with a growing
+    diagonal shift. Plain Newton from the explicit predictor could wander to a far, spuriously
+    stretched root: the chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s
+    reached 76 % strain in its second step and was refused. Where the exact Newton matrix is
+    positive definite and every full step decreases the merit, the iterates are those of plain
+    Newton bit for bit (the merit comes from the evaluation the next iteration needs anyway).
 
     With ``numerics.banded`` the KKT system is solved by banded Cholesky of K, substitution of
     the single-coordinate constraints and a Schur complement on the others; without it, by
     dense LU of the whole KKT matrix (the reference). ``benchmarks/bench_geds.py`` measures
     both side by side.
+
+    ``evaluate``, ``assemble`` and ``finish`` are closures, which numba inlines where they are
+    called: they read the step's arrays, bound once here, where a function would take them as
+    arguments (numba updates an array argument's reference count on every call, and a Newton
+    iteration makes several).
     """
-    n = 2 * p.shape[0]
+    n_ctrl = p.shape[0]
+    n = 2 * n_ctrl
     nc = cons.shape[0]
-    rhs = work.rhs
-    if _predict(p, v, h, physics, numerics, work) != OK:
-        return NOT_FINITE
-    phi, violation = _merit(p, v, cons, b, f_ext, h, physics, numerics, work, True, 2)
+    size = n + nc
+    mass, lumped = physics.mass, physics.lumped
+    first, d1, d2, weights = physics.first, physics.d1, physics.d2, physics.weights
+    stretch_k, bend_k, kappa0 = physics.stretch_k, physics.bend_k, physics.kappa0
+    coulomb_g, viscous_per_mass, v_reg = physics.coulomb_g, physics.viscous_per_mass, physics.v_reg
+    theta, tol, static = numerics.theta, numerics.tol, numerics.static
+    implicit_friction = numerics.implicit_friction
+    kkt, rhs, grad, hess, parts = work.kkt, work.rhs, work.grad, work.hess, work.parts
+    p_theta, p_new, v_new, lam, damping = (work.p_theta, work.p_new, work.v_new, work.lam,
+                                           work.damping)
+    fixed, general, value, saved_r = work.fixed, work.general, work.value, work.saved_r
+    target, mu, schur, is_fixed = work.target, work.mu, work.schur, work.is_fixed
+    friction_force, friction_jac = work.friction_force, work.friction_jac
+    p_base, residual, inertia, inertia_of = work.p_base, work.residual, work.inertia, \
+        work.inertia_of
+
+    def evaluate(exact, mode):
+        """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and
+        ``parts`` of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
+        :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
+        search: ``(phi, violation)``, the incremental potential
+
+            phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new)
+                  - f . p_new
+
+        whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
+        :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``."""
+        for i in range(n_ctrl):
+            for c in range(2):
+                p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
+        grad[:] = 0.0
+        for r in range(n):
+            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                hess[r, s] = 0.0
+        energy = potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode,
+                           grad, hess, parts, exact)
+        phi = energy / theta
+        if not static:
+            dissipation = _friction_terms(p, p_new, h, lumped, damping, coulomb_g,
+                                          viscous_per_mass, v_reg, implicit_friction,
+                                          friction_force, friction_jac)
+            # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
+            # neighbouring control points (eq. 2.18), and is symmetric
+            kinetic = 0.0
+            for i in range(n_ctrl):
+                for c in range(2):
+                    di = p_new[i, c] - p[i, c] - h * v[i, c]
+                    acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
+                    for j in range(i + 1, min(n_ctrl, i + 4)):
+                        acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
+                    kinetic += di * acc
+            phi += kinetic / (theta * h * h) + dissipation
+        for r in range(n):
+            phi -= f_ext[r] * p_new[r // 2, r % 2]
+        violation = 0.0
+        for k in range(nc):
+            acc = -b[k]
+            for s in range(n):
+                acc += cons[k, s] * p_new[s // 2, s % 2]
+            violation += abs(acc)
+        return phi, violation
+
+    def assemble(shift, dense):
+        """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system into
+        ``kkt`` and ``rhs``: ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20
+        linearised), plus ``shift`` on the diagonal when Newton's matrix has to be made positive
+        definite. Only the band of K is written unless ``dense``, which also fills the rest of
+        the dense KKT matrix (zeros outside the band and the constraint blocks) for the LU
+        solve. ``inertia`` holds ``M / (theta h^2)`` on the band (divided once per step, not
+        once per Newton iteration: the same bits)."""
+        for r in range(n):
+            i = r // 2
+            c = r % 2
+            low = max(0, r - BAND)
+            high = min(n, r + BAND + 1)
+            if dense:
+                for s in range(n + nc):
+                    kkt[r, s] = 0.0
+            if static:
+                res = grad[r] - f_ext[r]
+                for s in range(low, high):
+                    kkt[r, s] = hess[r, s]
+            else:
+                res = grad[r] - f_ext[r] + friction_force[i, c]
+                for s in range(low, high):
+                    res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
+                    kkt[r, s] = inertia[r, s] + theta * hess[r, s]
+                kkt[r, 2 * i] += friction_jac[i, c, 0]
+                kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
+            if shift > 0.0:
+                kkt[r, r] += shift
+            rhs[r] = -res
+            if dense:
+                for k in range(nc):
+                    kkt[r, n + k] = cons[k, r]
+        for k in range(nc):
+            acc = b[k]
+            for s in range(n):
+                acc -= cons[k, s] * p_new[s // 2, s % 2]
+                if dense:
+                    kkt[n + k, s] = cons[k, s]
+            rhs[n + k] = acc
+            if dense:
+                for s in range(nc):
+                    kkt[n + k, n + s] = 0.0
+
+    def finish(iterations):
+        """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
+        strain check; ``iterations``, or ``OVERSTRETCHED``."""
+        if not static:
+            for i in range(n_ctrl):
+                for c in range(2):
+                    v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
+        # the strain of the last evaluation stands for the converged state when it was
+        # evaluated there (backward Euler, static); the midpoint scheme evaluated the midpoint,
+        # so check the end state itself
+        if theta != 1.0:
+            potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
+                      parts, True)
+        if parts[2] > numerics.max_strain:
+            return OVERSTRETCHED
+        return iterations
+
+    friction_force[:, :] = 0.0
+    friction_jac[:, :, :] = 0.0
+    if not static:
+        denominator = theta * h * h
+        if inertia_of[0] != denominator:  # M / (theta h^2) again only when h has changed
+            for r in range(n):
+                for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                    inertia[r, s] = mass[r, s] / denominator
+            inertia_of[0] = denominator
+    for i in range(n_ctrl):
+        for c in range(2):
+            if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
+                return NOT_FINITE
+    if static:
+        p_new[:, :] = p
+    else:
+        for i in range(n_ctrl):
+            for c in range(2):
+                p_new[i, c] = p[i, c] + h * v[i, c]
+    if not static and not implicit_friction:
+        _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
+    phi, violation = evaluate(True, 2)
     if not np.isfinite(phi):
         return NEWTON_FAILED
     hessian_here = True
     rho = 0.0
     previous = np.inf
     for it in range(numerics.max_iter):
-        if not numerics.static:
-            _theta_velocities(p, v, h, numerics.theta, work.p_new, work.v_new)
+        if not static:
+            for i in range(n_ctrl):
+                for c in range(2):
+                    v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
+        # a descent direction: exact Newton, else projected geometric stiffness, else shifted
+        shift = 0.0
+        scale = 0.0
+        slope = 0.0
+        largest = 0.0
+        found = False
         if not hessian_here:  # the last trial of a predicted stop evaluated no Hessian
-            _merit(p, v, cons, b, f_ext, h, physics, numerics, work, True, 2)
+            evaluate(True, 2)
             hessian_here = True
-        found, rho, largest, slope = _descent_direction(p, v, cons, b, f_ext, h, physics,
-                                                        numerics, work, violation, rho)
-        if found != 1:
+        for attempt in range(N_MODIFY):
+            if attempt == 1:
+                evaluate(False, 2)
+            elif attempt > 1:
+                shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
+            assemble(shift, False)
+            if attempt == 0:
+                for r in range(n):
+                    scale = max(scale, abs(kkt[r, r]))
+            residual[:] = rhs[:n]
+            if numerics.banded:
+                solved = _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general,
+                                      is_fixed, target, schur, mu)
+            else:
+                assemble(shift, True)
+                solved = _solve_dense(kkt, rhs, size)
+            if not solved:
+                continue
+            largest = 0.0
+            slope = 0.0
+            for r in range(n):
+                slope -= residual[r] * rhs[r]  # R . dp, with rhs holding -R before the solve
+                largest = max(largest, abs(rhs[r]))
+            force = 0.0
+            for k in range(nc):
+                force = max(force, abs(rhs[n + k]))
+            if not (np.isfinite(largest) and np.isfinite(force)):
+                return NEWTON_FAILED
+            weight = max(rho, 2.0 * force)
+            slope -= weight * violation
+            if largest < tol or slope < 0.0:
+                rho = weight
+                found = True
+                break
+        if not found:
             return NEWTON_FAILED
         finishing = numerics.predicted_stop and previous < np.inf and largest < previous \
-            and largest * largest < numerics.tol * previous
+            and largest * largest < tol * previous
         previous = largest
         for k in range(nc):
-            work.lam[k] = -rhs[n + k]
-        if largest < numerics.tol:
+            lam[k] = -rhs[n + k]
+        if largest < tol:
             for r in range(n):
-                work.p_new[r // 2, r % 2] += rhs[r]
-            return _finish(p, v, h, physics, numerics, work, it + 1)
+                p_new[r // 2, r % 2] += rhs[r]
+            return finish(it + 1)
+        # backtracking line search along dp (rhs[:n]) on the merit phi + rho |C p - b|_1
+        p_base[:, :] = p_new
+        base = phi + rho * violation
+        alpha = 1.0
         trial_mode = 1 if finishing else 2
-        accepted, phi, violation, alpha = _line_search(p, v, cons, b, f_ext, h, physics,
-                                                       numerics, work, phi + rho * violation,
-                                                       rho, slope, trial_mode)
-        if not accepted:
-            return NEWTON_FAILED
-        hessian_here = trial_mode == 2
-        if finishing and alpha == 1.0:  # the predicted last update, taken in full
-            return _finish(p, v, h, physics, numerics, work, it + 1)
-    return NEWTON_FAILED
-
-
-@njit(cache=True, inline="always")
-def _split_step(p, v, cons, b_start, b_end, f_ext, h, k, n_steps, smooth, physics, numerics,
-                work):
-    """Step ``k`` of a move from ``(work.p_save, work.v_save)`` into ``(p, v)``, the targets
-    following the smoothstep (or linear) profile; a failed attempt is retried split into 2, 4,
-    ... ``2**numerics.max_split`` sub-steps, the finest attempt's status the verdict. Returns
-    ``(status, Newton iterations of every attempt, largest strain at the sub-steps' ends)``."""
-    nc = cons.shape[0]
-    b = work.b
-    status = NEWTON_FAILED
-    strain = 0.0
-    iterations = 0
-    for split in range(numerics.max_split + 1):
-        n_sub = 2**split
-        hs = h / n_sub
-        p[:, :] = work.p_save
-        v[:, :] = work.v_save
-        strain = 0.0
-        for sub in range(n_sub):
-            x = (k + (sub + 1.0) / n_sub) / n_steps
-            s = x * x * (3.0 - 2.0 * x) if smooth else x
-            for m in range(nc):
-                b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
-            status = _step(p, v, cons, b, f_ext, hs, physics, numerics, work)
-            if status < 0:
+        while True:
+            for r in range(n):
+                p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
+            phi, violation = evaluate(True, trial_mode)
+            hessian_here = trial_mode == 2
+            merit = phi + rho * violation
+            if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
+                    + 1e-12 * (1.0 + abs(base)):
                 break
-            iterations += status
-            strain = max(strain, work.parts[2])
-            p[:, :] = work.p_new
-            v[:, :] = work.v_new
-        if status >= 0 or status == NOT_FINITE:
-            break
-    return status, iterations, strain
+            alpha *= 0.5
+            if alpha < MIN_STEP:
+                return NEWTON_FAILED
+        if finishing and alpha == 1.0:  # the predicted last update, taken in full
+            return finish(it + 1)
+    return NEWTON_FAILED
 
 
 @njit(cache=True)
@@ -775,18 +689,21 @@ def move(p, v, cons, b_start, b_end, f_ext, duration, n_steps, smooth, forces_ou
     |eps_s| at the ends of its sub-steps; ``snapshots[k + 1]`` the control points if
     ``snapshots`` has ``n_steps + 1`` rows. A step that fails (Newton does not converge, or the
     strain cap is exceeded, perhaps only by the large step's transient) is retried split into
-    2, 4, ... ``2**max_split`` sub-steps (:func:`_split_step`); the finest attempt's status is
-    the verdict. Returns (status, total Newton iterations, index of the failed step or
-    ``n_steps``).
+    2, 4, ... ``2**max_split`` sub-steps; the finest attempt's status is the verdict.
+    Returns (status, total Newton iterations, index of the failed step or ``n_steps``).
     """
     physics = Physics(*physics_fields)
     numerics = Numerics(*numerics_fields)
     work = Work(*work_fields)
     nc = cons.shape[0]
     h = duration / n_steps
+    p_new = work.p_new
+    v_new = work.v_new
     p_save = work.p_save
     v_save = work.v_save
+    b = work.b
     lam = work.lam
+    parts = work.parts
     record = snapshots.shape[0] == n_steps + 1
     if record:
         snapshots[0] = p
@@ -795,9 +712,28 @@ def move(p, v, cons, b_start, b_end, f_ext, duration, n_steps, smooth, forces_ou
     for k in range(n_steps):
         p_save[:, :] = p
         v_save[:, :] = v
-        status, iterations, strain = _split_step(p, v, cons, b_start, b_end, f_ext, h, k,
-                                                 n_steps, smooth, physics, numerics, work)
-        total_iter += iterations
+        status = NEWTON_FAILED
+        strain = 0.0
+        for split in range(numerics.max_split + 1):
+            n_sub = 2**split
+            hs = h / n_sub
+            p[:, :] = p_save
+            v[:, :] = v_save
+            strain = 0.0
+            for sub in range(n_sub):
+                x = (k + (sub + 1.0) / n_sub) / n_steps
+                s = x * x * (3.0 - 2.0 * x) if smooth else x
+                for m in range(nc):
+                    b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
+                status = _step(p, v, cons, b, f_ext, hs, physics, numerics, work)
+                if status < 0:
+                    break
+                total_iter += status
+                strain = max(strain, parts[2])
+                p[:, :] = p_new
+                v[:, :] = v_new
+            if status >= 0 or status == NOT_FINITE:
+                break
         if status < 0:
             p[:, :] = p_save
             v[:, :] = v_save

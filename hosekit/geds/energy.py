@@ -55,13 +55,14 @@ class Quadrature:
 
 
 @njit(cache=True, inline="always")
-def _add_point_hessian(hess, d1, d2, j, f, w, stretch_k, bend_k, exact, point):
-    """Add Gauss point ``j``'s term ``w B^T hz B`` of the Hessian of U into ``hess``: ``hz`` the
-    Hessian of the energy density in z = (a, b), ``B = [d1_a I, d2_a I]`` over the span's four
-    control points from ``f``. ``point`` holds the density's quantities that
-    :func:`potential` computed there: ``(ax, ay, bx, by, |a|, |a|^2, a x b, eps_s, kappa -
-    kappa0, the tangent (tx, ty), dkappa/dz (k0 .. k3))``. Inlined into :func:`potential`."""
-    ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3 = point
+def _weighted_density_hessian(w, ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3,
+                              stretch_k, bend_k, exact):
+    """The Hessian of the energy density in z = (a, b) at one Gauss point, times its weight
+    ``w``: the ten entries ``(z00, z01, z02, z03, z11, z12, z13, z22, z23, z33)`` of the
+    symmetric 4 x 4 matrix, from the quantities :func:`potential` computed there (``s = |a|``,
+    ``c = a x b``, ``e = eps_s``, ``r = kappa - kappa0``, the tangent ``(tx, ty)`` and
+    ``dkappa/dz = (k0 .. k3)``). Scalars in, scalars out (no array, so nothing to count
+    references of), inlined into :func:`potential`."""
     # Hessian of the density in z = (a, b), symmetric 4 x 4, weighted by w. kappa is
     # linear in b, so its own Hessian has no b-b block (eq. 2.17 differentiated once more).
     eg = e if (exact or e > 0.0) else 0.0
@@ -98,36 +99,7 @@ def _add_point_hessian(hess, d1, d2, j, f, w, stretch_k, bend_k, exact, point):
     z22 = w * h22
     z23 = w * h23
     z33 = w * h33
-    # H_p = B^T hz B with B = [d1_a I, d2_a I]: the upper blocks b >= a, mirrored
-    for a in range(4):
-        c1 = d1[j, a]
-        c2 = d2[j, a]
-        t00 = c1 * z00 + c2 * z02
-        t01 = c1 * z01 + c2 * z12
-        t02 = c1 * z02 + c2 * z22
-        t03 = c1 * z03 + c2 * z23
-        t10 = c1 * z01 + c2 * z03
-        t11 = c1 * z11 + c2 * z13
-        t12 = c1 * z12 + c2 * z23
-        t13 = c1 * z13 + c2 * z33
-        row = 2 * (f + a)
-        for b in range(a, 4):
-            col = 2 * (f + b)
-            e1 = d1[j, b]
-            e2 = d2[j, b]
-            v00 = e1 * t00 + e2 * t02
-            v01 = e1 * t01 + e2 * t03
-            v10 = e1 * t10 + e2 * t12
-            v11 = e1 * t11 + e2 * t13
-            hess[row, col] += v00
-            hess[row, col + 1] += v01
-            hess[row + 1, col] += v10
-            hess[row + 1, col + 1] += v11
-            if b != a:
-                hess[col, row] += v00
-                hess[col + 1, row] += v01
-                hess[col, row + 1] += v10
-                hess[col + 1, row + 1] += v11
+    return z00, z01, z02, z03, z11, z12, z13, z22, z23, z33
 
 
 @njit(cache=True)
@@ -184,8 +156,38 @@ def potential(p, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode, grad, 
             grad[2 * (f + a) + 1] += w * (g1 * d1[j, a] + g3 * d2[j, a])
         if mode == 1:
             continue
-        _add_point_hessian(hess, d1, d2, j, f, w, stretch_k, bend_k, exact,
-                           (ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3))
+        z00, z01, z02, z03, z11, z12, z13, z22, z23, z33 = _weighted_density_hessian(
+            w, ax, ay, bx, by, s, s2, c, e, r, tx, ty, k0, k1, k2, k3, stretch_k, bend_k, exact)
+        # H_p = B^T hz B with B = [d1_a I, d2_a I]: the upper blocks b >= a, mirrored
+        for a in range(4):
+            c1 = d1[j, a]
+            c2 = d2[j, a]
+            t00 = c1 * z00 + c2 * z02
+            t01 = c1 * z01 + c2 * z12
+            t02 = c1 * z02 + c2 * z22
+            t03 = c1 * z03 + c2 * z23
+            t10 = c1 * z01 + c2 * z03
+            t11 = c1 * z11 + c2 * z13
+            t12 = c1 * z12 + c2 * z23
+            t13 = c1 * z13 + c2 * z33
+            row = 2 * (f + a)
+            for b in range(a, 4):
+                col = 2 * (f + b)
+                e1 = d1[j, b]
+                e2 = d2[j, b]
+                v00 = e1 * t00 + e2 * t02
+                v01 = e1 * t01 + e2 * t03
+                v10 = e1 * t10 + e2 * t12
+                v11 = e1 * t11 + e2 * t13
+                hess[row, col] += v00
+                hess[row, col + 1] += v01
+                hess[row + 1, col] += v10
+                hess[row + 1, col + 1] += v11
+                if b != a:
+                    hess[col, row] += v00
+                    hess[col + 1, row] += v01
+                    hess[col, row + 1] += v10
+                    hess[col + 1, row + 1] += v11
     parts[0] = u_stretch
     parts[1] = u_bend
     parts[2] = max_strain
