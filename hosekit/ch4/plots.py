@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
 from hosekit.ch4.comparison import LABELS, ComparisonResult
+from hosekit.stats import mean_ci
 
 COLORS = {"q_learning": "tab:blue", "dyna_q": "tab:orange", "trq": "tab:green"}
 STYLES = {"q_learning": "-", "dyna_q": "-", "trq": "--"}
@@ -123,17 +124,13 @@ def block_diagram(algorithm: str):
 
 # ---- measured comparison ---------------------------------------------------------------
 def _band(ax, x, frame, color, label, linestyle="-"):
-    """Mean line and 95 % CI band over the columns (seeds) of ``frame`` (rows: x)."""
-    from scipy import stats
-
+    """Mean line and 95 % Student-t band (:func:`hosekit.stats.mean_ci`) over the columns
+    (seeds) of ``frame`` (rows: x)."""
     values = frame.to_numpy(dtype=float)
-    count = np.sum(~np.isnan(values), axis=1)
-    mean = np.nanmean(values, axis=1)
+    mean, low, high = np.array([mean_ci(row) for row in values]).reshape(-1, 3).T
     ax.plot(x, mean, color=color, label=label, linewidth=1.6, linestyle=linestyle)
-    if count.max() > 1:
-        spread = np.nanstd(values, axis=1, ddof=1) / np.sqrt(count)
-        half = stats.t.ppf(0.975, np.maximum(count - 1, 1)) * spread
-        ax.fill_between(x, mean - half, mean + half, color=color, alpha=0.2, linewidth=0)
+    if np.sum(~np.isnan(values), axis=1).max() > 1:
+        ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
 
 
 def plot_test_curves(result: ComparisonResult, x: str = "episode", ax=None, ylim=None,
