@@ -49,6 +49,12 @@ def png_bytes(fig) -> bytes:
     return buffer.getvalue()
 
 
+def _data_url(fig) -> str:
+    import base64
+
+    return "data:image/png;base64," + base64.b64encode(png_bytes(fig)).decode("ascii")
+
+
 def canvas_widget(fig, render):
     """``fig`` on an ``ipympl`` canvas widget (no toolbar, header or footer, fixed size), or
     None where ``ipympl`` is not installed. ``render()`` brings the canvas's pixels up to date
@@ -68,7 +74,13 @@ def canvas_widget(fig, render):
             finally:
                 self.manager.refresh_all()
 
+        def send_binary(self, data):
+            if self.syncing_data_url:  # no browser view yet: the whole frame as a data URL
+                self._data_url = _data_url(self.figure)
+            self.send({"data": '{"type": "binary"}'}, buffers=[data])
+
     canvas = WidgetCanvas(fig)
+    canvas._size = fig.canvas.get_width_height()  # the view's size before its first frame
     canvas.header_visible = canvas.footer_visible = canvas.resizable = False
     canvas.toolbar_visible = False
     canvas.capture_scroll = False

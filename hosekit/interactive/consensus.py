@@ -151,7 +151,7 @@ class ConsensusExplorer(Widget):
     def _build_figure(self):
         """Left: the path and both formations at one time; right: e_pos per robot, ours
         with and without the hose beside the thesis's table."""
-        fig = figure(10.0, 4.4, left=0.07, bottom=0.12, top=0.9)
+        fig = figure(8.0, 4.9, left=0.08, bottom=0.3, top=0.92, wspace=0.28)
         scene, bars = fig.subplots(1, 2, width_ratios=(1.2, 1))
         s = np.linspace(-0.3, self.path.length, 400)
         scene.plot(*self.path.point(s).T, "--", color="0.6", lw=1, label="path H(s)")
@@ -169,7 +169,8 @@ class ConsensusExplorer(Widget):
         scene.set_xlabel("x (m)", fontsize=FONT)
         scene.set_ylabel("y (m)", fontsize=FONT)
         scene.tick_params(labelsize=FONT)
-        art["scene legend"] = scene.legend(loc="upper left", fontsize=FONT - 1, framealpha=0.9)
+        art["scene legend"] = scene.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                                           ncols=2, fontsize=FONT - 1, frameon=False)
         art["scene title"] = scene.set_title("", fontsize=FONT)
         n = len(self.without.e_pos)
         x = np.arange(n)
@@ -181,7 +182,8 @@ class ConsensusExplorer(Widget):
                        for k, (label, colour, hatch) in enumerate(styles)]
         bars.set_ylabel("e_pos (1e-3 m²)", fontsize=FONT)
         bars.tick_params(labelsize=FONT)
-        art["bars legend"] = bars.legend(fontsize=FONT - 1, loc="upper left", framealpha=0.9)
+        art["bars legend"] = bars.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                                         ncols=2, fontsize=FONT - 1, frameon=False)
         art["bars title"] = bars.set_title("", fontsize=FONT)
         self._axes, self._artists, self._drawn = (scene, bars), art, {}
         return fig
@@ -220,7 +222,7 @@ class ConsensusExplorer(Widget):
             texts[4].set_text(labels[1])
             art["bars legend"].get_texts()[1].set_text(labels[2])
         art["scene title"].set_text(
-            f"Exp. {self.experiment}, {MODELS[self.model].label}, v = {self.speed:g} m/s, "
+            f"Exp. {self.experiment}, {MODELS[self.model].label}\nv = {self.speed:g} m/s, "
             f"t = {trace.times[sample]:.1f} s")
         thesis = self.thesis()["e_pos"]
         ours = self.e_pos
@@ -233,9 +235,9 @@ class ConsensusExplorer(Widget):
         if not self._still("bars", (top, weak)):
             bars.set_ylim(0.0, top)
             x = np.arange(len(ours["without"]))
-            bars.set_xticks(x, [f"robot {i}" + (" (weak)" if i == weak else "") for i in x],
+            bars.set_xticks(x, [f"robot {i}" + ("\n(weak)" if i == weak else "") for i in x],
                             fontsize=FONT)
-        title = (f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} % (thesis "
+        title = (f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} %\n(thesis "
                  f"{TABLE_NAMES[self.experiment]}: {self.thesis()['growth_percent']:+.0f} %)")
         if not self._still("bars title", title):
             art["bars title"].set_text(title)

@@ -255,7 +255,7 @@ class HosePlayground(Widget):
         the drawings."""
         from matplotlib.patches import FancyArrowPatch
 
-        fig = figure(9.0, 5.0, top=0.8, left=0.07, bottom=0.24)
+        fig = figure(8.0, 4.9, top=0.8, left=0.08, bottom=0.25, wspace=0.35)
         ax, strain_ax = fig.subplots(1, 2, width_ratios=(1.15, 1))
         half = 0.5 * TaskConfig().workspace
         ax.add_patch(_square(half))
@@ -327,7 +327,7 @@ class HosePlayground(Widget):
             strain_ax.set_xlim(0.0, float(self.params.length))
             strain_ax.set_ylim(*limits)
             self._background = None
-        lines = [textwrap.fill(line, 95, subsequent_indent="    ")
+        lines = [textwrap.fill(line, 85, subsequent_indent="    ")
                  for line in self._verdict_lines()] or ["the task's verdicts: no move yet"]
         art["verdicts"].set_text("\n".join(lines))
 

@@ -273,7 +273,7 @@ class PolicyReplay(Widget):
         """Left: the workspace, the goal cell, the hose and the robots (the task's own
         drawing, made anew at each step); right: the Q values of the current state, the
         greedy action marked."""
-        fig = figure(9.0, 4.9, left=0.08, top=0.85, bottom=0.24)
+        fig = figure(8.0, 4.7, left=0.09, top=0.85, bottom=0.24, wspace=0.32)
         scene, values = fig.subplots(1, 2, width_ratios=(1.25, 1))
         names = self.task_env.actions
         art = {"bars": values.bar(range(len(names)), np.zeros(len(names)), color="#adb5bd"),
@@ -317,7 +317,7 @@ class PolicyReplay(Widget):
         names = self.task_env.actions
         turn = f"robot {self.task_env.turn + 1}'s turn; " if self.task == "team" else ""
         after = "next: " + names[self.greedy_action] if not self.done else "episode over"
-        art["values title"].set_text(f"{turn}{after}\n{_wrap(self.state_text(), 60)}")
+        art["values title"].set_text(f"{turn}{after}\n{_wrap(self.state_text(), 48)}")
 
     def _moving(self) -> list:
         art = self._artists
