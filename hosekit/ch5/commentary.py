@@ -212,6 +212,12 @@ def _thesis_split(row) -> str:
                       for rate in ("success", "failure", "inconclusive"))
 
 
+def _split_distance(row) -> float:
+    """How far a run's success / failure / inconclusive split lies from the thesis's."""
+    return sum(abs(getattr(row, rate) - getattr(row, f"thesis_{rate}"))
+               for rate in ("success", "failure", "inconclusive"))
+
+
 def _causes_intro(causes) -> str:
     unchanged = causes[causes.counterfactual == "unchanged"]
     limit = causes[causes.counterfactual == "step_limit"]
@@ -264,7 +270,11 @@ def _x0_causes(causes, tabular, scale) -> str | None:
     if alpha is not None and model is not None:
         text += (f" **The update α = 1 is the cause:** α = 0.1 gives {_rate_split(alpha)} "
                  f"({number(alpha.success_change, 1, 100, True)} points of success), and TRQ's "
-                 f"frozen model on the same episodes {_rate_split(model)}.")
+                 f"frozen model on the same episodes {_rate_split(model)}")
+        closest = min(c.values(), key=_split_distance)
+        if closest is model:
+            text += ", the closest of all our X(0) runs to the thesis's split"
+        text += "."
     text += (f" In {_pct(base.positive_inconclusive_share)} % of the looping episodes every "
              "state on the loop has a positive best Q value: with α = 1 each Q(s, a) is the "
              "latest sample from some hose shape, so the table promises a way to the goal the "
@@ -304,7 +314,9 @@ def _x2_causes(causes, tabular, long_causes, scale) -> str | None:
         ("unseen_random", "a random action in never-seen states (it overlaps: an unseen row "
                           "is all ties)"),
         ("q_init_optimistic", "optimistic initialisation"),
-        ("more_training", "four times the training"), ("step_limit", "the step limit"),
+        ("more_training", "four times the training (success "
+                          f"{_change(causes, 'X2', 'more_training', 'success_change')})"),
+        ("step_limit", "the step limit"),
         ("q_init_pessimistic", "pessimistic initialisation"), ("alpha", "α = 0.1")))
     text += f" The other changes of the inconclusive share: {others} points."
     largest = min((r for k, r in c.items() if k != "unchanged"),
@@ -396,14 +408,19 @@ def _single_intro(data_dir, quick: Results) -> str | None:
                  f"{number(1000 * episodes['X0'].ours, 0)} training episodes for Q-learning "
                  f"and {number(1000 * episodes['X1'].ours, 0)} for TRQ-learning, "
                  f"{number(causes.n_validation.iloc[0], 0)} fresh validation episodes per seed")
+    design = read_table(data_dir, "table_5_2_thesis")
     if sweep is not None:
         text += f"; {count(sweep.n_seeds.max(), 'seed')} per sweep configuration"
+        if design is not None:
+            text += f" with {number(1000 * design.our_episodes_k.max(), 0)} episodes"
     text += "; 95 % intervals over seeds."
     ratios = [float(r.thesis) / r.ours for r in episodes.values() if r is not None]
     if ratios:
         text += (f" Table 5.3's runs are {_span(ratios, 0, 1)} times shorter than the "
                  "thesis's. Thesis values appear only in the `thesis` columns and in "
-                 "`data/replication.csv`, where every chapter-5 quantity names its reading.")
+                 "`data/replication.csv`, where every chapter-5 quantity names its reading. "
+                 "The quick profile draws the TRQ learning curves more sparsely than the thesis "
+                 "and no curve where no figure shows one.")
     return text
 
 
@@ -528,6 +545,64 @@ def _scale_run(scale, curves, model: str, algorithm: str) -> str | None:
     return text
 
 
+def _curve_rise(curves, model: str) -> float:
+    """The second half's mean success minus the first half's on a thesis-scale curve."""
+    if curves is None:
+        return math.nan
+    curve = _rows(curves, state_model=model).sort_values("episodes")
+    first, second = _halves(curve) if len(curve) >= 2 else (math.nan, math.nan)
+    return second - first
+
+
+def _thesis_scale_text(data_dir, summary) -> str:
+    """The thesis-scale runs of Table 5.3 (``ch5_thesis_scale*.csv``) in a few sentences."""
+    text = ""
+    scale = read_table(data_dir, "ch5_thesis_scale")
+    curves = read_table(data_dir, "ch5_thesis_scale_curves")
+    if scale is not None:
+        parts = [(label, _scale_run(scale, curves, m, a)) for label, m, a in (
+            ("TRQ on X(1)", "X1", "trq"), ("TRQ on X(2)", "X2", "trq"),
+            ("Q-learning (α = 1) on X(0)", "X0", "q_learning"))]
+        text += (" The thesis-scale runs (`ch5_thesis_scale*.csv`, profile `full`, thesis "
+                 "reading, one seed each): " + "; ".join(f"{label} at {part}" for label, part
+                                                         in parts if part) + ".")
+        x1, x2 = _one(scale, state_model="X1"), _one(scale, state_model="X2")
+        x0 = _one(scale, state_model="X0")
+        x1_quick = _one(summary, state_model="X1", algorithm="trq")
+        rise = {m: _curve_rise(curves, m) for m in ("X1", "X2")}
+        if x1 is not None and x1_quick is not None:
+            points = 100 * (x1.success - x1_quick.success)
+            text += (f" X(1) ends {number(abs(points), 0)} points "
+                     f"{'above' if points >= 0 else 'below'} its quick run, and its curve moves "
+                     f"{number(100 * rise['X1'], 1, signed=True)} points from its first half to "
+                     "its second.")
+        if x2 is not None:
+            gap = 100 * (x2.thesis_success - x2.success)
+            within = abs(100 * rise["X2"]) < gap / 4
+            text += (f" X(2) stays {number(gap, 0)} points under the thesis, its curve moving "
+                     f"{number(100 * rise['X2'], 1, signed=True)} points between its halves: "
+                     + ("not a matter of training length within reach of this run; the "
+                        "cause-by-cause runs above measure what the gap is made of." if within
+                        else "longer training may close part of it."))
+        if x1 is not None and x2 is not None:
+            inside = x2.success_low <= x1.success <= x2.success_high and \
+                x1.success_low <= x2.success <= x1.success_high
+            apart = number(100 * abs(x2.success - x1.success), 1)
+            text += (f" At the thesis's lengths X(2) ends {apart}"
+                     f" points {'above' if x2.success >= x1.success else 'below'} X(1)"
+                     f"{', inside both intervals' if inside else ''}; the thesis has "
+                     f"{number(100 * (x2.thesis_success - x1.thesis_success), 0, signed=True)}."
+                     " Q-learning's α = 1 update follows the latest noisy sample of an aliased "
+                     "state, which longer training does not average out.")
+        if x0 is not None:
+            per_episode = x0.train_time_s / x0.episodes
+            text += (f" Q-learning takes {number(1000 * per_episode, 2)} ms per training "
+                     f"episode, so the thesis's {number(x0.thesis_episodes / 1e6, 0)} million "
+                     f"would take about {number(per_episode * x0.thesis_episodes / 3600, 0)} "
+                     "hours of one core.")
+    return text
+
+
 def _training_bullet(data_dir, quick: Results) -> str | None:
     q = quick.get(_item("X0", "Q-learning"), "success rate (%)" + _T)
     episodes = quick.get(_item("X0", "Q-learning"), "training episodes (thousands)" + _T)
@@ -543,8 +618,10 @@ def _training_bullet(data_dir, quick: Results) -> str | None:
     if small is not None:
         text += (" With α = 0.1 (ours; the thesis assumes α = 1 because it assumes a "
                  f"deterministic world, §5.3) the same episodes give {_pct(small.success, 0)} %"
-                 f" ({'above' if small.success > small.reference_success else 'below'} our "
-                 f"reference controller's {_pct(small.reference_success, 0)} %)")
+                 f", {'above' if small.success > float(q.thesis) / 100 else 'below'} the "
+                 f"thesis's {number(float(q.thesis), 0)} % and "
+                 f"{'above' if small.success > small.reference_success else 'below'} our "
+                 f"reference controller ({_pct(small.reference_success, 0)} %)")
         points = []
         for label in ("thesis", "physical"):
             row = quick.get("our diagnostic: Q-learning step size", "success with alpha = 0.1 "
@@ -554,26 +631,7 @@ def _training_bullet(data_dir, quick: Results) -> str | None:
                 points.append(f"{row.text(1, signed=True)} points under the {label} reading "
                               f"({count(row.n_seeds, 'paired seed')})")
         text += (": " + ", ".join(points) if points else "") + "."
-    scale = read_table(data_dir, "ch5_thesis_scale")
-    curves = read_table(data_dir, "ch5_thesis_scale_curves")
-    if scale is not None:
-        parts = [(label, _scale_run(scale, curves, m, a)) for label, m, a in (
-            ("TRQ on X(1)", "X1", "trq"), ("TRQ on X(2)", "X2", "trq"),
-            ("Q-learning (α = 1) on X(0)", "X0", "q_learning"))]
-        text += (" The thesis-scale runs (`ch5_thesis_scale*.csv`, profile `full`, thesis "
-                 "reading, one seed each): " + "; ".join(f"{label} at {part}" for label, part
-                                                         in parts if part) + ".")
-        x1, x2 = _one(scale, state_model="X1"), _one(scale, state_model="X2")
-        if x1 is not None and x2 is not None:
-            inside = x2.success_low <= x1.success <= x2.success_high and \
-                x1.success_low <= x2.success <= x1.success_high
-            text += (f" At that length X(2) ends {number(100 * abs(x2.success - x1.success), 1)}"
-                     f" points {'above' if x2.success >= x1.success else 'below'} X(1)"
-                     f"{', inside both intervals' if inside else ''}; the thesis has "
-                     f"{number(100 * (x2.thesis_success - x1.thesis_success), 0, signed=True)}."
-                     " Q-learning's α = 1 update follows the latest noisy sample of an aliased "
-                     "state, which longer training does not average out.")
-    return text
+    return text + _thesis_scale_text(data_dir, summary)
 
 
 def _aliasing_bullet(data_dir) -> str | None:
@@ -634,11 +692,11 @@ def _sweep_bullets(data_dir, quick: Results) -> list[str]:
         bullets.append(
             f"*Reward 90* (it pays +1000 for failing): mean success rank {shown(90, 'thesis')}"
             f" of 9 (thesis reading), {shown(90, 'physical')} (physical). *Reward 80*, the "
-            f"thesis's best: {shown(80, 'thesis')} under the thesis reading (above the middle "
-            f"rank 5: {good}), {shown(80, 'physical')} under the physical one "
+            f"thesis's best: {shown(80, 'thesis')} under the thesis reading (better than the "
+            f"middle rank 5: {good}), {shown(80, 'physical')} under the physical one "
             f"({ranks[80, 'physical'].verdict(5.0, side=-1)}); *reward 50* "
             f"{shown(50, 'thesis')} and {shown(50, 'physical')}. *Reward 40*, bad in the "
-            f"thesis: {shown(40, 'thesis')} under the thesis reading (below the middle: "
+            f"thesis: {shown(40, 'thesis')} under the thesis reading (worse than the middle: "
             f"{bad}), {shown(40, 'physical')} under the physical one "
             f"({ranks[40, 'physical'].verdict(5.0, side=1)}).")
     readings = read_table(data_dir, "ch5_reward_sweep_readings_thesis")
@@ -821,8 +879,8 @@ def _headline_paragraph(data_dir, quick: Results) -> str | None:
     text = ("**The headline against the thesis.** With TRQ-learning, #210 and 0.5 m cells the "
             f"thesis reaches almost 90 % success; we measure **{thesis.text(1, 100, '%')}** "
             f"under the thesis reading and **{physical.text(1, 100, '%')}** under the physical "
-            f"one ({thesis.verdict(0.9, side=1)} and {physical.verdict(0.9, side=1)} against "
-            "a claim of about 90 %).")
+            f"one (against a claim of about 90 %: {thesis.verdict(0.9, side=1)} under the "
+            f"thesis reading, {physical.verdict(0.9, side=1)} under the physical one).")
     spans = []
     for reading in ("thesis", "physical"):
         table = read_table(data_dir, f"ch5_two_robots_{reading}")
@@ -832,7 +890,8 @@ def _headline_paragraph(data_dir, quick: Results) -> str | None:
                          f" % at 0.5 m and {_span([by_cell.min()[0.2], by_cell.max()[0.2]])} % "
                          f"at 0.2 m ({reading} reading)")
     if spans:
-        text += " Every reward system and both algorithms stay at " + "; ".join(spans)
+        text += (" Every reward system and both algorithms stay at " + "; ".join(spans)
+                 + ", so the ranking claims can hardly be tested at this size")
     best = _fig(quick, "share of (cell, algorithm) combinations where 210 is best")
     worse = _fig(quick, "success of 220 minus mean of the other rewards, 0.5 m")
     if best is not None and worse is not None:
@@ -869,7 +928,7 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
     quick_rate = _fig(Results(data_dir, "quick"), _LONG)
     direction = "worse" if quick_rate is not None and printed.ours < quick_rate.ours else \
         "better"
-    text = (f"*Training length makes it {direction}, not better.* At "
+    text = (f"*Training length makes it {direction}: it is not coverage.* At "
             f"{number(longest, 0)} episodes ({number(longest / quick_episodes, 0)} times the "
             f"quick run) #210 as printed gives **{printed.text(1, 100, '%')}** with d in "
             f"centimetres and {centres.text(1, 100, '%')} with d between cell centres (§5.6's "
@@ -880,7 +939,8 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
         start = first[first.episodes == first.episodes.min()]
         text += (f", while the states met rise from about "
                  f"{number(round(start.states_visited.mean(), -2), 0)} to "
-                 f"{number(runs.states_visited.mean(), 0)} and the inconclusive test episodes "
+                 f"{number(round(runs.states_visited.mean(), -2), 0)} and the inconclusive test "
+                 "episodes "
                  f"from {_span(start.inconclusive)} % to {_span(runs.inconclusive)} % "
                  "(the curve above)")
     bullets.append(text + ".")
@@ -897,7 +957,10 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
                 f"{_pct(team['centimetres', -1.0], 1)} % and "
                 f"{_span([team['cells', -1.0], team['metres', -1.0]])} %. The long runs: "
                 f"subtracting o(V) gives **{minus.text(1, 100, '%')}** (centimetres) and "
-                f"{minus_centres.text(1, 100, '%')} (cell centres)")
+                f"{minus_centres.text(1, 100, '%')} (cell centres) at "
+                f"{number(longest, 0)} episodes, "
+                f"{_span([minus.ours - printed.ours, minus_centres.ours - centres.ours])} "
+                "points above the printed sign")
         if reward_10 is not None:
             text += (f"; reward #10 (±1 only, no inconclusive reward) "
                      f"**{reward_10.text(1, 100, '%')}**")
@@ -908,9 +971,15 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
                          f"{', '.join(steps)} points over the last three doublings)")
         readings = read_table(data_dir, "ch5_two_robots_reward_readings_thesis")
         if readings is not None:
+            overlap = readings.success_low.max() <= readings.success_high.min()
             text += (f". At the quick size the readings of #210 give "
-                     f"{_span(readings.success)} %: the reading matters once training is long "
-                     "enough to learn what the reward pays for")
+                     f"{_span(readings.success)} %"
+                     + (" with overlapping intervals" if overlap else "")
+                     + ": the reading matters once training is long enough to learn what the "
+                     "reward pays for. The cells reading of the distance alone "
+                     f"{'does not help' if centres.ours <= printed.ours else 'helps'} "
+                     f"({number(centres.ours, 1, 100)} % against "
+                     f"{number(printed.ours, 1, 100)} %)")
         bullets.append(text + ".")
     return bullets
 
@@ -925,7 +994,7 @@ def _strain_bullet(data_dir) -> str | None:
         "1.5 m hose, cap fails"))
     if None in (failing, going, none, longer):
         return None
-    return ("*Strain: the thesis's S_F has no strain failure.* When a move beyond the "
+    text = ("*Strain: the thesis's S_F has no strain failure.* When a move beyond the "
             "solver's 0.9 strain guard fails the episode, "
             f"{_ci(failing, 'fail_strain_cap', unit='%')} of the test episodes end on it; "
             "refusing the move and going on (the thesis reading) leaves "
@@ -935,11 +1004,19 @@ def _strain_bullet(data_dir) -> str | None:
             f"{_pct(failing.success)} %: the saved episodes become loops on the refused move "
             f"(inconclusive {_pct(failing.inconclusive, 0)} → {_pct(going.inconclusive, 0)} %; "
             f"{_pct(going.refused_episodes, 0)} % of the test episodes hold at least one "
-            f"refused move). No cap at all gives {_pct(none.success)} %; a 1.5 m hose, whose "
-            f"moves from fresh configurations never reach the cap, {_pct(longer.success)} % "
-            f"({_pct(longer.fail_robot_out, 0)} % of its episodes end with a robot out of the "
-            f"workspace, and {_pct(longer.fail_strain_cap, 0)} % still on the cap later in the "
-            "episode).")
+            "refused move")
+    feasible = read_table(data_dir, "ch5_two_robots_move_feasibility_thesis")
+    middle = _one(feasible, n_robots=2, cell_size=0.5, robot=2) if feasible is not None \
+        else None
+    if middle is not None:
+        text += (f", and {_pct(middle.strain_cap, 0)} % of the middle robot's moves from fresh "
+                 "configurations are refused: a one-cell move can double its half of the hose")
+    return text + (f"). No cap at all gives {_pct(none.success)} %; a 1.5 m hose, whose "
+                   f"moves from fresh configurations never reach the cap, "
+                   f"{_pct(longer.success)} % ({_pct(longer.fail_robot_out, 0)} % of its "
+                   "episodes end with a robot out of the workspace, and "
+                   f"{_pct(longer.fail_strain_cap, 0)} % still on the cap later in the "
+                   "episode).")
 
 
 def _policy_bullet(data_dir, quick: Results, full: Results) -> str | None:
@@ -989,14 +1066,28 @@ def _where_paragraph(data_dir, full: Results) -> str | None:
         return None
     best = long_runs.groupby(["reward_code", "distance_reading", "collision_sign"]) \
         .success.mean()
-    return ("**Where that leaves the 90 %.** No rule, reading, hose length or training length "
-            f"we ran gives more than {_pct(best.max(), 0)} % with a Q-table (the best long "
-            f"run, reward #{best.idxmax()[0]}) or {number(indexed.ours, 0)} % with the "
-            "steps-to-go policy of the empirical MDP. The task's geometry does not forbid 90 % "
+    code = best.idxmax()[0]
+    rising = _rising(data_dir, code)
+    quick = _fig(Results(data_dir, "quick"), _LONG)
+    printed = _long(full, "d in centimetres, o(V) added as printed")
+    aliased = full.get("fig_5_20", "aliased (state, action) pairs of X (tabular ceiling "
+                       "sample), 0.5 m, two robots (%)" + _T)
+    text = ("**Where that leaves the 90 %.** No rule, reading, hose length or training length "
+            f"we ran gives more than {_pct(best.max(), 0)} % with a Q-table (#{code}, "
+            f"{number(long_runs.episodes.max(), 0)} episodes"
+            f"{', still rising' if rising else ''}) or {number(indexed.ours, 0)} % with the "
+            "steps-to-go policy of the empirical MDP")
+    if quick is not None and printed is not None and printed.ours < quick.ours:
+        text += "; #210 as printed gives less the longer it trains"
+    shared = (f"{number(aliased.ours, 0)} % of its (state, action) pairs have" if aliased
+              is not None else "many of its (state, action) pairs have")
+    return text + (
+            ". The task's geometry does not forbid 90 % "
             "under the thesis reading in the simulator (the planner, which sees the hose, "
-            f"solves {_pct(planner, 1)} %). Whether the tabular state does is not settled by "
-            "these runs: many of its (state, action) pairs have more than one outcome, but the "
-            "empirical MDP's policy is an estimate, not a bound. Which of the thesis's "
+            f"solves {_pct(planner, 1)} %). Whether the tabular state does is not settled: "
+            f"{shared} more than one outcome, but the empirical MDP's policy is an estimate, "
+            "not a bound" + (f", and #{code}'s curve has not levelled off" if rising else "")
+            + ". Which of the thesis's "
             "unstated choices (its hose, its simulator's determinism in X, its training length "
             "for §5.9, its reading of #210, the test it ran) gave it 90 % the last section "
             "weighs harness by harness.")
@@ -1056,7 +1147,11 @@ def _physical_paragraph(data_dir) -> str | None:
         text += ": small moves leave the team room"
         if summary is not None:
             part = summary[summary.cell_size == 0.2].success
-            text += f", which our short training does not find ({_span(part)} % success)"
+            runs = read_table(data_dir, "ch5_two_robots_runs_physical")
+            episodes = "our" if runs is None else \
+                f"our {number(runs[runs.cell_size == 0.2].n_episodes.max(), 0)}"
+            text += (f", which {episodes} training episodes do not find ({_span(part)} % "
+                     "success)")
         text += "."
     return text
 
@@ -1104,9 +1199,13 @@ def _team_paragraph(data_dir) -> str | None:
                             t.sort_values("n_robots").states_visited.round(-1))
                for r, t in tables.items()}
     spaces = ", ".join(scientific(v) for v in thesis.product_states)
+    grows = any((t.sort_values("n_robots").states_visited.diff() > 0.05 * t.states_visited.min())
+                .any() for t in tables.values())
     return (f"**Beyond the thesis: {sizes} robots** (0.2 m, TRQ, #210). Success is "
             f"{success['thesis']} % (thesis reading) and {success['physical']} % (physical) for "
-            f"{sizes} robots. The states visited stay flat or fall as the team grows (thesis "
+            f"{sizes} robots. The states visited "
+            f"{'grow with the team in places' if grows else 'stay flat or fall as the team grows'}"
+            " (thesis "
             f"reading {visited['thesis']}; physical {visited['physical']}), while the dense "
             f"state space grows as {spaces}: episodes end early, so the team explores little. "
             "Observations are stable codes of the state (the same in every environment "
