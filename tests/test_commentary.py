@@ -28,9 +28,7 @@ from hosekit.report import (
 DATA = REPO_ROOT / "data"
 NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("ch*.ipynb"))
 
-PENDING_CONVERSION = {
-    "ch5_test_harness": "the chapter 5 harness notebook, being written; its commentary is typed",
-}
+PENDING_CONVERSION: dict[str, str] = {}
 """Notebooks whose markdown still types numbers of ours, with why. Each run reports how many
 (a warning), and fails once one of them has none left, so that it leaves this list."""
 
@@ -66,8 +64,9 @@ SETTING_COLUMNS = {
 NUMBER = re.compile(r"(?<![\w.])(\d{1,3}(?:,\d{3})+|\d+)(\.\d+)?(?:e(-?\d+))?(?!\w)")
 REFERENCE = re.compile(
     r"(Figs?\.|Tables?|§|[Ee]qs?\.|Algorithms?|[Cc]hapters?|ch\.|Exp\.|reward(?: systems?)?"
-    r"|rewards|#)\s*\d+(?:\.\d+)*[a-z]?(?:\s*(?:–|-|,|and|or|/)\s*\d+(?:\.\d+)*[a-z]?)*")
-"""A reference to the thesis (Figs. 2.8–2.12, §5.3, eq. 3.3, reward systems 10 and 210)."""
+    r"|rewards|lines?|#)\s*\d+(?:\.\d+)*[a-z]?(?:\s*(?:–|-|,|and|or|/)\s*\d+(?:\.\d+)*[a-z]?)*")
+"""A reference to the thesis (Figs. 2.8–2.12, §5.3, eq. 3.3, reward systems 10 and 210, lines
+4827–4829 of its text)."""
 MEASURED = re.compile(r"(?<![\w.])\d[\d,.]*\s*(?:s|ms|min|minutes|h|hours|GiB|MB)\b")
 """A number with a unit of time or memory: a wall time or a machine's size, which ``data/``
 never holds (wall times go to ``timings.csv``, :func:`hosekit.report.is_wall_time`)."""

@@ -9,10 +9,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hosekit.ch5.harness import ONE_CHANGES
 from hosekit.ch5.single import THESIS_TABLE_5_3
 from hosekit.experiment.harness import HARNESSES
 from hosekit.report import replication_row
 from hosekit.stats import mean_ci
+
+ONE_CHANGE_NAMES = tuple(ONE_CHANGES)
+"""The one-change readings of the Markov-gap study, in table order."""
 
 SUCCESS_TOLERANCE = 0.05
 """A harness fits a thesis row if our success lies within 5 points of the thesis's (our
@@ -239,6 +243,29 @@ def fitting_harnesses(single_verdict: pd.DataFrame, team_verdict: pd.DataFrame) 
                    "fig_5_20": bool(fits(team_verdict, name).any())} for name in HARNESSES}
 
 
+def _markov_lines(markov: pd.DataFrame) -> list[str]:
+    keys = ["task", "cell_size", "state_model", "reward_code", "algorithm"]
+    keys = [k for k in keys if k in markov.columns]
+    lines = []
+    for key, group in markov.groupby(keys, sort=False, dropna=False):
+        row = dict(zip(keys, key, strict=True))
+        what = row["state_model"] if row["task"] == "one robot" else \
+            f"#{int(row['reward_code'])}"
+        readings = group.set_index("task_reading")
+        parts, best, smallest = [], "as declared", np.inf
+        for reading in ("as declared", *ONE_CHANGE_NAMES):
+            if reading in readings.index:
+                r = readings.loc[reading]
+                parts.append(f"{reading}: gap {_pct(r['model_gap'])}, success "
+                             f"{_pct(r['simulator_success'])} / {_pct(r['model_success'])}")
+                if r["model_gap"] < smallest:  # ties keep the earlier reading
+                    best, smallest = reading, r["model_gap"]
+        lines.append(f"- {row['task']}, {row['cell_size']:g} m, {what}, "
+                     f"{_label(row['algorithm'])}: " + "; ".join(parts)
+                     + (f" (smallest gap: {best})." if len(parts) > 1 else "."))
+    return lines
+
+
 def commentary(data_dir, label: str) -> str:
     """The harness study's conclusion as Markdown, rendered from the tables this notebook
     wrote for ``label`` (and the long runs' table under the thesis reading)."""
@@ -279,21 +306,52 @@ def commentary(data_dir, label: str) -> str:
                 for r in part.itertuples())
             lines.append(f"- {claim} (lines {part['thesis_lines'].iloc[0]}): {verdicts}.")
     if markov is not None:
-        lines += ["", "**The Markov gap of X** (simulator test steps whose pair T knows, the "
-                  "share whose simulated successor is another state; test episodes that leave "
-                  "the model):", ""]
-        for _, row in markov.iterrows():
-            what = row["state_model"] if row["task"] == "one robot" else \
-                f"#{int(row['reward_code'])}"
-            lines.append(
-                f"- {row['task']}, {row['cell_size']:g} m, {what}, {_label(row['algorithm'])}, "
-                f"{row['task_reading']} ({int(row['n_seeds'])} seeds): "
-                f"{_pct(row['model_gap'])} of known steps differ from T, "
-                f"{_pct(row['left_model'])} of episodes leave the model; success "
-                + ", ".join(f"{h} {_pct(row[f'{h}_success'])}" for h in HARNESSES) + ".")
+        lines += ["", "**The Markov gap of X**: the share of simulator test steps whose pair T "
+                  "knows and whose simulated successor is another state, and the success in "
+                  "the simulator / the model, under our reading and each one-change reading "
+                  "(same seeds):", ""]
+        lines += _markov_lines(markov)
     return "\n".join(lines)
 
 
+def headline(data_dir) -> str | None:
+    """README's bullet on the test harnesses (thesis reading), from the verdict tables; None
+    until they exist."""
+    single_verdict = read(data_dir, "ch5_harness_verdicts_single_thesis")
+    team_verdict = read(data_dir, "ch5_harness_verdicts_team_thesis")
+    if single_verdict is None or team_verdict is None:
+        return None
+    long_verdict = read(data_dir, "ch5_harness_verdicts_long")
+    if long_verdict is not None:
+        team_verdict = pd.concat([team_verdict, long_verdict], ignore_index=True)
+    trq = single_verdict[single_verdict.algorithm == "trq"]
+
+    def rates(harness: str, rate: str) -> str:
+        return " / ".join(f"{100 * v:.0f}" for v in trq[f"{harness}_{rate}"])
+
+    text = ("**Chapter 5: which test did the thesis run?** The thesis never says through which "
+            "dynamics its test episodes ran. Scored with TRQ-learning's own step rule at test "
+            f"(the hybrid harness), X(1) / X(2) reach {rates('hybrid', 'success')} % with "
+            f"{rates('hybrid', 'failure')} % failures, and in its learned model "
+            f"{rates('model', 'success')} %, against the thesis's "
+            + " / ".join(f"{100 * v:.0f}" for v in trq["thesis_success"]) + " % with "
+            + " / ".join(f"{100 * v:.0f}" for v in trq["thesis_failure"])
+            + f" % failures; in the simulator {rates('simulator', 'success')} %.")
+    long_runs = team_verdict[team_verdict["run"].str.contains("long")]
+    for _, row in long_runs.iterrows():
+        text += (f" Two robots, {row['run'].replace(', long', '')} after "
+                 f"{int(row['episodes']):,} episodes ({int(row['n_seeds'])} "
+                 f"seed{'s' if row['n_seeds'] != 1 else ''}): {_pct(row['simulator_success'])} "
+                 f"in the simulator, {_pct(row['hybrid_success'])} hybrid.")
+    fits = fitting_harnesses(single_verdict, team_verdict)
+    both = [name for name, f in fits.items() if f["table_5_3"] and f["fig_5_20"]]
+    text += (f" The {', '.join(both)} harness fits both chapters (success within 5 points, "
+             "failures and loops within 10)." if both else
+             " No harness fits both chapters within 5 points of success and 10 of the split "
+             "(`notebooks/ch5_test_harness.ipynb`).")
+    return text
+
+
 __all__ = ["CLAIMS", "FIG_5_20_THESIS", "SPLIT_TOLERANCE", "SUCCESS_TOLERANCE", "claims_table",
-           "commentary", "fitting_harnesses", "markov_table", "read", "replication_rows",
-           "single_verdicts", "team_verdicts"]
+           "commentary", "fitting_harnesses", "headline", "markov_table", "read",
+           "replication_rows", "single_verdicts", "team_verdicts"]
