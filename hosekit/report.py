@@ -56,8 +56,8 @@ HEADLINE_ROWS = (
       for reading in (_T, _P)),
     ("Table 5.3 (X2, TRQ-learning)", "success rate at the thesis's length, greedy test with "
      "random_ties (%)" + _T),
-    *((f"Table 5.3 ({model})", "tabular ceiling estimate: success of its stationary policy over "
-       "X (a Q-table's kind), 0.5 m (%)" + _T)
+    *((f"Table 5.3 ({model})", "empirical-MDP policy (not a bound): success of its stationary "
+       "policy over X (a Q-table's kind), 0.5 m (%)" + _T)
       for model in ("X0, Q-learning", "X1, TRQ-learning", "X2, TRQ-learning")),
     ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots" + _T),
     ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots" + _P),
@@ -66,8 +66,8 @@ HEADLINE_ROWS = (
     ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots, d in centimetres, o(V) "
      "subtracted, after 256,000 episodes" + _T),
     ("fig_5_20", "success, TRQ, reward 10, 0.5 m, two robots, after 256,000 episodes" + _T),
-    ("fig_5_20", "tabular ceiling estimate: success of its stationary policy over X (a Q-table's "
-     "kind), 0.5 m, two robots (%)" + _T),
+    ("fig_5_20", "empirical-MDP policy (not a bound): success of its stationary policy over X "
+     "(a Q-table's kind), 0.5 m, two robots (%)" + _T),
     ("ch6 layered learning", "GEDS validation success (%), (a) GEDS only, TRQ [thesis reading, "
      "0.5 m]"),
     ("ch6 layered learning", "GEDS validation success (%), (c) simple, then GEDS with TRQ "

@@ -422,8 +422,9 @@ class StudySize:
     n_ceiling: int = 400
     """Fresh configurations searched by the ceiling planner per reading and cell size."""
     tabular_samples: int = 10_000
-    """Random episodes the tabular ceiling's empirical MDP is counted from, per state model
-    (:mod:`hosekit.deploy.tabular_ceiling`; our choice: within about 3 points of 40,000)."""
+    """Random episodes the empirical MDP (its policy: an estimate, not a bound) is counted
+    from, per state model (:mod:`hosekit.experiment.tabular_ceiling`; our choice: within about
+    3 points of 40,000)."""
 
     @property
     def n_diagnostic_seeds(self) -> int:

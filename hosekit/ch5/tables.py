@@ -316,7 +316,8 @@ def ceiling_rows(summary: pd.DataFrame, ceiling: pd.DataFrame, size, profile: st
     rows = []
     for _, row in ceiling.iterrows():
         rows.append(replication_row("§5.3 task ceiling", f"configurations some action sequence "
-                                    f"solves, {row.cell_size:g} m, {row.step_limit} steps (%)",
+                                    f"solves in the simulator, {row.cell_size:g} m, "
+                                    f"{row.step_limit} steps (%)",
                                     "not measured", 100 * row.ceiling, 100 * row.ceiling_low,
                                     100 * row.ceiling_high, 1, profile))
     for _, row in summary.iterrows():
@@ -365,9 +366,10 @@ def gap_table(data_dir) -> str | None:
     """Table 5.3 row by row with where its gap goes, as Markdown, from the committed tables
     of ``data_dir`` (None until both readings have run): per row the thesis's success, ours
     under each reading with its 95 % interval over seeds (in bold where the thesis's value
-    lies inside the thesis reading's interval), the task's ceiling, the tabular ceiling
-    estimate's stationary policy (``ch5_tabular_ceiling_<reading>.csv``) and the reference
-    controller under each reading, all in %."""
+    lies inside the thesis reading's interval), the task's ceiling in the simulator, the
+    empirical MDP's stationary policy (an estimate, not a bound;
+    ``ch5_tabular_ceiling_<reading>.csv``) and the reference controller under each reading,
+    all in %."""
     from pathlib import Path
 
     both = readings_side_by_side(data_dir)
@@ -383,8 +385,9 @@ def gap_table(data_dir) -> str | None:
             frame = pd.read_csv(path)
             tabular[reading] = dict(zip(frame["state_model"], frame["stationary_success"],
                                         strict=True))
-    lines = ["| row | thesis | thesis reading | physical reading | ceiling thesis / physical "
-             "| tabular ceiling (stationary) thesis / physical | reference thesis / physical |",
+    lines = ["| row | thesis | thesis reading | physical reading | ceiling in the simulator "
+             "thesis / physical | empirical-MDP policy (stationary, not a bound) thesis / "
+             "physical | reference thesis / physical |",
              "|---|---|---|---|---|---|---|"]
     for row in both.itertuples():
         algorithm = ex.ALGORITHM_LABELS[row.algorithm]
@@ -452,26 +455,28 @@ def tabular_ceiling_table(sweep) -> pd.DataFrame:
 
 
 def tabular_ceiling_rows(table: pd.DataFrame, items: dict, profile: str) -> list[dict]:
-    """Replication rows of the tabular ceiling estimate: for each row of ``table`` whose
-    ``state_model`` is a key of ``items`` (its replication item, e.g. ``"Table 5.3 (X0,
-    Q-learning)"``), the tested success of the time-indexed and of the stationary policy and
-    the share of aliased (state, action) pairs (ours: the thesis estimates no ceiling)."""
+    """Replication rows of the empirical MDP's policy (an estimate, not a bound: learned agents
+    can beat it): for each row of ``table`` whose ``state_model`` is a key of ``items`` (its
+    replication item, e.g. ``"Table 5.3 (X0, Q-learning)"``), the tested success of the
+    time-indexed and of the stationary policy and the share of aliased (state, action) pairs
+    (ours: the thesis estimates none)."""
     rows = []
     for _, row in table.iterrows():
         item = items.get(row.state_model)
         if item is None:
             continue
         where = f"{row.cell_size:g} m" + ("" if row.n_robots == 1 else ", two robots")
-        rows.append(replication_row(item, f"tabular ceiling estimate: success of the empirical "
-                                    f"MDP's policy over X, steps-to-go indexed, {where} (%)",
+        rows.append(replication_row(item, "empirical-MDP policy (not a bound): success of the "
+                                    "empirical MDP's policy over X, steps-to-go indexed, "
+                                    f"{where} (%)",
                                     "not measured", 100 * row.success, 100 * row.success_low,
                                     100 * row.success_high, 1, profile))
-        rows.append(replication_row(item, f"tabular ceiling estimate: success of its stationary "
-                                    f"policy over X (a Q-table's kind), {where} (%)",
+        rows.append(replication_row(item, "empirical-MDP policy (not a bound): success of its "
+                                    f"stationary policy over X (a Q-table's kind), {where} (%)",
                                     "not measured", 100 * row.stationary_success,
                                     100 * row.stationary_success_low,
                                     100 * row.stationary_success_high, 1, profile))
-        rows.append(replication_row(item, f"aliased (state, action) pairs of X (tabular ceiling "
+        rows.append(replication_row(item, f"aliased (state, action) pairs of X (empirical-MDP "
                                     f"sample), {where} (%)", "not measured",
                                     100 * row.aliased_share, n_seeds=1, profile=profile))
     return rows

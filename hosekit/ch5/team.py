@@ -125,8 +125,8 @@ TEAM_SIZES = {  # our choice: run sizes per profile ("full" is the thesis's brea
 """Run sizes of ``notebooks/ch5_two_robots.ipynb`` per profile: reward systems at 0.5 m and
 0.2 m cells, training episodes at each, validation episodes, seeds, team sizes, Q-table rows,
 configurations of the move-feasibility study, hose lengths, ceiling configurations per cell
-size, the ceiling planner's node budget, and the random episodes of the tabular ceiling
-estimate at 0.5 m (:mod:`hosekit.deploy.tabular_ceiling`)."""
+size, the ceiling planner's node budget, and the random episodes of the empirical MDP
+(its policy: an estimate, not a bound) at 0.5 m (:mod:`hosekit.deploy.tabular_ceiling`)."""
 
 TEAM_ALGORITHMS = ("q_learning", "trq")
 """The algorithms the two-robot study compares (thesis §5.9)."""

@@ -246,7 +246,7 @@ def main(argv=None) -> int:
     parser.add_argument("--data", type=Path, default=REPO_ROOT / "data")
     parser.add_argument("--checkpoints", type=Path, default=CHECKPOINT_DIR)
     parser.add_argument("--tabular-ceiling", type=int, default=0, metavar="SAMPLES",
-                        help="instead: the tabular ceiling estimate of the two-robot task from "
+                        help="instead: the empirical MDP's policy of the two-robot task from "
                              "SAMPLES random episodes (written to "
                              "ch5_two_robots_tabular_ceiling_full.csv)")
     args = parser.parse_args(argv)

@@ -366,8 +366,8 @@ def summary_table(frame: pd.DataFrame) -> pd.DataFrame:
 def references(data_dir) -> dict:
     """What the comparison is held against, from chapter 5's recorded tables in ``data_dir``:
     ``{(n_robots, reading): {label: success}}`` with the planner's ceiling (0.5 m, 1 m hose)
-    and the tabular ceiling estimate's stationary policy over X(1) (one robot) or the team's
-    X (two robots); tasks without a record are left out."""
+    and the empirical MDP's stationary policy (an estimate, not a bound) over X(1) (one
+    robot) or the team's X (two robots); tasks without a record are left out."""
     from pathlib import Path
 
     found: dict = {}
