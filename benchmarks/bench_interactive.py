@@ -1,11 +1,14 @@
 """Benchmark: how long each callback of the notebooks' widgets (:mod:`hosekit.interactive`)
 takes to answer, as a slider's change or a button's click does in JupyterLab: the computation
 (a GEDS move and the task's verdicts, the chapter 3 closed loop twice, a greedy step) and the
-redraw of the picture (a PNG at the widgets' resolution), without the browser's round trip.
+redraw of the picture (the figure's artists updated in place and rendered over its still part,
+then its PNG), without the browser's round trip: ``bench_widgets_browser.py`` times click to
+picture in Chromium.
 
 Each callback is called once to warm up (Numba's kernels, matplotlib's fonts), then ``--repeats``
 times; the median and the slowest call are printed, with the computation alone (no picture)
-beside them. An interaction should answer within about half a second.
+beside them. The browser's click to picture should stay within 0.3 s, so a callback within
+about 0.2 s.
 
 Run: ``python benchmarks/bench_interactive.py [--repeats 7]``
 """
@@ -21,8 +24,9 @@ os.environ.setdefault("HOSEKIT_WIDGETS", "0")  # the widgets' own state; no brow
 
 from hosekit.interactive import ConsensusExplorer, HosePlayground, PolicyReplay  # noqa: E402
 
-TARGET_S = 0.5
-"""The answer time an interaction should stay within, s."""
+TARGET_S = 0.2
+"""The answer time a callback should stay within, s (the browser's 0.3 s less its round
+trip)."""
 
 
 def _times(call, repeats: int) -> list[float]:

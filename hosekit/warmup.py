@@ -51,9 +51,7 @@ def _off(variable: str) -> bool:
 
 def cache_is_cold() -> bool:
     """Whether this version's numba cache folder (``$NUMBA_CACHE_DIR``, set on importing
-    :mod:`hosekit`) holds no compiled kernel yet."""
-    import hosekit  # noqa: F401  (sets NUMBA_CACHE_DIR)
-
+    :mod:`hosekit`, which importing this module does first) holds no compiled kernel yet."""
     folder = Path(os.environ.get("NUMBA_CACHE_DIR", ""))
     return not folder.is_dir() or not any(folder.rglob("*.nbi"))
 
