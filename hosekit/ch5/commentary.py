@@ -218,6 +218,13 @@ def _split_distance(row) -> float:
                for rate in ("success", "failure", "inconclusive"))
 
 
+def _state_verdict(policy, base) -> str:
+    """Whether the empirical MDP's stationary policy over X comes within 5 points of the
+    thesis's success (then the state is not what holds the learner back)."""
+    near = policy.stationary_success_high >= base.thesis_success - 0.05
+    return "Not the state" if near else "The state may be the limit"
+
+
 def _causes_intro(causes) -> str:
     unchanged = causes[causes.counterfactual == "unchanged"]
     limit = causes[causes.counterfactual == "step_limit"]
@@ -245,7 +252,8 @@ def _x0_causes(causes, tabular, scale) -> str | None:
     base, more, alpha, model = c["unchanged"], c.get("more_training"), c.get("alpha"), \
         c.get("no_cache")
     text = (f"*X(0), Q-learning: {_rate_split(base)} against {_thesis_split(base)}.* "
-            "**Not the state:** a stationary policy over X(0) from the empirical MDP (an "
+            f"**{_state_verdict(policy, base)}:** a stationary policy over X(0) from the "
+            "empirical MDP (an "
             f"estimate, not a bound) succeeds in {_ci(policy, 'stationary_success', unit='%')} of "
             f"{number(policy.n_test, 0)} fresh configurations (its steps-to-go version "
             f"{_pct(policy.success)} %), "
@@ -300,7 +308,8 @@ def _x2_causes(causes, tabular, long_causes, scale) -> str | None:
     if first is not None:
         text += (f", {_rate_split(first)} at the thesis's "
                  f"{number(first.episodes / 1e6, 2)} million episodes")
-    text += (f", against {_thesis_split(base)}.* **Not the state:** the stationary policy of "
+    text += (f", against {_thesis_split(base)}.* **{_state_verdict(policy, base)}:** the "
+             "stationary policy of "
              "the empirical MDP succeeds in "
              f"{_ci(policy, 'stationary_success', unit='%')} (steps-to-go "
              f"version {_pct(policy.success)} %). **Ties:** the greedy test takes the first "
@@ -356,12 +365,12 @@ def _x2_causes(causes, tabular, long_causes, scale) -> str | None:
     return text
 
 
-def _x1_causes(causes, quick) -> str | None:
+def _x1_causes(causes, measured) -> str | None:
     base = _one(causes, state_model="X1", counterfactual="unchanged")
     ties = _one(causes, state_model="X1", counterfactual="random_ties")
     if base is None:
         return None
-    row = quick.get(_item("X1", "TRQ-learning"), "success rate (%)" + _T)
+    row = measured.get(_item("X1", "TRQ-learning"), "success rate (%)" + _T)
     shown = row.text(1) if row is not None else _pct(base.success)
     fits = row.verdict(float(row.thesis)) if row is not None else ""
     text = (f"*X(1), TRQ: {shown} against {number(100 * base.thesis_success, 0)}* — "
@@ -373,7 +382,7 @@ def _x1_causes(causes, quick) -> str | None:
     return text + "."
 
 
-def single_robot_causes(data_dir=DATA) -> str | None:
+def single_robot_causes(data_dir=DATA, profile: str = "quick") -> str | None:
     """The cause-by-cause bullets of Table 5.3's misses (thesis reading), from
     ``ch5_inconclusive_causes*.csv``, ``ch5_tabular_ceiling_thesis`` and ``ch5_thesis_scale``."""
     causes = read_table(data_dir, "ch5_inconclusive_causes")
@@ -385,7 +394,7 @@ def single_robot_causes(data_dir=DATA) -> str | None:
     long_causes = read_table(data_dir, "ch5_inconclusive_causes_thesis_scale")
     bullets = [_x0_causes(causes, tabular, scale), _x2_causes(causes, tabular, long_causes,
                                                               scale),
-               _x1_causes(causes, Results(data_dir, "quick")),
+               _x1_causes(causes, Results(data_dir, profile)),
                "*The strain rule plays no part here:* the single robot drags its whole hose "
                "and never meets the strain guard in random steps under the thesis reading, "
                "and the quick Table 5.3 came out identical byte for byte when the thesis "
@@ -393,29 +402,26 @@ def single_robot_causes(data_dir=DATA) -> str | None:
     return commentary_text(_causes_intro(causes), [b for b in bullets if b])
 
 
-def _single_intro(data_dir, quick: Results) -> str | None:
-    summary = read_table(data_dir, "table_5_3_summary_thesis")
+def _single_intro(data_dir, measured: Results) -> str | None:
+    runs = read_table(data_dir, "table_5_3_thesis")
     sweep = read_table(data_dir, "ch5_reward_sweep_thesis")
-    causes = read_table(data_dir, "ch5_inconclusive_causes")
-    if summary is None:
+    if runs is None:
         return None
-    episodes = {model: quick.get(_item(model, algorithm), "training episodes (thousands)" + _T)
-                for model, algorithm in ROWS}
-    text = ("Numbers below are read from the tables in `data/` (the `quick` runs of both "
-            "readings unless a profile is named)")
-    if causes is not None:
-        text += (f": {count(causes.n_seeds.iloc[0], 'seed')} per Table 5.3 configuration, "
-                 f"{number(1000 * episodes['X0'].ours, 0)} training episodes for Q-learning "
-                 f"and {number(1000 * episodes['X1'].ours, 0)} for TRQ-learning, "
-                 f"{number(causes.n_validation.iloc[0], 0)} fresh validation episodes per seed")
+    q, trq = _one(runs, algorithm="q_learning"), _one(runs, state_model="X1", algorithm="trq")
+    text = (f"Numbers below are read from the tables in `data/` (the `{measured.profile}` runs "
+            "of both readings unless a profile is named)")
+    if q is not None and trq is not None:
+        text += (f": {count(q.n_seeds, 'seed')} per Table 5.3 configuration, "
+                 f"{number(1000 * q.episodes_k, 0)} training episodes for Q-learning "
+                 f"and {number(1000 * trq.episodes_k, 0)} for TRQ-learning")
     design = read_table(data_dir, "table_5_2_thesis")
     if sweep is not None:
         text += f"; {count(sweep.n_seeds.max(), 'seed')} per sweep configuration"
         if design is not None:
             text += f" with {number(1000 * design.our_episodes_k.max(), 0)} episodes"
     text += "; 95 % intervals over seeds."
-    ratios = [float(r.thesis) / r.ours for r in episodes.values() if r is not None]
-    if ratios:
+    ratios = (runs.thesis_episodes_k / runs.episodes_k).dropna()
+    if len(ratios):
         text += (f" Table 5.3's runs are {_span(ratios, 0, 1)} times shorter than the "
                  "thesis's. Thesis values appear only in the `thesis` columns and in "
                  "`data/replication.csv`, where every chapter-5 quantity names its reading. "
@@ -424,7 +430,7 @@ def _single_intro(data_dir, quick: Results) -> str | None:
     return text
 
 
-def _policy_paragraph(data_dir, quick: Results) -> str | None:
+def _policy_paragraph(data_dir, measured: Results) -> str | None:
     tables = {label: read_table(data_dir, f"ch5_tabular_ceiling_{label}")
               for label in ("thesis", "physical")}
     alpha = read_table(data_dir, "ch5_alpha_diagnostic_thesis")
@@ -452,15 +458,18 @@ def _policy_paragraph(data_dir, quick: Results) -> str | None:
                    "physical reading).")
 
 
-def _reading_bullet(data_dir, quick: Results) -> str | None:
-    thesis = quick.get(_item("X1", "TRQ-learning"), "success rate (%)" + _T)
-    physical = quick.get(_item("X1", "TRQ-learning"), "success rate (%) [physical reading]")
+def _reading_bullet(data_dir, measured: Results) -> str | None:
+    thesis = measured.get(_item("X1", "TRQ-learning"), "success rate (%)" + _T)
+    physical = measured.get(_item("X1", "TRQ-learning"), "success rate (%) [physical reading]")
     full = Results(data_dir, "full").get(_item("X1", "TRQ-learning"),
                                          "training episodes (thousands)" + _T)
-    episodes = quick.get(_item("X1", "TRQ-learning"), "training episodes (thousands)" + _T)
+    episodes = measured.get(_item("X1", "TRQ-learning"), "training episodes (thousands)" + _T)
     if thesis is None or physical is None or episodes is None:
         return None
-    text = ("**The reading explains most of the gap.** Under the thesis's own rules (S_F of "
+    gaps = [abs(float(r.thesis) - r.ours) for r in (thesis, physical)]
+    lead = "The reading explains most of the gap." if gaps[0] < gaps[1] / 2 else \
+        "The reading moves the success."
+    text = (f"**{lead}** Under the thesis's own rules (S_F of "
             "§5.3 only, no force limit) TRQ-learning on X(1) succeeds in "
             f"{thesis.text(1, unit='%')} against the thesis's {number(float(thesis.thesis), 0)} % "
             f"({thesis.verdict(float(thesis.thesis))}) after "
@@ -485,8 +494,8 @@ def _reading_bullet(data_dir, quick: Results) -> str | None:
             text += (", and they lower the task's ceiling in the simulator itself to "
                      f"{_ci(big, 'ceiling', unit='%')} at 0.5 m ({_pct(small.ceiling)} % at 0.2 m, "
                      f"{_pct(small.unknown, 0)} % of those searches unsettled)")
-    q_thesis = quick.get(_item("X0", "Q-learning"), "success rate (%)" + _T)
-    q_physical = quick.get(_item("X0", "Q-learning"), "success rate (%) [physical reading]")
+    q_thesis = measured.get(_item("X0", "Q-learning"), "success rate (%)" + _T)
+    q_physical = measured.get(_item("X0", "Q-learning"), "success rate (%) [physical reading]")
     text += "."
     if q_thesis is not None and q_physical is not None:
         text += (f" Our α = 1 Q-learning row moves from {number(q_physical.ours, 0)} % to "
@@ -494,21 +503,27 @@ def _reading_bullet(data_dir, quick: Results) -> str | None:
     return text
 
 
-def _share_span(quick: Results, reading: str) -> str | None:
-    found = [quick.get(_item(m, a), "success as a share of the task's ceiling (%) "
-                       f"[{reading} reading]") for m, a in ROWS + (("X0", "TRQ-learning"),)]
-    found = [r.ours for r in found if r is not None]
+def _share_values(measured: Results, reading: str) -> list[float]:
+    found = [measured.get(_item(m, a), "success as a share of the task's ceiling (%) "
+                          f"[{reading} reading]") for m, a in ROWS + (("X0", "TRQ-learning"),)]
+    return [r.ours for r in found if r is not None]
+
+
+def _share_span(measured: Results, reading: str) -> str | None:
+    found = _share_values(measured, reading)
     return _span(found, 0, 1) if found else None
 
 
-def _ceiling_bullet(data_dir, quick: Results) -> str | None:
+def _ceiling_bullet(data_dir, measured: Results) -> str | None:
     ceilings = read_table(data_dir, "ch5_ceiling_thesis")
     if ceilings is None:
         return None
     big = _one(ceilings, cell_size=0.5)
-    spans = {r: _share_span(quick, r) for r in ("thesis", "physical")}
+    spans = {r: _share_span(measured, r) for r in ("thesis", "physical")}
     solved_all = (ceilings.ceiling == 1.0).all()
-    text = ("**The task's ceiling in the simulator is not the limit under the thesis "
+    best_row = max(_share_values(measured, "thesis"), default=math.nan)
+    limit = "is not the limit" if big.ceiling - best_row / 100 > 0.1 else "is close to the rows"
+    text = (f"**The task's ceiling in the simulator {limit} under the thesis "
             f"reading**: some action sequence solves {_ci(big, 'ceiling', unit='%')} of "
             f"{number(big.n_configurations, 0)} configurations at 0.5 m"
             + (" and every one at both cell sizes" if solved_all else "")
@@ -568,12 +583,13 @@ def _thesis_scale_text(data_dir, summary) -> str:
                                                          in parts if part) + ".")
         x1, x2 = _one(scale, state_model="X1"), _one(scale, state_model="X2")
         x0 = _one(scale, state_model="X0")
-        x1_quick = _one(summary, state_model="X1", algorithm="trq")
+        x1_measured = _one(summary, state_model="X1", algorithm="trq")
         rise = {m: _curve_rise(curves, m) for m in ("X1", "X2")}
-        if x1 is not None and x1_quick is not None:
-            points = 100 * (x1.success - x1_quick.success)
+        if x1 is not None and x1_measured is not None:
+            points = 100 * (x1.success - x1_measured.success)
             text += (f" X(1) ends {number(abs(points), 0)} points "
-                     f"{'above' if points >= 0 else 'below'} its quick run, and its curve moves "
+                     f"{'above' if points >= 0 else 'below'} its Table 5.3 run above, and its "
+                     "curve moves "
                      f"{number(100 * rise['X1'], 1, signed=True)} points from its first half to "
                      "its second.")
         if x2 is not None:
@@ -603,9 +619,9 @@ def _thesis_scale_text(data_dir, summary) -> str:
     return text
 
 
-def _training_bullet(data_dir, quick: Results) -> str | None:
-    q = quick.get(_item("X0", "Q-learning"), "success rate (%)" + _T)
-    episodes = quick.get(_item("X0", "Q-learning"), "training episodes (thousands)" + _T)
+def _training_bullet(data_dir, measured: Results) -> str | None:
+    q = measured.get(_item("X0", "Q-learning"), "success rate (%)" + _T)
+    episodes = measured.get(_item("X0", "Q-learning"), "training episodes (thousands)" + _T)
     summary = read_table(data_dir, "table_5_3_summary_thesis")
     if q is None or episodes is None or summary is None:
         return None
@@ -624,7 +640,7 @@ def _training_bullet(data_dir, quick: Results) -> str | None:
                  f"reference controller ({_pct(small.reference_success, 0)} %)")
         points = []
         for label in ("thesis", "physical"):
-            row = quick.get("our diagnostic: Q-learning step size", "success with alpha = 0.1 "
+            row = measured.get("our diagnostic: Q-learning step size", "success with alpha = 0.1 "
                             "minus alpha = 1, X0, reward 10, 0.5 m (percentage points) "
                             f"[{label} reading]")
             if row is not None:
@@ -664,7 +680,7 @@ def _aliasing_bullet(data_dir) -> str | None:
     if reasons is not None:
         hit = reasons.set_index(["state_model", "algorithm"])["robot runs into the hose"]
         with_v = [hit.get((m, "trq")) for m in ("X1", "X2") if (m, "trq") in hit.index]
-        if ("X0", "trq") in hit.index and with_v:
+        if ("X0", "trq") in hit.index and with_v and hit[("X0", "trq")] > max(with_v):
             text += (" V by itself does its job (collisions with the hose: "
                      f"{_pct(hit[('X0', 'trq')], 0)} % of the X(0) TRQ validation episodes, "
                      f"{_span(with_v)} % with X(1)/X(2), thesis reading), but the saved "
@@ -673,14 +689,14 @@ def _aliasing_bullet(data_dir) -> str | None:
     return text
 
 
-def _rank(quick: Results, code: int, reading: str):
-    return quick.get("§5.7 reward systems", f"reward {code}: mean success rank of 9 systems "
+def _rank(measured: Results, code: int, reading: str):
+    return measured.get("§5.7 reward systems", f"reward {code}: mean success rank of 9 systems "
                      f"(1 = best), over state models and cell sizes [{reading} reading]")
 
 
-def _sweep_bullets(data_dir, quick: Results) -> list[str]:
+def _sweep_bullets(data_dir, measured: Results) -> list[str]:
     bullets = []
-    ranks = {(code, r): _rank(quick, code, r) for code in (40, 50, 80, 90)
+    ranks = {(code, r): _rank(measured, code, r) for code in (40, 50, 80, 90)
              for r in ("thesis", "physical")}
     if all(ranks.values()):
         def shown(code, reading):
@@ -723,7 +739,7 @@ def _sweep_bullets(data_dir, quick: Results) -> list[str]:
                      f"{number(top.get('cells'), 1)} in cells), so cycling beats reaching the "
                      f"goal from {_span(single.stall_optimal)} % of the states.")
         bullets.append(text)
-    step = [quick.get("§5.4 discretisation step", "success 0.5 m minus 0.2 m, same state model "
+    step = [measured.get("§5.4 discretisation step", "success 0.5 m minus 0.2 m, same state model "
                       f"and reward, Q-learning (percentage points) [{r} reading]")
             for r in ("thesis", "physical")]
     if all(step):
@@ -732,9 +748,9 @@ def _sweep_bullets(data_dir, quick: Results) -> list[str]:
                        f" (physical, {step[1].verdict(side=1)}), against the thesis's 15 of "
                        "18 cases; a short sweep cannot cover the 781,250 states of X(0) at "
                        "0.2 m.")
-    q = [quick.get("§5.5/§5.7 V improves success", "success X1 minus X0, same reward, 0.5 m, "
+    q = [measured.get("§5.5/§5.7 V improves success", "success X1 minus X0, same reward, 0.5 m, "
                    f"Q-learning (percentage points) [{r} reading]") for r in ("thesis", "physical")]
-    t = [quick.get("§5.5/§5.7 V improves success", "success X1 minus X0, TRQ-learning, reward "
+    t = [measured.get("§5.5/§5.7 V improves success", "success X1 minus X0, TRQ-learning, reward "
                    f"10, 0.5 m, Table 5.3 runs (percentage points) [{r} reading]")
          for r in ("thesis", "physical")]
     if all(q) and all(t):
@@ -748,11 +764,11 @@ def _sweep_bullets(data_dir, quick: Results) -> list[str]:
     return bullets
 
 
-def _trq_paragraph(data_dir, quick: Results) -> str | None:
+def _trq_paragraph(data_dir, measured: Results) -> str | None:
     item, both = "§5.6 TRQ cheaper than Q-learning", ("thesis", "physical")
-    cost = [quick.get(item, "simulator steps, TRQ / Q-learning, X0, reward 10, same episodes "
+    cost = [measured.get(item, "simulator steps, TRQ / Q-learning, X0, reward 10, same episodes "
                       f"[{r} reading]") for r in both]
-    gain = [quick.get(item, "success, TRQ minus Q-learning, X0, reward 10 (percentage points) "
+    gain = [measured.get(item, "success, TRQ minus Q-learning, X0, reward 10 (percentage points) "
                       f"[{r} reading]") for r in both]
     if not all(cost) or not all(gain):
         return None
@@ -786,13 +802,16 @@ def _sensitivity_paragraph(data_dir) -> str | None:
               if r is not default and not (r.robot_max_force == 10.0
                                            and r.youngs_modulus == 5e6)]
     best = table.loc[table.success.idxmax()]
+    closer = best.robot_max_force == table.robot_max_force.max() and \
+        best.youngs_modulus == table.youngs_modulus.min()
     return ("**Our physical study** (physical reading only, TRQ on X(1), "
             f"{count(default.n_seeds, 'seed')}, `ch5_sensitivity_physical.csv`): "
             f"{interval(default.success, default.success_low, default.success_high, 0, 100, '%')} "
             f"with our defaults (10 N, E = 5 MPa); {'; '.join(others)}. The highest, "
             f"{_pct(best.success, 0)} %, is at {number(best.robot_max_force, 0)} N and "
-            f"E = {number(best.youngs_modulus / 1e6, 0)} MPa: the closer the physical task "
-            "gets to the thesis reading, the closer the success to the thesis's.")
+            f"E = {number(best.youngs_modulus / 1e6, 0)} MPa"
+            + (": the closer the physical task gets to the thesis reading (stronger robot, "
+               "softer hose), the closer the success to the thesis's." if closer else "."))
 
 
 CHOICES = (
@@ -803,14 +822,14 @@ CHOICES = (
     "--profile full --estimate` says what `full` would cost on this machine (docs/speed.md).")
 
 
-def single_robot_intro(data_dir=DATA):
+def single_robot_intro(data_dir=DATA, profile: str = "quick"):
     """The commentary's opening: what the numbers below are, and Table 5.3's misses cause by
     cause (:func:`single_robot_causes`), as Markdown."""
-    quick = Results(data_dir, "quick")
-    intro = _single_intro(data_dir, quick)
+    measured = Results(data_dir, profile)
+    intro = _single_intro(data_dir, measured)
     if intro is None:
         return commentary("_The commentary appears once Table 5.3 has run._")
-    return commentary(intro, single_robot_causes(data_dir),
+    return commentary(intro, single_robot_causes(data_dir, profile),
                       "**Table 5.3, row by row: where the gap goes** (success, %; ceiling = "
                       "configurations some action sequence solves in the simulator; reference "
                       "= our hand-written controller; read from "
@@ -818,19 +837,19 @@ def single_robot_intro(data_dir=DATA):
                       "`data/ch5_tabular_ceiling_<reading>.csv`):")
 
 
-def single_robot_commentary(data_dir=DATA):
+def single_robot_commentary(data_dir=DATA, profile: str = "quick"):
     """The rest of the single-robot commentary (after the gap table), as Markdown: the
     empirical MDP's policy, the readings, the task's ceiling, training length and α, aliasing,
     the sweep, TRQ against Q-learning and the physical study."""
-    quick = Results(data_dir, "quick")
-    if _single_intro(data_dir, quick) is None:
+    measured = Results(data_dir, profile)
+    if _single_intro(data_dir, measured) is None:
         return commentary("_The commentary appears once Table 5.3 has run._")
-    bullets = [_reading_bullet(data_dir, quick), _ceiling_bullet(data_dir, quick),
-               _training_bullet(data_dir, quick), _aliasing_bullet(data_dir)]
+    bullets = [_reading_bullet(data_dir, measured), _ceiling_bullet(data_dir, measured),
+               _training_bullet(data_dir, measured), _aliasing_bullet(data_dir)]
     return commentary(
-        _policy_paragraph(data_dir, quick), [b for b in bullets if b],
-        "**The sweep (Figs. 5.8–5.19, Q-learning).**", _sweep_bullets(data_dir, quick),
-        _trq_paragraph(data_dir, quick), _sensitivity_paragraph(data_dir), CHOICES)
+        _policy_paragraph(data_dir, measured), [b for b in bullets if b],
+        "**The sweep (Figs. 5.8–5.19, Q-learning).**", _sweep_bullets(data_dir, measured),
+        _trq_paragraph(data_dir, measured), _sensitivity_paragraph(data_dir), CHOICES)
 
 
 # --- the two-robot notebook's commentary (ch5_two_robots) ----------------------------------
@@ -842,13 +861,14 @@ def _fig(results: Results, quantity: str, reading: str = "thesis"):
     return results.get("fig_5_20", f"{quantity} [{reading} reading]")
 
 
-def _team_intro(data_dir) -> str | None:
+def _team_intro(data_dir, profile: str) -> str | None:
     runs = read_table(data_dir, "ch5_two_robots_runs_thesis")
     if runs is None:
         return None
     two = runs[runs.n_robots == 2]
     episodes = two.groupby("cell_size").n_episodes.max()
-    text = ("*(Numbers below are read from the tables in `data/`: the `quick` runs of both "
+    text = ("*(Numbers below are read from the tables in `data/`: the "
+            f"`{profile}` runs of both "
             f"readings — {count(two.replicate.nunique(), 'seed')}, "
             f"{number(episodes.get(0.5), 0)} training episodes at 0.5 m and "
             f"{number(episodes.get(0.2), 0)} at 0.2 m, {number(two.n_validation.max(), 0)} "
@@ -872,8 +892,8 @@ def _team_intro(data_dir) -> str | None:
     return text + ".)*"
 
 
-def _headline_paragraph(data_dir, quick: Results) -> str | None:
-    thesis, physical = _fig(quick, _LONG), _fig(quick, _LONG, "physical")
+def _headline_paragraph(data_dir, measured: Results) -> str | None:
+    thesis, physical = _fig(measured, _LONG), _fig(measured, _LONG, "physical")
     if thesis is None or physical is None:
         return None
     text = ("**The headline against the thesis.** With TRQ-learning, #210 and 0.5 m cells the "
@@ -892,8 +912,8 @@ def _headline_paragraph(data_dir, quick: Results) -> str | None:
     if spans:
         text += (" Every reward system and both algorithms stay at " + "; ".join(spans)
                  + ", so the ranking claims can hardly be tested at this size")
-    best = _fig(quick, "share of (cell, algorithm) combinations where 210 is best")
-    worse = _fig(quick, "success of 220 minus mean of the other rewards, 0.5 m")
+    best = _fig(measured, "share of (cell, algorithm) combinations where 210 is best")
+    worse = _fig(measured, "success of 220 minus mean of the other rewards, 0.5 m")
     if best is not None and worse is not None:
         text += (f"; #210 is the best system in {best.text(0, 100, '%')} of the (cell, "
                  "algorithm) combinations, and #220 minus the others is "
@@ -906,7 +926,7 @@ def _long(full: Results, reading: str):
     return full.get("fig_5_20", f"{_LONG}, {reading}, after 256,000 episodes" + _T)
 
 
-def _long_bullets(data_dir, full: Results) -> list[str]:
+def _long_bullets(data_dir, measured: Results, full: Results) -> list[str]:
     long_runs = read_table(data_dir, "ch5_two_robots_long")
     curves = read_table(data_dir, "ch5_two_robots_long_curves")
     printed = _long(full, "d in centimetres, o(V) added as printed")
@@ -920,17 +940,18 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
         return bullets
     runs = long_runs[(long_runs.reward_code == 210) & (long_runs.collision_sign > 0)
                      & (long_runs.distance_reading == "centimetres")]
-    quick_runs = read_table(data_dir, "ch5_two_robots_runs_thesis")
-    quick_episodes = quick_runs[(quick_runs.n_robots == 2)
-                                & (quick_runs.cell_size == 0.5)].n_episodes.max() \
-        if quick_runs is not None else math.nan
+    measured_runs = read_table(data_dir, "ch5_two_robots_runs_thesis")
+    measured_episodes = measured_runs[(measured_runs.n_robots == 2)
+                                & (measured_runs.cell_size == 0.5)].n_episodes.max() \
+        if measured_runs is not None else math.nan
     longest = long_runs.episodes.max()
-    quick_rate = _fig(Results(data_dir, "quick"), _LONG)
-    direction = "worse" if quick_rate is not None and printed.ours < quick_rate.ours else \
+    measured_rate = _fig(measured, _LONG)
+    direction = "worse" if measured_rate is not None and printed.ours < measured_rate.ours else \
         "better"
     text = (f"*Training length makes it {direction}: it is not coverage.* At "
-            f"{number(longest, 0)} episodes ({number(longest / quick_episodes, 0)} times the "
-            f"quick run) #210 as printed gives **{printed.text(1, 100, '%')}** with d in "
+            f"{number(longest, 0)} episodes ({number(longest / measured_episodes, 0)} times "
+            f"the {measured.profile} run) #210 as printed gives "
+            f"**{printed.text(1, 100, '%')}** with d in "
             f"centimetres and {centres.text(1, 100, '%')} with d between cell centres (§5.6's "
             "discrete coordinates)")
     if curves is not None:
@@ -972,7 +993,7 @@ def _long_bullets(data_dir, full: Results) -> list[str]:
         readings = read_table(data_dir, "ch5_two_robots_reward_readings_thesis")
         if readings is not None:
             overlap = readings.success_low.max() <= readings.success_high.min()
-            text += (f". At the quick size the readings of #210 give "
+            text += (f". At the {measured.profile} size the readings of #210 give "
                      f"{_span(readings.success)} %"
                      + (" with overlapping intervals" if overlap else "")
                      + ": the reading matters once training is long enough to learn what the "
@@ -1019,14 +1040,14 @@ def _strain_bullet(data_dir) -> str | None:
                    "episode).")
 
 
-def _policy_bullet(data_dir, quick: Results, full: Results) -> str | None:
+def _policy_bullet(data_dir, measured: Results, full: Results) -> str | None:
     ceiling = read_table(data_dir, "ch5_two_robots_ceiling_thesis")
     item = "fig_5_20"
     tail = ", 0.5 m, two robots (%)" + _T
     stationary = policy_row(full, item, STATIONARY + tail)
     indexed = policy_row(full, item, STEPS_TO_GO + tail)
-    stationary_quick = policy_row(quick, item, STATIONARY + tail)
-    indexed_quick = policy_row(quick, item, STEPS_TO_GO + tail)
+    stationary_measured = policy_row(measured, item, STATIONARY + tail)
+    indexed_measured = policy_row(measured, item, STEPS_TO_GO + tail)
     aliased = full.get(item, "aliased (state, action) pairs of X (tabular ceiling sample), "
                        "0.5 m, two robots (%)" + _T)
     table = read_table(data_dir, "ch5_two_robots_tabular_ceiling_full")
@@ -1050,15 +1071,15 @@ def _policy_bullet(data_dir, quick: Results, full: Results) -> str | None:
         above = 100 * reward_10.ours > stationary.ours
         text += (f". #10's TRQ at 256,000 episodes ({number(reward_10.ours, 1, 100)} %) "
                  f"{'beats' if above else 'stays under'} that stationary policy")
-    if stationary_quick is not None and indexed_quick is not None:
-        text += (f", and the estimate moved from {number(indexed_quick.ours, 1)} / "
-                 f"{number(stationary_quick.ours, 1)} % (quick sample) to "
+    if stationary_measured is not None and indexed_measured is not None:
+        text += (f", and the estimate moved from {number(indexed_measured.ours, 1)} / "
+                 f"{number(stationary_measured.ours, 1)} % ({measured.profile} sample) to "
                  f"{number(indexed.ours, 1)} / {number(stationary.ours, 1)} % with the larger "
                  "sample")
     return text + "."
 
 
-def _where_paragraph(data_dir, full: Results) -> str | None:
+def _where_paragraph(data_dir, measured: Results, full: Results) -> str | None:
     long_runs = read_table(data_dir, "ch5_two_robots_long")
     indexed = policy_row(full, "fig_5_20", STEPS_TO_GO + ", 0.5 m, two robots (%)" + _T)
     planner = _ceiling(data_dir, "thesis")
@@ -1068,7 +1089,7 @@ def _where_paragraph(data_dir, full: Results) -> str | None:
         .success.mean()
     code = best.idxmax()[0]
     rising = _rising(data_dir, code)
-    quick = _fig(Results(data_dir, "quick"), _LONG)
+    measured_rate = _fig(measured, _LONG)
     printed = _long(full, "d in centimetres, o(V) added as printed")
     aliased = full.get("fig_5_20", "aliased (state, action) pairs of X (tabular ceiling "
                        "sample), 0.5 m, two robots (%)" + _T)
@@ -1077,7 +1098,7 @@ def _where_paragraph(data_dir, full: Results) -> str | None:
             f"{number(long_runs.episodes.max(), 0)} episodes"
             f"{', still rising' if rising else ''}) or {number(indexed.ours, 0)} % with the "
             "steps-to-go policy of the empirical MDP")
-    if quick is not None and printed is not None and printed.ours < quick.ours:
+    if measured_rate is not None and printed is not None and printed.ours < measured_rate.ours:
         text += "; #210 as printed gives less the longer it trains"
     shared = (f"{number(aliased.ours, 0)} % of its (state, action) pairs have" if aliased
               is not None else "many of its (state, action) pairs have")
@@ -1110,8 +1131,10 @@ def _physical_paragraph(data_dir) -> str | None:
     long_hose = _rows(lengths, robot=2, hose_length=1.5).set_index("cell_size").executed
     unlaid = lengths[~lengths.laid.astype(bool)].hose_length
     c = {(r.cell_size, r.hose_length): r for r in ceiling.itertuples()}
+    stuck = middle.executed.max() < 0.1
     text = ("**Physical reading: geometry and the hose's stiffness.** Before any learning, "
-            "the middle robot can make almost none of its moves from fresh Algorithm 5.1 "
+            f"the middle robot can make {'almost none' if stuck else 'only some'} of its moves "
+            "from fresh Algorithm 5.1 "
             f"configurations ({share('executed', 0.5)} % at 0.5 m, {share('executed', 0.2)} % "
             "at 0.2 m; feasibility and hose-length tables): each half of the nearly taut hose "
             "lies between two held points, so a one-cell move stretches it beyond the 20 % cap "
@@ -1156,8 +1179,8 @@ def _physical_paragraph(data_dir) -> str | None:
     return text
 
 
-def _qualitative_paragraph(quick: Results) -> str | None:
-    rows = {(name, reading): quick.get(item, f"{quantity} [{reading} reading]")
+def _qualitative_paragraph(measured: Results) -> str | None:
+    rows = {(name, reading): measured.get(item, f"{quantity} [{reading} reading]")
             for name, item, quantity in (
                 ("blocked", "fig_5_21", "blocked (infeasible move) rate, TRQ, 0.2 m"),
                 ("blocked_diff", "fig_5_21", "blocked rate, TRQ minus Q-learning, 0.2 m"),
@@ -1170,10 +1193,13 @@ def _qualitative_paragraph(quick: Results) -> str | None:
     diff = rows["blocked_diff", "physical"]
     loops = rows["inconclusive", "thesis"], rows["inconclusive", "physical"]
     thesis_blocked = rows["blocked", "thesis"]
-    return ("**What does match, qualitatively.** Under the physical reading many test episodes "
-            "end in a **blocking failure** (a move needing more than the force limit): "
-            f"{blocked.text(1, 100, '%')} for TRQ-learning at 0.2 m, as the thesis says (\"quite "
-            "frequently a blocking state\"); TRQ minus Q-learning is "
+    frequent = blocked.low > 0.1 if not math.isnan(blocked.low) else blocked.ours > 0.1
+    return ("**What does match, qualitatively.** Under the physical reading "
+            f"{'many' if frequent else 'few'} test episodes end in a **blocking failure** (a "
+            f"move needing more than the force limit): {blocked.text(1, 100, '%')} for "
+            "TRQ-learning at 0.2 m, "
+            + ("as the thesis says" if frequent else "where the thesis says") +
+            " (\"quite frequently a blocking state\"); TRQ minus Q-learning is "
             f"{diff.text(1, 100, signed=True)} points ({diff.verdict(side=1)} as TRQ above), "
             "where the thesis finds it \"less pronounced\". Under the thesis reading "
             + ("nothing blocks" if thesis_blocked.ours == 0 else
@@ -1219,21 +1245,21 @@ NOT_MEASURED = (
     "0.2 m at length, and the combinations of the changes above (each was measured alone).")
 
 
-def two_robots_commentary(data_dir=DATA):
+def two_robots_commentary(data_dir=DATA, profile: str = "quick"):
     """The two-robot notebook's commentary as Markdown, from its tables in ``data/`` and
     ``replication.csv``: the headline, each measured cause, the physical reading, the
     qualitative claims and the larger teams."""
-    quick, full = Results(data_dir, "quick"), Results(data_dir, "full")
-    headline = _headline_paragraph(data_dir, quick)
+    measured, full = Results(data_dir, profile), Results(data_dir, "full")
+    headline = _headline_paragraph(data_dir, measured)
     if headline is None:
         return commentary("_The commentary appears once both readings have run._")
-    causes = _long_bullets(data_dir, full) + [_strain_bullet(data_dir),
-                                              _policy_bullet(data_dir, quick, full)]
+    causes = _long_bullets(data_dir, measured, full) + [_strain_bullet(data_dir),
+                                              _policy_bullet(data_dir, measured, full)]
     return commentary(
-        _team_intro(data_dir), headline,
+        _team_intro(data_dir, profile), headline,
         "**What each measured cause explains (thesis reading, TRQ, #210, 0.5 m).**",
-        [c for c in causes if c], _where_paragraph(data_dir, full),
-        _physical_paragraph(data_dir), _qualitative_paragraph(quick),
+        [c for c in causes if c], _where_paragraph(data_dir, measured, full),
+        _physical_paragraph(data_dir), _qualitative_paragraph(measured),
         _team_paragraph(data_dir), NOT_MEASURED)
 
 
