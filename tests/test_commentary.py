@@ -276,14 +276,32 @@ CH5_COMMENTARY = ("hosekit.ch5.commentary:single_robot_intro",
                   "hosekit.ch5.commentary:single_robot_headline")
 
 
-def test_ch5_commentary_reads_either_name_of_the_empirical_mdp_policy(data_copy):
-    before = {name: _render(name, data_copy) for name in CH5_COMMENTARY}
-    path = data_copy / "replication.csv"
+def _policy_named(folder, name: str) -> None:
+    """Give every replication row of the empirical MDP's policy in ``folder`` the prefix
+    ``name`` (one of ``hosekit.ch5.commentary.POLICY_PREFIXES``)."""
+    from hosekit.ch5.commentary import POLICY_PREFIXES
+
+    path = folder / "replication.csv"
     frame = pd.read_csv(path, dtype=object)
-    old, new = "tabular ceiling estimate:", "empirical-MDP policy (not a bound):"
-    frame["quantity"] = frame["quantity"].str.replace(old, new, regex=False)
+    for prefix in POLICY_PREFIXES:
+        frame["quantity"] = frame["quantity"].str.replace(prefix, name, regex=False)
     frame.to_csv(path, index=False)
-    assert {name: _render(name, data_copy) for name in CH5_COMMENTARY} == before
+
+
+def test_ch5_commentary_reads_either_name_of_the_empirical_mdp_policy(data_copy, tmp_path):
+    from hosekit.ch5.commentary import POLICY_PREFIXES
+
+    other = tmp_path / "other"
+    shutil.copytree(data_copy, other)
+    _policy_named(data_copy, POLICY_PREFIXES[0])
+    _policy_named(other, POLICY_PREFIXES[1])
+    for name in CH5_COMMENTARY:
+        text = _render(name, data_copy)
+        assert text == _render(name, other)
+    stationary = pd.read_csv(other / "ch5_two_robots_tabular_ceiling_full.csv") \
+        .stationary_success.iloc[0]
+    shown = f"**{100 * stationary:.1f} %"
+    assert shown in _render("hosekit.ch5.commentary:two_robots_commentary", other)
 
 
 def test_ch5_commentary_calls_no_tabular_policy_a_ceiling():
