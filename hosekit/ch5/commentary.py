@@ -893,18 +893,21 @@ def _team_intro(data_dir, profile: str) -> str | None:
 
 
 def _headline_paragraph(data_dir, measured: Results) -> str | None:
-    thesis, physical = _fig(measured, _LONG), _fig(measured, _LONG, "physical")
-    if thesis is None or physical is None:
+    found = {reading: _fig(measured, _LONG, reading) for reading in ("thesis", "physical")}
+    found = {reading: row for reading, row in found.items() if row is not None}
+    if not found:
         return None
+    shown = " and ".join(f"**{row.text(1, 100, '%')}** under the {reading} reading"
+                         for reading, row in found.items())
+    verdicts = ", ".join(f"{row.verdict(0.9, side=1)} under the {reading} reading"
+                         for reading, row in found.items())
     text = ("**The headline against the thesis.** With TRQ-learning, #210 and 0.5 m cells the "
-            f"thesis reaches almost 90 % success; we measure **{thesis.text(1, 100, '%')}** "
-            f"under the thesis reading and **{physical.text(1, 100, '%')}** under the physical "
-            f"one (against a claim of about 90 %: {thesis.verdict(0.9, side=1)} under the "
-            f"thesis reading, {physical.verdict(0.9, side=1)} under the physical one).")
+            f"thesis reaches almost 90 % success; we measure {shown} (against a claim of about "
+            f"90 %: {verdicts}).")
     spans = []
     for reading in ("thesis", "physical"):
         table = read_table(data_dir, f"ch5_two_robots_{reading}")
-        if table is not None:
+        if table is not None and {0.2, 0.5} <= set(table.cell_size):
             by_cell = table.groupby("cell_size").success
             spans.append(f"{_span(by_cell.min()[[0.5]].tolist() + by_cell.max()[[0.5]].tolist())}"
                          f" % at 0.5 m and {_span([by_cell.min()[0.2], by_cell.max()[0.2]])} % "
