@@ -66,6 +66,12 @@ HEADLINE_ROWS = (
     ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots, d in centimetres, o(V) "
      "subtracted, after 256,000 episodes" + _T),
     ("fig_5_20", "success, TRQ, reward 10, 0.5 m, two robots, after 256,000 episodes" + _T),
+    *((f"Table 5.3 ({model})", f"success rate (%), {harness} harness" + _T)
+      for model in ("X1, TRQ-learning", "X2, TRQ-learning") for harness in ("hybrid", "model")),
+    ("fig_5_20", "success, TRQ, reward 210, 0.5 m, two robots, hybrid harness" + _T),
+    *(("fig_5_20", f"success, TRQ, reward {reward}, 0.5 m, two robots, after 1,000,000 "
+       f"episodes, {harness} harness" + _T)
+      for reward in ("10", "210, o(V) subtracted") for harness in ("simulator", "hybrid")),
     ("fig_5_20", "empirical-MDP policy (not a bound): success of its stationary policy over X "
      "(a Q-table's kind), 0.5 m, two robots (%)" + _T),
     ("ch6 layered learning", "GEDS validation success (%), (a) GEDS only, TRQ [thesis reading, "
@@ -453,6 +459,7 @@ HEADLINE_PROSE = (
     "hosekit.ch4.commentary:headline",
     "hosekit.ch5.commentary:single_robot_headline",
     "hosekit.ch5.commentary:two_robots_headline",
+    "hosekit.ch5.harness_tables:headline",
     "hosekit.ch6.commentary:layered_headline",
     "hosekit.ch6.commentary:deep_headline",
 )

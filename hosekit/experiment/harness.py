@@ -123,12 +123,17 @@ def terminal_outcome(env, reward: float) -> str:
 def representative_restore(source):
     """``restore(env, state)`` for the ``hybrid`` harness: load into ``env``'s task the
     configuration ``source`` (the training environment) first observed in ``state``, the
-    point TRQ-learning's training restores to. Both environments are hose tasks, or
+    point TRQ-learning's training restores to (for a state training never met, the test's
+    own first configuration of it). Both environments are hose tasks, or
     :class:`~hosekit.deploy.team.TabularIndex` wrappers of one sharing their index."""
     def restore(env, state: int) -> None:
         code = env.index.code(state) if hasattr(env, "index") else int(state)
-        env.unwrapped.load_snapshot(source.unwrapped.representatives[code])
-        env.unwrapped.observe()
+        task = env.unwrapped
+        # a state the test met first (recorded by the hybrid test itself) has no training
+        # configuration: the test's own first one stands in for it
+        snapshot = source.unwrapped.representatives.get(code) or task.representatives[code]
+        task.load_snapshot(snapshot)
+        task.observe()
     return restore
 
 
