@@ -374,9 +374,10 @@ class PolicyReplay(Widget):
                                                    description="config. seed",
                                                    style=style, layout=wide),
             "step": w.Button(description="step", icon="step-forward",
-                             tooltip="take the greedy action"),
+                             tooltip="take the greedy action", layout=w.Layout(width="100px")),
             "outcome": w.HTML(),
-            "restart": w.Button(description="restart", icon="fast-backward"),
+            "restart": w.Button(description="restart", icon="fast-backward",
+                                layout=w.Layout(width="100px")),
             "play": w.Play(value=0, min=0, max=self.task_env.config.step_limit, interval=700,
                            description="play"),
         }
@@ -450,11 +451,10 @@ class PolicyReplay(Widget):
 
         run = [controls[name] for name in ("reading", "state_model", "algorithm", "reward_code",
                                            "cell_size", "seed", "replicate") if name in controls]
-        episode = w.VBox([controls["configuration_seed"],
-                          w.HBox([controls["restart"], controls["step"]]), controls["outcome"],
-                          controls["play"]])
-        return w.VBox([w.HBox([w.VBox(run[:4]), w.VBox([*run[4:], controls["load"]]), episode]),
-                       image, status])
+        episode = w.HBox([controls["configuration_seed"], controls["restart"],
+                          controls["step"], controls["play"]])
+        return w.VBox([w.HBox([w.VBox(run[:4]), w.VBox([*run[4:], controls["load"]])]),
+                       episode, controls["outcome"], image, status])
 
 
 def _wrap(text: str, width: int) -> str:
