@@ -145,9 +145,11 @@ def _act(page, kind: str, label: str | None, value: str | None) -> float:
         button.click()
         return started
     control = _control(page, kind, label)
-    if kind == "dropdown":
+    if kind == "dropdown":  # the first option whose label starts with ``value``
+        options = control.locator("option").all_text_contents()
+        index = next(k for k, text in enumerate(options) if text.strip().startswith(value))
         started = page.evaluate(clock)
-        control.select_option(value)
+        control.select_option(index=index)
         return started
     control.click()
     page.keyboard.press("Control+A")
