@@ -81,7 +81,7 @@ def _start_lab(folder: Path, jupyter: str, port: int, token: str) -> subprocess.
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={folder}",
          "--ServerApp.allow_root=True"],
         cwd=folder, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-    for _ in range(120):
+    for _ in range(480):
         try:
             urllib.request.urlopen(f"http://127.0.0.1:{port}/api/status?token={token}",
                                    timeout=2)
@@ -89,7 +89,7 @@ def _start_lab(folder: Path, jupyter: str, port: int, token: str) -> subprocess.
         except OSError:
             time.sleep(0.5)
     process.terminate()
-    raise RuntimeError("JupyterLab did not start within 60 s")
+    raise RuntimeError("JupyterLab did not start within 4 min")
 
 
 def _compress(path: Path) -> None:
