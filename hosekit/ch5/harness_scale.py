@@ -32,7 +32,7 @@ from hosekit import REPO_ROOT
 from hosekit.ch5.team import TeamRun
 from hosekit.ch5.thesis_scale import CHECKPOINT_DIR, _append
 from hosekit.experiment.harness import HARNESSES
-from hosekit.stats import mean_ci
+from hosekit.stats import rate_ci
 
 KEYS = ("reading", "cell_size", "reward_code", "distance_reading", "collision_sign",
         "episodes", "seed")
@@ -137,7 +137,9 @@ def recorded(data_dir=REPO_ROOT / "data") -> set[tuple]:
 
 def long_harness_table(data_dir) -> pd.DataFrame | None:
     """The recorded long runs summarised over seeds, one row per configuration and harness:
-    mean rates with Student-t intervals over seeds (clipped to [0, 1]); None if none."""
+    mean rates with Student-t intervals over seeds (clipped to [0, 1]; for one seed the
+    Wilson interval of its test episodes, the decisive success's over all of them: an
+    approximation); None if none."""
     path = Path(data_dir) / "ch5_harness_long.csv"
     if not path.exists():
         return None
@@ -148,11 +150,10 @@ def long_harness_table(data_dir) -> pd.DataFrame | None:
     for key, group in runs.groupby(group_keys, sort=True):
         row = dict(zip(group_keys, key, strict=True))
         row["n_seeds"] = len(group)
+        n = int(group["n_validation"].iloc[0])
         for rate in ("success", "failure", "inconclusive", "off_model", "decisive_success"):
-            values = group[rate].dropna().to_numpy()
-            mean, low, high = mean_ci(values)
             row[rate], row[f"{rate}_low"], row[f"{rate}_high"] = \
-                mean, max(0.0, low), min(1.0, high)
+                rate_ci(group[rate].dropna().to_numpy(), n)
         for column in ("model_gap", "left_model", "simulator_steps", "wall_time_s"):
             row[column] = float(group[column].mean())
         rows.append(row)
