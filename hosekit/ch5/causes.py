@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hosekit import REPO_ROOT, validate
+from hosekit import REPO_ROOT, sweeps, validate
 from hosekit.agents import make_agent
 from hosekit.ch5 import single
 from hosekit.deploy.env import HoseDeployEnv
@@ -291,9 +291,8 @@ def counterfactual_job(config: single.DeployRun, rng: np.random.Generator,
                     [name for name, item in COUNTERFACTUALS.items()
                      if name == "unchanged" or not item.at_test_only])
     change = COUNTERFACTUALS[training]
-    root = np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4))
-    # children 0-3 are train_and_test's (training, curve, validation, mismatch); 4 is ours
-    train_seed, _, validation_seed, _, policy_seed = root.spawn(5)
+    # streams 0-3 are train_and_test's (training, curve, validation, mismatch); 4 is ours
+    train_seed, _, validation_seed, _, policy_seed = sweeps.job_streams(rng, 5)
     run = config
     if change.swap_algorithm:
         run = run.replace(algorithm=OTHER_ALGORITHM[run.algorithm])
@@ -555,7 +554,7 @@ def thesis_scale_causes(state_model: str = "X2", seed: int = 0, *, n_validation:
         representatives = pickle.load(handle)["representatives"]
     known = np.zeros(config.task.n_states, dtype=bool)
     known[list(representatives)] = True
-    validation_seed = np.random.SeedSequence(seed).spawn(3)[2]  # run_at_scale's validation
+    validation_seed = sweeps.job_streams(seed, 3)[2]  # run_at_scale's validation
     draws = np.random.SeedSequence([seed, 1]).spawn(len(TEST_RULES))
     env = HoseDeployEnv(config.task, hose_params=config.hose)
     thesis = single.THESIS_TABLE_5_3[state_model]

@@ -87,8 +87,8 @@ def single_robot_headline(data_dir=DATA) -> str | None:
     text += "."
     ceiling = _rates(quick, f"{STATIONARY}, 0.5 m (%){_T}", find=policy_row)
     if ceiling is not None:
-        text += (f" A policy over the tabular state can reach {ceiling} % (an empirical-MDP "
-                 "estimate, not a bound).")
+        text += (f" The empirical MDP's stationary policy over X (an estimate, not a bound) "
+                 f"succeeds in {ceiling} %.")
     return text
 
 
@@ -126,7 +126,7 @@ def two_robots_headline(data_dir=DATA) -> str | None:
     physical_ceiling, thesis_ceiling = _ceiling(data_dir, "physical"), \
         _ceiling(data_dir, "thesis")
     if physical_ceiling is not None:
-        text += (" Under the physical reading no policy can do better than "
+        text += (" Under the physical reading no policy can do better in the simulator than "
                  f"{number(physical_ceiling, 1, 100)} % (the middle robot cannot move a taut "
                  "half-hose).")
     long_runs = [full.get("fig_5_20", f"{best}, d in centimetres, o(V) {sign}, after 256,000 "

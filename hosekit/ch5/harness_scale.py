@@ -44,7 +44,8 @@ PLAN = tuple((seed, cell, code, sign) for cell in (0.5, 0.2) for seed in (0, 1, 
 sign)."""
 
 EPISODES = 1_000_000
-"""Training episodes of every long run (our choice: four times the earlier long runs)."""
+"""Training episodes of every long run (our choice: four times the 256,000 of
+:mod:`hosekit.ch5.team_scale`'s runs)."""
 
 CAPACITY = {0.5: 2_000_000, 0.2: 6_000_000}
 """Q-table rows per cell size (our choice: above the states a run meets)."""

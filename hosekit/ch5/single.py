@@ -36,7 +36,7 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
-from hosekit import validate
+from hosekit import sweeps, validate
 from hosekit.agents import make_agent
 from hosekit.deploy.env import HoseDeployEnv
 from hosekit.deploy.rewards import DISTANCE_FREE
@@ -166,7 +166,7 @@ SENSITIVITY_VALUES = {
 def job_streams(rng: np.random.Generator) -> list[np.random.SeedSequence]:
     """The four streams of a :func:`train_and_test` job drawn from its generator: training,
     learning-curve tests, validation and TRQ's determinism sample."""
-    return np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(4)
+    return sweeps.job_streams(rng, 4)
 
 
 def train_blocks(config: DeployRun, agent, train_env, after_block=None) -> None:

@@ -1,5 +1,5 @@
-"""The tables and replication rows of chapter 5, built from the sweeps' result frames (what the
-notebooks used to assemble in their cells). Thesis values come from
+"""The tables and replication rows of chapter 5, built from the sweeps' result frames (the
+notebooks' cells call them). Thesis values come from
 :data:`hosekit.ch5.single.THESIS_TABLE_5_3` and enter only the ``thesis`` columns."""
 
 from __future__ import annotations
@@ -259,7 +259,7 @@ def strain_rule_rows(runs: pd.DataFrame, profile: str) -> list[dict]:
 
 
 def ceiling_table(sweep) -> pd.DataFrame:
-    """One row per ceiling job (:func:`hosekit.deploy.planner.ceiling_job`): the task, the
+    """One row per ceiling job (:func:`hosekit.experiment.planner.ceiling_job`): the task, the
     ceiling with its Wilson interval, the unknown share and the planner's cost."""
     rows = []
     for job, result in sweep.done():
@@ -430,9 +430,10 @@ def thesis_scale_table(data_dir) -> pd.DataFrame | None:
 
 
 def tabular_ceiling_table(sweep) -> pd.DataFrame:
-    """One row per tabular-ceiling job (:func:`hosekit.deploy.tabular_ceiling.tabular_ceiling_job`):
-    the task, the tested success of the empirical MDP's greedy policy (time-indexed and
-    stationary) with Wilson intervals, its DP value and the aliasing share."""
+    """One row per empirical-MDP job
+    (:func:`hosekit.experiment.tabular_ceiling.tabular_ceiling_job`): the task, the tested
+    success of the empirical MDP's greedy policy (time-indexed and stationary) with Wilson
+    intervals, its DP value and the aliasing share."""
     from hosekit.stats import wilson_interval
 
     rows = []

@@ -29,7 +29,7 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
-from hosekit import validate
+from hosekit import sweeps, validate
 from hosekit.agents import make_agent
 from hosekit.deploy.base import (
     FORCE_LIMIT,
@@ -126,7 +126,7 @@ TEAM_SIZES = {  # our choice: run sizes per profile ("full" is the thesis's brea
 0.2 m cells, training episodes at each, validation episodes, seeds, team sizes, Q-table rows,
 configurations of the move-feasibility study, hose lengths, ceiling configurations per cell
 size, the ceiling planner's node budget, and the random episodes of the empirical MDP
-(its policy: an estimate, not a bound) at 0.5 m (:mod:`hosekit.deploy.tabular_ceiling`)."""
+(its policy: an estimate, not a bound) at 0.5 m (:mod:`hosekit.experiment.tabular_ceiling`)."""
 
 TEAM_ALGORITHMS = ("q_learning", "trq")
 """The algorithms the two-robot study compares (thesis §5.9)."""
@@ -291,7 +291,7 @@ greedy_episode = protocol.greedy_episode
 def job_streams(rng: np.random.Generator) -> list[np.random.SeedSequence]:
     """The two streams of a :func:`train_and_test` job (and of :func:`example_episode`) drawn
     from its generator: training, then validation (or the example's test configurations)."""
-    return np.random.SeedSequence(rng.integers(0, 2**63 - 1, size=4)).spawn(2)
+    return sweeps.job_streams(rng, 2)
 
 
 def trained_agent(config: TeamRun, train_env, seed):

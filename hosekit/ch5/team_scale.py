@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from hosekit import REPO_ROOT, validate
+from hosekit import REPO_ROOT, sweeps, validate
 from hosekit.agents import TabularAgent, make_agent
 from hosekit.ch5.team import TeamRun, greedy_outcomes, learning_envs
 from hosekit.ch5.thesis_scale import CHECKPOINT_DIR, _append, validation_rates
@@ -81,7 +81,7 @@ def run_long(config: TeamRun, seed: int, *, n_curve_tests: int = 200,
     folder.mkdir(parents=True, exist_ok=True)
     name = checkpoint_name(config, seed)
     state_path = folder / f"{name}.env.pkl"
-    train_seed, curve_seed, validation_seed = np.random.SeedSequence(seed).spawn(3)
+    train_seed, curve_seed, validation_seed = sweeps.job_streams(seed, 3)
     train_env, test_env = learning_envs(config)
     agent = make_agent(config.algorithm, train_env, config.settings(),
                        rng=np.random.default_rng(train_seed))

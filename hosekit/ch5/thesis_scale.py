@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from hosekit import REPO_ROOT, validate
+from hosekit import REPO_ROOT, sweeps, validate
 from hosekit.agents import TabularAgent, make_agent
 from hosekit.ch5.single import THESIS_TABLE_5_3, DeployRun
 from hosekit.deploy import HoseDeployEnv
@@ -75,7 +75,7 @@ def run_at_scale(config: DeployRun, seed: int, *, chunk: int = 250_000,
     folder.mkdir(parents=True, exist_ok=True)
     name = name or checkpoint_name(config, seed)
     agent_path, env_path = _paths(folder, name)
-    train_seed, curve_seed, validation_seed = np.random.SeedSequence(seed).spawn(3)
+    train_seed, curve_seed, validation_seed = sweeps.job_streams(seed, 3)
     train_env = HoseDeployEnv(config.task, hose_params=config.hose, state_pool=True)
     test_env = HoseDeployEnv(config.task, hose_params=config.hose)
     agent = make_agent(config.algorithm, train_env, config.settings(),
