@@ -126,8 +126,9 @@ def test_tabular_ceiling_rows_name_the_item_and_the_policy():
                            "stationary_success_high": 0.2, "aliased_share": 0.1}])
     rows = tables.tabular_ceiling_rows(table, {"X1": "Table 5.3 (X1, TRQ-learning)"}, "quick")
     assert [r["item"] for r in rows] == ["Table 5.3 (X1, TRQ-learning)"] * 3
-    assert all("tabular" in r["quantity"] for r in rows)
-    assert sum("ceiling" in r["quantity"] for r in rows) >= 2
+    assert all("empirical-MDP" in r["quantity"] for r in rows)
+    assert not any("ceiling" in r["quantity"] for r in rows)  # an estimate, not a bound
+    assert sum("not a bound" in r["quantity"] for r in rows) == 2
     assert [r["ours"] for r in rows] == pytest.approx([90.0, 80.0, 40.0])
 
 
