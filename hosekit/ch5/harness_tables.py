@@ -283,8 +283,9 @@ def commentary(data_dir, label: str) -> str:
     for _, row in single_verdict.iterrows():
         lines.append(f"- {row['item']}: {_fit_sentence(row)}.")
     for _, row in team_verdict.iterrows():
+        seeds = int(row["n_seeds"]) if np.isfinite(row.get("n_seeds", np.nan)) else 0
         episodes = "" if not np.isfinite(row.get("episodes", np.nan)) else \
-            f" ({int(row['episodes']):,} episodes, {int(row['n_seeds'])} seeds)"
+            f" ({int(row['episodes']):,} episodes, {seeds} seed{'s' if seeds != 1 else ''})"
         lines.append(f"- Fig. 5.20, {row['run']}{episodes}: {_fit_sentence(row)}.")
     fits = fitting_harnesses(single_verdict, team_verdict)
     both = [name for name, f in fits.items() if f["table_5_3"] and f["fig_5_20"]]
