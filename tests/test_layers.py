@@ -71,7 +71,7 @@ def test_the_test_sees_a_crossing():
 MAX_LINES = 100
 """No function or method, kernel or not, is longer than this (its ``def`` to its last line,
 decorators left out, docstring in)."""
-LONG_FUNCTIONS = {("ch5/tables.py", "single_robot_rows"), ("geds/dynamics.py", "_step")}
+LONG_FUNCTIONS = {("geds/dynamics.py", "_step")}
 """Functions still over :data:`MAX_LINES` (module, name), the departures still to remove.
 ``_step`` keeps its three closures: the same step as named functions inlined by numba, each
 handed the ``Physics`` and ``Work`` tuples, gave identical results but took 10-18 % longer per

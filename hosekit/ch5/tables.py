@@ -57,27 +57,7 @@ def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
     """The replication rows of §5.3–5.7: Table 5.3, the reward systems, V, the cell size, the
     step-size diagnostic, TRQ's cost, cache and determinism."""
     n = size.table_seeds
-    rows = []
-    for model in ("X0", "X1", "X2"):
-        algorithm = ex.THESIS_TABLE_5_3[model]["algorithm"]
-        item = f"Table 5.3 ({model}, {ex.ALGORITHM_LABELS[algorithm]})"
-        row = table_5_3[(table_5_3.state_model == model)
-                        & (table_5_3.algorithm == algorithm)].iloc[0]
-        for rate in ("success", "failure", "inconclusive"):
-            rows.append(replication_row(item, f"{rate} rate (%)",
-                                        100 * ex.THESIS_TABLE_5_3[model][rate], 100 * row[rate],
-                                        100 * row[f"{rate}_low"], 100 * row[f"{rate}_high"], n,
-                                        profile))
-        rows.append(replication_row(item, "training episodes (thousands)",
-                                    ex.THESIS_TABLE_5_3[model]["episodes_k"], row["episodes_k"],
-                                    n_seeds=n, profile=profile))
-        thesis_ms = 1e6 * ex.THESIS_TABLE_5_3[model]["time_ks"] / (
-            1000 * ex.THESIS_TABLE_5_3[model]["episodes_k"])
-        ms = 1000 * per_seed(table_runs, model, row["algorithm"], "train_time_s") / \
-            per_seed(table_runs, model, row["algorithm"], "episodes")
-        rows.append(replication_row(item, "training time per episode (ms)", round(thesis_ms, 3),
-                                    *mean_ci(ms), n, profile))
-
+    rows = _table_5_3_rows(table_5_3, table_runs, n, profile)
     ranks = ex.reward_ranks(sweep_runs, within=("cell_size", "state_model", "algorithm"))
     for code, verdict in ((50, "consistently good"), (80, "consistently good"),
                           (40, "consistently bad"), (90, "consistently bad")):
@@ -128,6 +108,40 @@ def single_robot_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame,
                                     "> 0 (V gives the best results)",
                                     *(100 * np.array(mean_ci(v_gain))), v_gain.size,
                                     profile))
+    rows += _trq_rows(table_runs, n, profile)
+    return rows
+
+
+def _table_5_3_rows(table_5_3: pd.DataFrame, table_runs: pd.DataFrame, n: int,
+                    profile: str) -> list[dict]:
+    """Table 5.3's rows: each state model's rates, training episodes and time per episode."""
+    rows = []
+    for model in ("X0", "X1", "X2"):
+        algorithm = ex.THESIS_TABLE_5_3[model]["algorithm"]
+        item = f"Table 5.3 ({model}, {ex.ALGORITHM_LABELS[algorithm]})"
+        row = table_5_3[(table_5_3.state_model == model)
+                        & (table_5_3.algorithm == algorithm)].iloc[0]
+        for rate in ("success", "failure", "inconclusive"):
+            rows.append(replication_row(item, f"{rate} rate (%)",
+                                        100 * ex.THESIS_TABLE_5_3[model][rate], 100 * row[rate],
+                                        100 * row[f"{rate}_low"], 100 * row[f"{rate}_high"], n,
+                                        profile))
+        rows.append(replication_row(item, "training episodes (thousands)",
+                                    ex.THESIS_TABLE_5_3[model]["episodes_k"], row["episodes_k"],
+                                    n_seeds=n, profile=profile))
+        thesis_ms = 1e6 * ex.THESIS_TABLE_5_3[model]["time_ks"] / (
+            1000 * ex.THESIS_TABLE_5_3[model]["episodes_k"])
+        ms = 1000 * per_seed(table_runs, model, row["algorithm"], "train_time_s") / \
+            per_seed(table_runs, model, row["algorithm"], "episodes")
+        rows.append(replication_row(item, "training time per episode (ms)", round(thesis_ms, 3),
+                                    *mean_ci(ms), n, profile))
+    return rows
+
+
+def _trq_rows(table_runs: pd.DataFrame, n: int, profile: str) -> list[dict]:
+    """§5.6's rows: TRQ's simulator steps, time and success beside Q-learning's, its cache and
+    the determinism of its cached transitions."""
+    rows = []
     q_steps = per_seed(table_runs, "X0", "q_learning", "env_steps")
     trq_steps = per_seed(table_runs, "X0", "trq", "env_steps")
     q_time = per_seed(table_runs, "X0", "q_learning", "train_time_s")
