@@ -279,7 +279,8 @@ def commentary(data_dir, label: str) -> str:
     if single_verdict is None or team_verdict is None:
         return "_The harness tables of this reading have not been written yet._"
     lines = [f"**{label.replace('_', ' ').capitalize()} reading.** Which harness fits each "
-             "thesis number (success within 5 points, failure and inconclusive within 10):", ""]
+             f"thesis number (success within {100 * SUCCESS_TOLERANCE:g} points, failure and "
+             f"inconclusive within {100 * SPLIT_TOLERANCE:g}):", ""]
     for _, row in single_verdict.iterrows():
         lines.append(f"- {row['item']}: {_fit_sentence(row)}.")
     for _, row in team_verdict.iterrows():
@@ -346,10 +347,10 @@ def headline(data_dir) -> str | None:
                  f"in the simulator, {_pct(row['hybrid_success'])} hybrid.")
     fits = fitting_harnesses(single_verdict, team_verdict)
     both = [name for name, f in fits.items() if f["table_5_3"] and f["fig_5_20"]]
-    text += (f" The {', '.join(both)} harness fits both chapters (success within 5 points, "
-             "failures and loops within 10)." if both else
-             " No harness fits both chapters within 5 points of success and 10 of the split "
-             "(`notebooks/ch5_test_harness.ipynb`).")
+    rule = (f"success within {100 * SUCCESS_TOLERANCE:g} points, failures and loops within "
+            f"{100 * SPLIT_TOLERANCE:g}")
+    text += (f" The {', '.join(both)} harness fits both chapters ({rule})." if both else
+             f" No harness fits both chapters ({rule}; `notebooks/ch5_test_harness.ipynb`).")
     return text
 
 
