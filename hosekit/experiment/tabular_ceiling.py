@@ -43,12 +43,11 @@ from scipy import sparse
 
 from hosekit import validate
 from hosekit.deploy.env import HoseDeployEnv
+from hosekit.deploy.rewards import OUTCOMES
 from hosekit.deploy.settings import ComposedRun, TaskConfig, TeamConfig
 from hosekit.deploy.team import HoseTeamEnv
 from hosekit.geds import HoseParams
-
-OUTCOMES = ("goal", "failure", "inconclusive")
-"""Outcome classes of a step or an episode (§5.3): S_G, S_F, or still in S_I."""
+from hosekit.sweeps import job_streams
 
 DEFAULT_ACTION = 0
 """Action :class:`TabularSolution` takes in a state the samples never acted in (our choice:
@@ -517,7 +516,7 @@ def estimate_tabular_ceiling(task: TaskConfig | TeamConfig, hose_params: HosePar
         raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     env_class = HoseTeamEnv if isinstance(task, TeamConfig) else HoseDeployEnv
     env = env_class(task, hose_params=hose_params)
-    sample_seed, test_seed = np.random.SeedSequence(int(rng.integers(0, _SEED_BOUND))).spawn(2)
+    sample_seed, test_seed = job_streams(int(rng.integers(0, _SEED_BOUND)), 2)
     horizon = task.step_limit
 
     start = time.perf_counter()
