@@ -135,15 +135,15 @@ def proof_of_concept_commentary(data_dir=DATA, profile: str = "quick", resistanc
         f"**Fig. 2.4 (unlinked).** The robots track their references to "
         f"{unlinked.text(1, 100, 'cm')} (mean error), \"easily and accurately\", as in the "
         "thesis.",
-        f"**Fig. 2.5 (linked): {_ratio_verdict(follower)} with our default robots, "
-        f"{_ratio_verdict(weak_follower)} with weak ones.** The linked followers' error over "
-        f"the unlinked ones' is {follower.text(2)} and the leader's {leader.text(2)} with our "
-        "default robots and the nearly weightless cable; with weak robots "
-        f"(`robots.WEAK_ROBOT`) they are {weak_follower.text(2)} and {weak_leader.text(2)}, "
-        "the thesis's picture of errors passed along the cable and the leader's corrections "
-        "impeded. The cable acts only when a segment is pulled taut, and then only as much as "
-        "the robots' drives yield; the thesis's SR1 robots were small servo-driven robots, so "
-        "weak drives are plausible, but we cannot tell which regime they were in.",
+        f"**Fig. 2.5 (linked): {_pair_verdict(follower, leader)} with our default robots, "
+        f"{_pair_verdict(weak_follower, weak_leader)} with weak ones.** The linked followers' "
+        f"error over the unlinked ones' is {follower.text(2)} and the leader's "
+        f"{leader.text(2)} with our default robots and the nearly weightless cable; with weak "
+        f"robots (`robots.WEAK_ROBOT`) they are {weak_follower.text(2)} and "
+        f"{weak_leader.text(2)}{_picture(weak_follower, weak_leader)}. The cable acts only "
+        "when a segment is pulled taut, and then only as much as the robots' drives yield; the "
+        "thesis's SR1 robots were small servo-driven robots, so weak drives are plausible, but "
+        "we cannot tell which regime they were in.",
         f"**Fig. 2.6 (rear robot slowed): {_ratio_verdict(slowed)} for the rear robot.** The "
         f"slowed rear robot cannot follow its reference (mean error "
         f"{_cm(_error(table, 'slowed', 'rear'))}, {slowed.text(1)} times the linked case); "
@@ -187,6 +187,23 @@ def _ratio_verdict(result) -> str:
     """A linked-over-unlinked ratio against the thesis's claim that it exceeds 1."""
     return {"replicated": "reproduced", "not separated": "not separated from no effect",
             "contradicts": "contradicted"}[result.verdict(1.0, side=1)]
+
+
+def _pair_verdict(follower, leader) -> str:
+    """The followers' and the leader's linked-over-unlinked ratios against the thesis's claims
+    that both exceed 1 (errors passed along the cable, the leader's corrections impeded)."""
+    first, second = _ratio_verdict(follower), _ratio_verdict(leader)
+    if first == second:
+        return f"{first} for the followers and the leader"
+    return f"{first} for the followers, {second} for the leader"
+
+
+def _picture(follower, leader) -> str:
+    """The clause naming the thesis's picture of Fig. 2.5, when both ratios replicate it."""
+    if _ratio_verdict(follower) == _ratio_verdict(leader) == "reproduced":
+        return (", the thesis's picture of errors passed along the cable and the leader's "
+                "corrections impeded")
+    return ""
 
 
 def _resistance_text(resistance: pd.DataFrame) -> str:
