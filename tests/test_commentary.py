@@ -310,3 +310,14 @@ def test_ch5_commentary_calls_no_tabular_policy_a_ceiling():
         assert "tabular ceiling" not in text and "ceiling estimate" not in text
         assert "can reach" not in text.replace("no policy can reach 90 % on this task in the "
                                                "simulator", "")
+
+
+def test_fig_2_5_names_the_thesis_picture_only_when_both_ratios_reproduce_it(data_copy):
+    name = "hosekit.ch2.commentary:proof_of_concept_commentary"
+    row = {"quantity": "leader_error_linked_over_unlinked_weak_robots", "profile": "quick"}
+    assert "the thesis's picture of errors" in _render(name, DATA)
+    for column, value in (("ours", 0.8), ("ci_low", 0.7), ("ci_high", 0.9)):
+        _set(data_copy, "replication", column, value, **row)
+    text = _render(name, data_copy)
+    assert "reproduced for the followers, contradicted for the leader with weak ones" in text
+    assert "the thesis's picture of errors" not in text
