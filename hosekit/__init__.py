@@ -129,17 +129,21 @@ def check_profile(profile):
 def _register_environments():
     """Make ``gymnasium.make("hosekit/HoseDeploy-v0", ...)`` (one robot) and
     ``gymnasium.make("hosekit/HoseDeployTeam-v0", ...)`` (n robots) work after
-    ``import hosekit``."""
+    ``import hosekit``, and ``gymnasium.make_vec(id, num_envs,
+    vectorization_mode="vector_entry_point")`` give their native vector environments
+    (:mod:`hosekit.deploy.vector`)."""
     try:
         import gymnasium
     except ImportError:  # the physics and the agents work without Gymnasium
         return
     if "hosekit/HoseDeploy-v0" not in gymnasium.registry:
         gymnasium.register(id="hosekit/HoseDeploy-v0",
-                           entry_point="hosekit.deploy.env:HoseDeployEnv")
+                           entry_point="hosekit.deploy.env:HoseDeployEnv",
+                           vector_entry_point="hosekit.deploy.vector:HoseDeployVectorEnv")
     if "hosekit/HoseDeployTeam-v0" not in gymnasium.registry:
         gymnasium.register(id="hosekit/HoseDeployTeam-v0",
-                           entry_point="hosekit.deploy.team:HoseTeamEnv")
+                           entry_point="hosekit.deploy.team:HoseTeamEnv",
+                           vector_entry_point="hosekit.deploy.vector:HoseTeamVectorEnv")
 
 
 _register_environments()

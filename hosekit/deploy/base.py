@@ -10,6 +10,15 @@ measure) and rendering. A concrete task supplies only:
 - ``_targets(action)``: which robot acts and where every robot is sent;
 - ``reward(outcome)``: the immediate reward;
 - ``_label(robot)``: how failure reasons name the acting robot.
+
+Every GEDS move a step or a reset makes is asked for by a *plan*: :meth:`HoseTaskEnv.
+_step_plan` and :meth:`HoseTaskEnv._reset_plan` are generators that yield each drive of the
+hose they need, ``(robot_positions, duration, n_steps)``, receive its robots' forces (or the
+:class:`~hosekit.geds.SimulationError` it raised) and return what :meth:`step` or :meth:`reset`
+returns. One environment runs its plans with its own hose (:meth:`HoseTaskEnv._run`); the
+vector environment (:mod:`hosekit.deploy.vector`) runs the plans of a batch of environments
+side by side and makes the drives of each round in one compiled call, so that both execute
+the same code.
 """
 
 from __future__ import annotations
@@ -254,8 +263,23 @@ class HoseTaskEnv(gym.Env):
         """Centre of cell ``index``, m."""
         return self.perception.cell_center(index)
 
-    def _lay(self, centerline) -> bool:
-        """Lay the hose through a centerline and let it relax; False if the result is invalid."""
+    def _run(self, plan):
+        """Run a plan (a generator that yields drive requests, see the module's docstring)
+        with this environment's own hose, and return what it returns."""
+        try:
+            request = next(plan)
+            while True:
+                try:
+                    result = self.hose.drive(*request)
+                except SimulationError as error:  # the hose is left as it was
+                    result = error
+                request = plan.send(result)
+        except StopIteration as stop:
+            return stop.value
+
+    def _lay(self, centerline):
+        """Lay the hose through a centerline and let it relax (a plan): False if the result
+        is invalid."""
         # bspline.arc_length_samples at the Greville fractions, compiled (same bits)
         samples = np.empty((self._greville.shape[0], 2))
         if not _arc_length_samples(centerline, centerline.shape[0], self._lay_fractions,
@@ -265,9 +289,8 @@ class HoseTaskEnv(gym.Env):
         matmul_into(self._interpolation, samples, control)
         self.hose.reset_shape(control)
         held = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2)
-        try:  # hose.settle(SETTLE_TIME), the same move without its checks and result
-            self.hose.drive(held, SETTLE_TIME, self._n_settle_steps)
-        except SimulationError:
+        # hose.settle(SETTLE_TIME), the same move without its checks and result
+        if isinstance((yield held, SETTLE_TIME, self._n_settle_steps), SimulationError):
             return False
         self.robots = self.hose.targets[self._n_source_rows:].reshape(self.n_robots, 2).copy()
         poly = self.polyline()
@@ -277,6 +300,10 @@ class HoseTaskEnv(gym.Env):
     def new_configuration(self, rng: np.random.Generator) -> None:
         """Algorithm 5.1: a fresh hose, robots on it and a goal whose cell is not the tip's
         (retrying until valid)."""
+        self._run(self._new_configuration_plan(rng))
+
+    def _new_configuration_plan(self, rng: np.random.Generator):
+        """:meth:`new_configuration` as a plan."""
         cfg = self.config
         length = self.hose_params.length
         for _ in range(1000):
@@ -285,7 +312,7 @@ class HoseTaskEnv(gym.Env):
             # is Algorithm 5.1's own), into a buffer
             if not _rounded_centerline(polyline, float(cfg.corner_radius), self._centerline):
                 raise ValueError("polyline must span a positive length")
-            if not self._lay(self._centerline):
+            if not (yield from self._lay(self._centerline)):
                 continue
             for _ in range(20):
                 goal = random_goal(rng, length)
@@ -308,7 +335,7 @@ class HoseTaskEnv(gym.Env):
         if abs(length - self.hose_params.length) > 0.05 * self.hose_params.length:
             raise ValueError(f"centerline length {length:.3g} m must be within 5 % of the hose "
                              f"length {self.hose_params.length:g} m")
-        if not self._lay(rounded_centerline(centerline, self.config.corner_radius)):
+        if not self._run(self._lay(rounded_centerline(centerline, self.config.corner_radius))):
             raise ValueError("the hose laid through centerline leaves the workspace or crosses "
                              "itself")
         self.goal = np.asarray(goal, dtype=float).copy()
@@ -344,6 +371,10 @@ class HoseTaskEnv(gym.Env):
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        return self._run(self._reset_plan(seed, options))
+
+    def _reset_plan(self, seed: int | None = None, options: dict | None = None):
+        """:meth:`reset` as a plan."""
         super().reset(seed=seed)
         rng = self.np_random
         # rng.random() is rng.uniform()'s draw (0 + 1 x: the same double), without its
@@ -353,13 +384,17 @@ class HoseTaskEnv(gym.Env):
         if use_pool:
             self.load_snapshot(self.pool[int(rng.integers(len(self.pool)))])
         else:
-            self.new_configuration(rng)
+            yield from self._new_configuration_plan(rng)
         self.steps = 0
         self.trajectory = [self.robots.copy()]
         state = self.observe()
         return self._output(state), self._info("inconclusive", "reset", self.turn)
 
     def step(self, action):
+        return self._run(self._step_plan(action))
+
+    def _step_plan(self, action):
+        """:meth:`step` as a plan."""
         # the agents pass plain ints: skip the (slower) general space check for them
         n_actions = len(self.actions)
         if not (type(action) is int and 0 <= action < n_actions) and \
@@ -372,7 +407,7 @@ class HoseTaskEnv(gym.Env):
         robot, targets = self._targets(action)
         if self.config.robot_positions == "cell_centres":
             targets = self._snapped(robot, targets)
-        outcome, reason, poly = self._move(robot, action, targets)
+        outcome, reason, poly = yield from self._move(robot, action, targets)
         self.steps += 1
         self.turn = (self.turn + 1) % self.n_robots
         self.trajectory.append(self.robots.copy())
@@ -401,10 +436,10 @@ class HoseTaskEnv(gym.Env):
                                 self.turn if self.turn_observed else None)
 
     def _move(self, robot: int, action: int, targets: np.ndarray):
-        """Execute one action (§5.3, §5.8): ``(outcome, reason, polyline or None)``."""
+        """Execute one action (§5.3, §5.8), a plan: ``(outcome, reason, polyline or None)``."""
         if action < len(self.perception.steps) and self._flags[robot] >> action & 1:
             return "failure", f"{self._label(robot)[0]} runs into the hose", None
-        return self._send(robot, targets)
+        return (yield from self._send(robot, targets))
 
     def try_move(self, targets, robot: int = 0) -> tuple[str, str]:
         """Send the robots to ``targets`` (``(n_robots, 2)``, m; any positions, not only a
@@ -420,19 +455,19 @@ class HoseTaskEnv(gym.Env):
             raise ValueError(f"targets must be finite, of shape ({self.n_robots}, 2), got "
                              f"shape {targets.shape}")
         robot = validate.integer("robot", robot, 0, self.n_robots - 1)
-        outcome, reason, _ = self._send(robot, targets)
+        outcome, reason, _ = self._run(self._send(robot, targets))
         return outcome, reason
 
     def _send(self, robot: int, targets: np.ndarray):
         """The physics and terminal checks of one move (everything of :meth:`_move` after the
-        V-flag check): ``(outcome, reason, polyline or None)``."""
+        V-flag check), a plan: ``(outcome, reason, polyline or None)``."""
         cfg = self.config
         half = 0.5 * cfg.workspace + BOUNDARY_TOLERANCE
         if any_beyond(targets[robot], half):
             return "failure", f"{self._label(robot)[1]} leaves the workspace", None
-        try:
-            forces = self.hose.drive(targets, cfg.move_duration, self._n_move_steps)
-        except SimulationError as error:  # the hose is left as it was
+        forces = yield targets, cfg.move_duration, self._n_move_steps
+        if isinstance(forces, SimulationError):  # the hose is left as it was
+            error = forces
             if error.kind in ("strain_limit", "out_of_reach"):
                 strain = error.kind == "strain_limit"
                 if not cfg.strain_cap_fails:  # refused, the episode goes on (thesis reading)

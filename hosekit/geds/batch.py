@@ -1,0 +1,166 @@
+"""Many GEDS hoses moved in one compiled call (thesis §2.3.5–2.3.6, eq. 2.20–2.27).
+
+A vector environment steps many hose-deployment tasks at once; each holds its own
+:class:`~hosekit.geds.Hose`, with its own robots, constraints and state. :class:`HoseBatch`
+moves a chosen set of them in one call of :func:`_move_batch`, a loop over the hoses (spread
+over numba's threads) that runs, for each, the very kernel :meth:`Hose.drive` runs
+(:func:`hosekit.geds.dynamics.move`) on that hose's own arrays: every hose's floating-point
+operations are those of its own drive, so a batched move gives the same bits as one
+:meth:`Hose.drive` per hose.
+
+The batch keeps the hoses' stacked state, constraint rows and targets in arrays whose leading
+axis is the hose (slot ``i`` is hose ``i``); a drive copies the moving hoses' arrays in, runs
+the kernel and copies the results out, with :meth:`Hose.drive`'s bookkeeping (the undo point,
+the targets, the clock, a failed move leaving the hose as it was).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange, typed
+
+from hosekit.geds import dynamics
+from hosekit.geds.dynamics import move
+from hosekit.geds.hose import Hose, SimulationError
+
+
+@njit(cache=True, parallel=True)
+def _move_batch(slots, p, v, cons, b_start, b_end, f_ext, duration, n_steps, forces, strains,
+                snapshots, physics, numerics, works, results):
+    """:func:`~hosekit.geds.dynamics.move` (smoothstep profile) for each hose ``i`` of
+    ``slots``, on its slices ``p[i]``, ``v[i]``, ``cons[i]``, ``b_start[i]``, ``b_end[i]``
+    (control points m, velocities m/s, constraint rows, targets m), its ``duration[i]``
+    seconds in ``n_steps[i]`` steps, into ``forces[i]`` (N) and ``strains[i]``, with its
+    ``physics[i]`` and ``works[i]`` tuples and the shared ``numerics``. ``results[i]`` receives
+    (status, Newton iterations, failed step). The hoses are independent: the loop is spread
+    over numba's threads."""
+    for j in prange(slots.shape[0]):
+        i = slots[j]
+        status, iterations, failed = move(p[i], v[i], cons[i], b_start[i], b_end[i], f_ext,
+                                          duration[i], n_steps[i], True, forces[i], strains[i],
+                                          snapshots, physics[i], numerics, works[i])
+        results[i, 0] = status
+        results[i, 1] = iterations
+        results[i, 2] = failed
+
+
+class HoseBatch:
+    """GEDS hoses of one layout (control points, constraint rows and solver settings), moved
+    together by :meth:`drive`.
+
+    Parameters
+    ----------
+    hoses : sequence of Hose
+        The hoses, slot ``i`` being ``hoses[i]``; they may differ in shape, robots' positions,
+        constraints and material, not in their number of control points, of constraint rows
+        or in their solver settings.
+    max_steps : int
+        Most time steps of one drive (the buffers' length).
+    """
+
+    def __init__(self, hoses, max_steps: int):
+        hoses = list(hoses)
+        if not hoses or not all(isinstance(hose, Hose) for hose in hoses):
+            raise ValueError("hoses must be a non-empty sequence of geds.Hose")
+        if int(max_steps) != max_steps or max_steps < 1:
+            raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+        first = hoses[0]
+        shape = (first.n_control, first.constraints.shape[0])
+        for index, hose in enumerate(hoses):
+            if (hose.n_control, hose.constraints.shape[0]) != shape:
+                raise ValueError(f"hoses must share one layout: hose {index} has "
+                                 f"{hose.n_control} control points and "
+                                 f"{hose.constraints.shape[0]} constraint rows, hose 0 "
+                                 f"{shape[0]} and {shape[1]}")
+        self.hoses = hoses
+        self.max_steps = int(max_steps)
+        count, (n, nc) = len(hoses), shape
+        self._p = np.zeros((count, n, 2))
+        self._v = np.zeros((count, n, 2))
+        self._cons = np.zeros((count, nc, 2 * n))
+        self._b_start = np.zeros((count, nc))
+        self._b_end = np.zeros((count, nc))
+        self._duration = np.zeros(count)
+        self._n_steps = np.zeros(count, dtype=np.int64)
+        self._forces = np.zeros((count, self.max_steps, nc))
+        self._strains = np.zeros((count, self.max_steps))
+        self._results = np.zeros((count, 3), dtype=np.int64)
+        self._no_force = np.zeros(2 * n)
+        self._no_snapshots = np.zeros((0, n, 2))
+        self._arguments = [hose._move_arguments() for hose in hoses]
+        self._numerics = self._arguments[0][1]
+        self._physics = typed.List([arguments[0] for arguments in self._arguments])
+        self._works = typed.List([arguments[2] for arguments in self._arguments])
+
+    def __len__(self) -> int:
+        return len(self.hoses)
+
+    def _refresh(self, slot: int) -> None:
+        """Take up hose ``slot``'s move arguments again if it has rebuilt them (new
+        parameters, solver or mass matrix)."""
+        arguments = self.hoses[slot]._move_arguments()
+        if arguments is self._arguments[slot]:
+            return
+        if arguments[1] != self._numerics:
+            raise ValueError(f"hoses must share one solver: hose {slot}'s numerics "
+                             f"{arguments[1]} differ from the batch's {self._numerics}")
+        self._arguments[slot] = arguments
+        self._physics[slot] = arguments[0]
+        self._works[slot] = arguments[2]
+
+    def drive(self, requests) -> list:
+        """:meth:`Hose.drive` of several hoses in one compiled call.
+
+        ``requests`` is a sequence of ``(slot, robot_positions, duration, n_steps)``: the hose
+        in ``slot`` (each at most once), its robots' targets (finite float ``(n_robots, 2)``,
+        m), the move's duration (s) and its time steps (a positive int, at most
+        ``max_steps``), as :meth:`Hose.drive` takes them (unchecked, as there). Returns, per
+        request, the robots' forces (N, ``(n_steps, n_robots, 2)``, in a buffer the next
+        drive overwrites) or the :class:`~hosekit.geds.SimulationError` that
+        :meth:`Hose.drive` would raise; a hose whose move failed is left as it was, and
+        :meth:`Hose.undo_drive` undoes a successful one.
+        """
+        slots = np.empty(len(requests), dtype=np.int64)
+        for j, (slot, positions, duration, n_steps) in enumerate(requests):
+            hose = self.hoses[slot]
+            self._refresh(slot)
+            k = hose._n_source_rows
+            np.copyto(self._p[slot], hose.control_points)
+            np.copyto(self._v[slot], hose.velocities)
+            np.copyto(self._cons[slot], hose.constraints)
+            np.copyto(self._b_start[slot], hose.targets)
+            end = self._b_end[slot]
+            end[:k] = hose.targets[:k]
+            end[k:] = positions.ravel()
+            self._duration[slot] = duration
+            self._n_steps[slot] = n_steps
+            slots[j] = slot
+        _move_batch(slots, self._p, self._v, self._cons, self._b_start, self._b_end,
+                    self._no_force, self._duration, self._n_steps, self._forces, self._strains,
+                    self._no_snapshots, self._physics, self._numerics, self._works,
+                    self._results)
+        return [self._finish(slot, duration, n_steps)
+                for slot, _, duration, n_steps in requests]
+
+    def _finish(self, slot: int, duration: float, n_steps: int):
+        """What :meth:`Hose.drive` does after its kernel, for hose ``slot``: its forces, or
+        the error of a failed move (the hose untouched)."""
+        hose = self.hoses[slot]
+        np.copyto(hose._drive_start[0], hose.control_points)
+        np.copyto(hose._drive_start[1], hose.velocities)
+        status, _, failed = self._results[slot]
+        if status != dynamics.OK:
+            try:
+                hose._raise(status, duration, hose.time + failed * duration / n_steps)
+            except SimulationError as error:
+                return error
+        np.copyto(hose.control_points, self._p[slot])
+        np.copyto(hose.velocities, self._v[slot])
+        hose._drive_undo = (hose.targets, hose.time)
+        hose.targets = self._b_end[slot].copy()
+        hose.time += duration
+        k = hose._n_source_rows
+        return self._forces[slot, :n_steps, k:].reshape(n_steps, hose.n_robots, 2)
+
+
+__all__ = ["HoseBatch"]
