@@ -49,6 +49,15 @@ def _autoreset_mode(mode) -> AutoresetMode:
                          f"AutoresetMode), got {mode!r}") from None
 
 
+def _kind(value) -> str:
+    """How ``VectorEnv._add_info`` stacks ``value``: "dict", "number", "array" or "object"."""
+    if isinstance(value, dict):
+        return "dict"
+    if type(value) in (int, float, bool) or issubclass(type(value), np.number):
+        return "number"
+    return "array" if isinstance(value, np.ndarray) else "object"
+
+
 class HoseVectorEnv(gym.vector.VectorEnv):
     """A batch of ``num_envs`` hose-deployment tasks of one kind (:attr:`env_class`) stepped
     together; see the module's docstring. ``num_envs`` is a positive integer,
@@ -133,6 +142,47 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         observation, info = yield from env._reset_plan()
         return observation, reward, terminated, truncated, info, final
 
+    def _stacked(self, entries) -> dict:
+        """The infos ``[(task, info), ...]`` (tasks in increasing order) stacked as Gymnasium's
+        ``VectorEnv._add_info`` stacks them one by one: a value array and a ``_key`` mask per
+        key, nested dictionaries stacked in turn, ``final_obs`` an object array. Built a key
+        at a time (one array per key, not one lookup per task and key); a key whose values
+        are not all of one kind is left to ``_add_info``."""
+        columns: dict[str, list] = {}
+        for i, info in entries:
+            for key, value in info.items():
+                columns.setdefault(key, []).append((i, value))
+        infos: dict = {}
+        for key, items in columns.items():
+            kinds = {_kind(value) for _, value in items}
+            if len(kinds) != 1:
+                return self._added(entries)
+            first = items[0][1]
+            index = [i for i, _ in items]
+            kind = "object" if key == "final_obs" else kinds.pop()
+            if kind == "dict":
+                array = self._stacked(items)
+            elif kind == "number":
+                array = np.zeros(self.num_envs, dtype=type(first))
+                array[index] = [value for _, value in items]
+            else:
+                if kind == "array":
+                    array = np.zeros((self.num_envs, *first.shape), dtype=first.dtype)
+                else:
+                    array = np.full(self.num_envs, fill_value=None, dtype=object)
+                for i, value in items:
+                    array[i] = value
+            mask = np.zeros(self.num_envs, dtype=np.bool_)
+            mask[index] = True
+            infos[key], infos[f"_{key}"] = array, mask
+        return infos
+
+    def _added(self, entries) -> dict:
+        infos: dict = {}
+        for i, info in entries:
+            infos = self._add_info(infos, info, i)
+        return infos
+
     # ------------------------------------------------------------------ Gymnasium API
     def _seeds(self, seed) -> list:
         if seed is None:
@@ -169,12 +219,12 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         self._terminations[mask] = False
         self._truncations[mask] = False
         self._autoreset_envs[mask] = False
-        infos: dict = {}
+        entries = []
         for i in chosen:
             observation, info = values[int(i)]
             self._observations[i] = observation
-            infos = self._add_info(infos, info, int(i))
-        return self._observations.copy(), infos
+            entries.append((int(i), info))
+        return self._observations.copy(), self._stacked(entries)
 
     def _checked_actions(self, actions) -> list[int]:
         actions = np.asarray(actions)
@@ -205,7 +255,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
                                      "(options={'reset_mask': ...}) before stepping it")
                 plans[i] = env._step_plan(action)
         values = self._run_plans(plans)
-        infos: dict = {}
+        entries = []
         for i in range(self.num_envs):
             value = values[i]
             if len(value) == 2:  # a NEXT_STEP reset
@@ -214,15 +264,15 @@ class HoseVectorEnv(gym.vector.VectorEnv):
             else:
                 observation, reward, terminated, truncated, info = value[:5]
                 if len(value) == 6 and value[5] is not None:
-                    infos = self._add_info(infos, value[5], i)
+                    entries.append((i, value[5]))
             self._observations[i] = observation
             self._rewards[i] = reward
             self._terminations[i] = terminated
             self._truncations[i] = truncated
-            infos = self._add_info(infos, info, i)
+            entries.append((i, info))
         np.logical_or(self._terminations, self._truncations, out=self._autoreset_envs)
         return (self._observations.copy(), self._rewards.copy(), self._terminations.copy(),
-                self._truncations.copy(), infos)
+                self._truncations.copy(), self._stacked(entries))
 
     def render(self):
         """Each task's :meth:`render` (``render_mode="rgb_array"``), as a tuple."""
