@@ -194,3 +194,58 @@ def test_a_batch_needs_one_layout():
         HoseBatch([], max_steps=2)
     with pytest.raises(ValueError, match="max_steps must be a positive integer"):
         HoseBatch(_hoses(1), max_steps=0)
+
+
+def _sb3():
+    return pytest.importorskip("stable_baselines3")
+
+
+@pytest.mark.parametrize("observation", ["hose", "onehot"])
+def test_the_sb3_adapter_steps_as_sb3s_own_vector_env(observation):
+    _sb3()
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from hosekit.ch6.deep import DeepRun
+
+    run = DeepRun(task=TaskConfig.for_reading("physical"), observation=observation, n_envs=3)
+    ours = run.make_vec_env().venv  # without VecMonitor's episode records
+    theirs = DummyVecEnv([run.make_env for _ in range(3)])
+    assert ours.observation_space == theirs.observation_space
+    ours.seed(4)
+    theirs.seed(4)
+    assert np.array_equal(ours.reset(), theirs.reset())
+    rng = np.random.default_rng(0)
+    dones = 0
+    for _ in range(25):
+        actions = rng.integers(4, size=3)
+        ours.step_async(actions)
+        theirs.step_async(actions)
+        a, b = ours.step_wait(), theirs.step_wait()
+        for x, y in zip(a[:3], b[:3], strict=True):
+            assert x.dtype == y.dtype and np.array_equal(x, y)
+        assert data_equivalence(a[3], b[3], exact=True)
+        dones += int(a[2].sum())
+    assert dones > 0
+
+
+def test_the_sb3_adapter_needs_same_step_autoreset():
+    _sb3()
+    from hosekit.deploy.sb3 import HoseSB3VecEnv
+
+    with pytest.raises(ValueError, match="autoreset_mode=AutoresetMode.SAME_STEP"):
+        HoseSB3VecEnv(HoseDeployVectorEnv(2))
+
+
+def test_a_deep_run_trains_on_a_native_batch_and_one_task_stays_the_default():
+    _sb3()
+    from hosekit.ch6.deep import DeepRun, deep_job
+    from hosekit.sweeps import canonical
+
+    assert DeepRun().n_envs == 1
+    assert "n_envs" not in canonical(DeepRun()) and "n_envs" in canonical(DeepRun(n_envs=4))
+    with pytest.raises(ValueError, match="n_envs must divide PPO's rollout"):
+        DeepRun(algorithm="ppo", n_envs=3)
+    run = DeepRun(algorithm="ppo", n_envs=4, total_steps=600, test_every=600,
+                  n_curve_tests=2, n_validation=3)
+    result = deep_job(run, np.random.default_rng(0))
+    assert result["env_steps"] >= 600 and result["episodes"] > 0

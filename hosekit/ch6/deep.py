@@ -118,6 +118,14 @@ class DeepRun:
     """Greedy test episodes per learning-curve point (0: no curve)."""
     n_validation: int = 1000
     """Fresh greedy validation episodes after training (thesis §5.3, §5.6: 1000)."""
+    n_envs: int = field(default=1, metadata={"omit_default": True})
+    """Tasks trained on side by side (our option, off by default): 1 steps one environment
+    (SB3 wraps it), more step a native vector environment of that many tasks
+    (:mod:`hosekit.deploy.vector`, through :class:`hosekit.deploy.sb3.HoseSB3VecEnv`). Each
+    step then collects ``n_envs`` transitions; PPO's rollout keeps its 512 transitions
+    (``n_steps = 512 / n_envs``, so ``n_envs`` must divide 512) and DQN takes ``n_envs``
+    gradient steps per update, one per 4 transitions as with one task. Another stream than
+    one task's: runs with ``n_envs`` > 1 are runs of their own."""
 
     def __post_init__(self):
         if not isinstance(self.task, TaskConfig | TeamConfig):
@@ -131,6 +139,10 @@ class DeepRun:
         validate.integer("test_every", self.test_every, 1)
         validate.integer("n_curve_tests", self.n_curve_tests, 0)
         validate.integer("n_validation", self.n_validation, 1)
+        validate.integer("n_envs", self.n_envs, 1, 512)
+        if self.algorithm == "ppo" and 512 % self.n_envs:
+            raise ValueError(f"n_envs must divide PPO's rollout of 512 transitions, got "
+                             f"n_envs={self.n_envs}")
 
     def make_env(self) -> gym.Env:
         """A fresh environment of the run's task, as the network sees it."""
@@ -138,6 +150,30 @@ class DeepRun:
         if self.observation == "hose":
             return cls(self.task, hose_params=self.hose, observation="hose")
         return OneHotState(cls(self.task, hose_params=self.hose))
+
+    def make_vec_env(self):
+        """``n_envs`` tasks of the run in one native vector environment, as Stable-Baselines3's
+        ``VecEnv`` (SAME_STEP autoreset, episode statistics by ``VecMonitor``); what the
+        network sees is :meth:`make_env`'s, task by task."""
+        from gymnasium.vector import AutoresetMode
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from hosekit.deploy.sb3 import HoseSB3VecEnv
+        from hosekit.deploy.vector import HoseDeployVectorEnv, HoseTeamVectorEnv
+
+        cls = HoseTeamVectorEnv if isinstance(self.task, TeamConfig) else HoseDeployVectorEnv
+        tasks = cls(self.n_envs, autoreset_mode=AutoresetMode.SAME_STEP, config=self.task,
+                    hose_params=self.hose,
+                    observation="hose" if self.observation == "hose" else "tabular")
+        if self.observation == "hose":
+            return VecMonitor(HoseSB3VecEnv(tasks))
+        one_hot = OneHotState(tasks.envs[0])
+        return VecMonitor(HoseSB3VecEnv(tasks, one_hot.observation, one_hot.observation_space))
+
+    def make_train_env(self):
+        """What the network trains on: :meth:`make_env` (one task) or, with ``n_envs`` > 1,
+        :meth:`make_vec_env`."""
+        return self.make_env() if self.n_envs == 1 else self.make_vec_env()
 
 
 def _model(config: DeepRun, env: gym.Env, seed: int):
@@ -148,8 +184,13 @@ def _model(config: DeepRun, env: gym.Env, seed: int):
 
     torch.set_num_threads(1)
     cls = {"dqn": DQN, "ppo": PPO}[config.algorithm]
-    return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
-               **HYPERPARAMETERS[config.algorithm])
+    settings = dict(HYPERPARAMETERS[config.algorithm])
+    if config.n_envs > 1:  # the same transitions per update (see DeepRun.n_envs)
+        if config.algorithm == "ppo":
+            settings["n_steps"] //= config.n_envs
+        else:
+            settings["gradient_steps"] = config.n_envs
+    return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **settings)
 
 
 def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
@@ -172,8 +213,9 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
     train_seed, curve_seed, validation_seed = job_streams(rng, 3)
     model_seed = int(train_seed.generate_state(1)[0] % (2**31 - 1))
     torch.manual_seed(model_seed)
-    train_env, test_env = config.make_env(), config.make_env()
-    train_env.reset(seed=model_seed)
+    train_env, test_env = config.make_train_env(), config.make_env()
+    if config.n_envs == 1:
+        train_env.reset(seed=model_seed)
     model = _model(config, train_env, model_seed)
     curve_rng = np.random.default_rng(curve_seed)
 
@@ -569,7 +611,7 @@ def deep_step_sample(config: DeepRun, budget: float = 0.5):
     probe of :mod:`hosekit.costs`; needs the extra)."""
     from hosekit.costs import Sample
 
-    model = _model(config, config.make_env(), 0)
+    model = _model(config, config.make_train_env(), 0)
     model.learn(64)  # set up outside the sample
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < budget or steps < 256:

@@ -237,10 +237,11 @@ class HoseVectorEnv(gym.vector.VectorEnv):
                              f"({', '.join(self.envs[0].actions)}), got {actions.tolist()!r}")
         return actions.tolist()
 
-    def step(self, actions):
-        """Step every task with its action (an integer array of shape ``(num_envs,)``);
-        returns the stacked observations, rewards, terminations, truncations and infos, as
-        ``SyncVectorEnv`` does in the same ``autoreset_mode``."""
+    def step_tasks(self, actions) -> list[tuple]:
+        """:meth:`step` task by task, unstacked: per task ``(observation, reward, terminated,
+        truncated, info, final)``, ``final`` being ``{"final_obs": ..., "final_info": ...}``
+        of a step that ended and was reset in it (``SAME_STEP``, ``info`` then the reset's),
+        else None; a ``NEXT_STEP`` reset gives reward 0 and no end."""
         actions = self._checked_actions(actions)
         mode = self.autoreset_mode
         plans = {}
@@ -255,22 +256,30 @@ class HoseVectorEnv(gym.vector.VectorEnv):
                                      "(options={'reset_mask': ...}) before stepping it")
                 plans[i] = env._step_plan(action)
         values = self._run_plans(plans)
-        entries = []
+        results = []
         for i in range(self.num_envs):
             value = values[i]
             if len(value) == 2:  # a NEXT_STEP reset
-                observation, info = value
-                reward, terminated, truncated = 0.0, False, False
-            else:
-                observation, reward, terminated, truncated, info = value[:5]
-                if len(value) == 6 and value[5] is not None:
-                    entries.append((i, value[5]))
+                value = (value[0], 0.0, False, False, value[1], None)
+            elif len(value) == 5:
+                value = (*value, None)
+            results.append(value)
+            self._terminations[i] = value[2]
+            self._truncations[i] = value[3]
+        np.logical_or(self._terminations, self._truncations, out=self._autoreset_envs)
+        return results
+
+    def step(self, actions):
+        """Step every task with its action (an integer array of shape ``(num_envs,)``);
+        returns the stacked observations, rewards, terminations, truncations and infos, as
+        ``SyncVectorEnv`` does in the same ``autoreset_mode``."""
+        entries = []
+        for i, (observation, reward, _, _, info, final) in enumerate(self.step_tasks(actions)):
             self._observations[i] = observation
             self._rewards[i] = reward
-            self._terminations[i] = terminated
-            self._truncations[i] = truncated
+            if final is not None:
+                entries.append((i, final))
             entries.append((i, info))
-        np.logical_or(self._terminations, self._truncations, out=self._autoreset_envs)
         return (self._observations.copy(), self._rewards.copy(), self._terminations.copy(),
                 self._truncations.copy(), self._stacked(entries))
 
