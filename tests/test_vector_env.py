@@ -249,3 +249,15 @@ def test_a_deep_run_trains_on_a_native_batch_and_one_task_stays_the_default():
                   n_curve_tests=2, n_validation=3)
     result = deep_job(run, np.random.default_rng(0))
     assert result["env_steps"] >= 600 and result["episodes"] > 0
+
+
+def test_threads_are_checked_and_leave_numbas_setting_as_it_was():
+    import numba
+
+    with pytest.raises(ValueError, match="threads must be None or an integer in"):
+        HoseBatch(_hoses(1), max_steps=2, threads=0)
+    before = numba.get_num_threads()
+    native = HoseDeployVectorEnv(2, threads=1)
+    native.reset(seed=0)
+    native.step(np.zeros(2, dtype=int))
+    assert numba.get_num_threads() == before

@@ -61,14 +61,16 @@ def _kind(value) -> str:
 class HoseVectorEnv(gym.vector.VectorEnv):
     """A batch of ``num_envs`` hose-deployment tasks of one kind (:attr:`env_class`) stepped
     together; see the module's docstring. ``num_envs`` is a positive integer,
-    ``autoreset_mode`` one of :data:`AUTORESET_MODES`; the other keywords build each task as
-    the single environment takes them. ``envs`` holds the tasks (``envs[i].unwrapped`` state,
+    ``autoreset_mode`` one of :data:`AUTORESET_MODES`, ``threads`` the numba threads the GEDS
+    moves are spread over (default: numba's setting; 1 in a job of a sweep that runs one job
+    per core); the other keywords build each task as the single environment takes them. ``envs`` holds the tasks (``envs[i].unwrapped`` state,
     ``envs[i].state`` the tabular state)."""
 
     env_class: type[HoseTaskEnv] = HoseTaskEnv
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode=AutoresetMode.NEXT_STEP,
-                 max_episode_steps: int | None = None, **env_kwargs):
+                 threads: int | None = None, max_episode_steps: int | None = None,
+                 **env_kwargs):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
@@ -89,7 +91,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         self._batch = None
         if all(isinstance(env.hose, Hose) for env in self.envs):  # GEDS (else the chain)
             steps = max(max(env._n_move_steps, env._n_settle_steps) for env in self.envs)
-            self._batch = HoseBatch([env.hose for env in self.envs], steps)
+            self._batch = HoseBatch([env.hose for env in self.envs], steps, threads)
         self._observations = create_empty_array(self.single_observation_space, self.num_envs)
         self._rewards = np.zeros(self.num_envs)
         self._terminations = np.zeros(self.num_envs, dtype=np.bool_)

@@ -16,12 +16,21 @@ the targets, the clock, a failed move leaving the hose as it was).
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
-from numba import njit, prange, typed
+from numba import config, get_num_threads, njit, prange, set_num_threads, typed
 
 from hosekit.geds import dynamics
 from hosekit.geds.dynamics import move
 from hosekit.geds.hose import Hose, SimulationError
+
+# After a parallel region, OpenMP's threads spin by default; on a host whose cores are busy
+# (or shared by one job per core) a spinning thread takes the core from the Python thread that
+# prepares the next round, and a batch of a few hoses on 2 threads ran an order of magnitude
+# slower than on one. Waiting passively costs a wake-up per round instead. A value the user
+# set wins; it must be set before numba starts its threads (its first parallel call).
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 @njit(cache=True, parallel=True)
@@ -56,9 +65,12 @@ class HoseBatch:
         or in their solver settings.
     max_steps : int
         Most time steps of one drive (the buffers' length).
+    threads : int, optional
+        numba threads a drive spreads the hoses over (default: numba's setting,
+        ``numba.get_num_threads()``, at each drive).
     """
 
-    def __init__(self, hoses, max_steps: int):
+    def __init__(self, hoses, max_steps: int, threads: int | None = None):
         hoses = list(hoses)
         if not hoses or not all(isinstance(hose, Hose) for hose in hoses):
             raise ValueError("hoses must be a non-empty sequence of geds.Hose")
@@ -72,8 +84,13 @@ class HoseBatch:
                                  f"{hose.n_control} control points and "
                                  f"{hose.constraints.shape[0]} constraint rows, hose 0 "
                                  f"{shape[0]} and {shape[1]}")
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
+                                    or not 1 <= threads <= config.NUMBA_NUM_THREADS):
+            raise ValueError(f"threads must be None or an integer in [1, "
+                             f"{config.NUMBA_NUM_THREADS}] (numba's threads), got {threads!r}")
         self.hoses = hoses
         self.max_steps = int(max_steps)
+        self.threads = threads
         count, (n, nc) = len(hoses), shape
         self._p = np.zeros((count, n, 2))
         self._v = np.zeros((count, n, 2))
@@ -135,10 +152,15 @@ class HoseBatch:
             self._duration[slot] = duration
             self._n_steps[slot] = n_steps
             slots[j] = slot
-        _move_batch(slots, self._p, self._v, self._cons, self._b_start, self._b_end,
-                    self._no_force, self._duration, self._n_steps, self._forces, self._strains,
-                    self._no_snapshots, self._physics, self._numerics, self._works,
-                    self._results)
+        threads = get_num_threads()
+        set_num_threads(min(self.threads or threads, len(requests)))  # no idle thread woken
+        try:
+            _move_batch(slots, self._p, self._v, self._cons, self._b_start, self._b_end,
+                        self._no_force, self._duration, self._n_steps, self._forces,
+                        self._strains, self._no_snapshots, self._physics, self._numerics,
+                        self._works, self._results)
+        finally:
+            set_num_threads(threads)
         return [self._finish(slot, duration, n_steps)
                 for slot, _, duration, n_steps in requests]
 
