@@ -63,8 +63,8 @@ class HoseVectorEnv(gym.vector.VectorEnv):
     together; see the module's docstring. ``num_envs`` is a positive integer,
     ``autoreset_mode`` one of :data:`AUTORESET_MODES`, ``threads`` the numba threads the GEDS
     moves are spread over (default: numba's setting; 1 in a job of a sweep that runs one job
-    per core); the other keywords build each task as the single environment takes them. ``envs`` holds the tasks (``envs[i].unwrapped`` state,
-    ``envs[i].state`` the tabular state)."""
+    per core); the other keywords build each task as the single environment takes them.
+    ``envs`` holds the tasks (``envs[i].state`` is task ``i``'s tabular state)."""
 
     env_class: type[HoseTaskEnv] = HoseTaskEnv
 
