@@ -261,3 +261,28 @@ def test_threads_are_checked_and_leave_numbas_setting_as_it_was():
     native.reset(seed=0)
     native.step(np.zeros(2, dtype=int))
     assert numba.get_num_threads() == before
+
+
+def test_tasks_shared_out_over_worker_processes_step_as_single_environments():
+    env_id, kind = TASKS["team"]
+    config = kind.for_reading("thesis")
+    native = gym.make_vec(env_id, num_envs=5, vectorization_mode="vector_entry_point",
+                          config=config, observation="hose", workers=2)
+    singles = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, config=config,
+                                                         observation="hose")] * 5)
+    try:
+        assert native.unwrapped.envs is None
+        assert data_equivalence(native.reset(seed=[1, 2, 3, 4, 5]),
+                                singles.reset(seed=[1, 2, 3, 4, 5]), exact=True)
+        rng = np.random.default_rng(1)
+        for _ in range(15):
+            actions = rng.integers(5, size=5)
+            assert data_equivalence(native.step(actions), singles.step(actions), exact=True)
+        states = native.get_attr("state")
+        assert states == tuple(env.unwrapped.state for env in singles.envs)
+        native.set_attr("steps", 0)
+        assert native.get_attr("steps") == (0,) * 5
+        with pytest.raises(ValueError, match="workers must be an integer in"):
+            HoseTeamVectorEnv(2, workers=3)
+    finally:
+        native.close()

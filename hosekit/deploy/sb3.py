@@ -86,15 +86,18 @@ class HoseSB3VecEnv(VecEnv):
         self.venv.close()
 
     def get_attr(self, attr_name: str, indices=None) -> list:
-        return [getattr(self.venv.envs[i], attr_name) for i in self._get_indices(indices)]
+        values = self.venv.get_attr(attr_name)
+        return [values[i] for i in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value, indices=None) -> None:
+        values = list(self.venv.get_attr(attr_name))
         for i in self._get_indices(indices):
-            setattr(self.venv.envs[i], attr_name, value)
+            values[i] = value
+        self.venv.set_attr(attr_name, values)
 
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list:
-        return [getattr(self.venv.envs[i], method_name)(*method_args, **method_kwargs)
-                for i in self._get_indices(indices)]
+        values = self.venv.call(method_name, *method_args, **method_kwargs)
+        return [values[i] for i in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]

@@ -69,18 +69,30 @@ class HoseVectorEnv(gym.vector.VectorEnv):
     env_class: type[HoseTaskEnv] = HoseTaskEnv
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode=AutoresetMode.NEXT_STEP,
-                 threads: int | None = None, max_episode_steps: int | None = None,
-                 **env_kwargs):
+                 threads: int | None = None, workers: int = 1,
+                 max_episode_steps: int | None = None, **env_kwargs):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if isinstance(workers, bool) or not isinstance(workers, int | np.integer) \
+                or not 1 <= workers <= num_envs:
+            raise ValueError(f"workers must be an integer in [1, num_envs={num_envs}], got "
+                             f"{workers!r}")
         if max_episode_steps is not None:
             raise ValueError("max_episode_steps is not taken by the hose tasks: their episodes "
                              f"end at the task's max_steps, got {max_episode_steps!r}")
         self.num_envs = int(num_envs)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
-        self.envs = [self.env_class(**env_kwargs) for _ in range(self.num_envs)]
-        first = self.envs[0]
+        self._workers = None
+        if workers > 1:  # the tasks live in the workers; one here gives the spaces
+            self.envs = None
+            first = self.env_class(**env_kwargs)
+            self._workers = _Workers(type(self), self.num_envs, int(workers),
+                                     self.autoreset_mode, threads, env_kwargs)
+        else:
+            self.envs = [self.env_class(**env_kwargs) for _ in range(self.num_envs)]
+            first = self.envs[0]
+        self._actions_named = ", ".join(first.actions)
         self.metadata = {**first.metadata, "autoreset_mode": self.autoreset_mode}
         self.render_mode = first.render_mode
         self.single_observation_space = first.observation_space
@@ -89,7 +101,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._n_actions = int(self.single_action_space.n)
         self._batch = None
-        if all(isinstance(env.hose, Hose) for env in self.envs):  # GEDS (else the chain)
+        if self.envs and all(isinstance(env.hose, Hose) for env in self.envs):  # GEDS
             steps = max(max(env._n_move_steps, env._n_settle_steps) for env in self.envs)
             self._batch = HoseBatch([env.hose for env in self.envs], steps, threads)
         self._observations = create_empty_array(self.single_observation_space, self.num_envs)
@@ -215,18 +227,27 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         Returns the stacked observations and infos."""
         seeds = self._seeds(seed)
         mask = self._reset_mask(options)
-        chosen = np.flatnonzero(mask)
-        values = self._run_plans({int(i): self.envs[i]._reset_plan(seeds[i], options)
+        if self._workers is not None:
+            values = self._workers.reset(seeds, mask, options)
+        else:
+            values = self._reset_tasks(seeds, mask, options)
+        entries = []
+        for i in sorted(values):
+            observation, info = values[i]
+            self._observations[i] = observation
+            entries.append((i, info))
+        return self._observations.copy(), self._stacked(entries)
+
+    def _reset_tasks(self, seeds: list, mask: np.ndarray, options: dict | None) -> dict:
+        """Reset this process's tasks of ``mask`` with their ``seeds``: ``{task:
+        (observation, info)}``."""
+        chosen = [int(i) for i in np.flatnonzero(mask)]
+        values = self._run_plans({i: self.envs[i]._reset_plan(seeds[i], options)
                                   for i in chosen})
         self._terminations[mask] = False
         self._truncations[mask] = False
         self._autoreset_envs[mask] = False
-        entries = []
-        for i in chosen:
-            observation, info = values[int(i)]
-            self._observations[i] = observation
-            entries.append((int(i), info))
-        return self._observations.copy(), self._stacked(entries)
+        return values
 
     def _checked_actions(self, actions) -> list[int]:
         actions = np.asarray(actions)
@@ -236,7 +257,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         if not np.issubdtype(actions.dtype, np.integer) or actions.min() < 0 \
                 or actions.max() >= self._n_actions:
             raise ValueError(f"actions must be integers in [0, {self._n_actions}) "
-                             f"({', '.join(self.envs[0].actions)}), got {actions.tolist()!r}")
+                             f"({self._actions_named}), got {actions.tolist()!r}")
         return actions.tolist()
 
     def step_tasks(self, actions) -> list[tuple]:
@@ -245,6 +266,18 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         of a step that ended and was reset in it (``SAME_STEP``, ``info`` then the reset's),
         else None; a ``NEXT_STEP`` reset gives reward 0 and no end."""
         actions = self._checked_actions(actions)
+        if self._workers is not None:
+            results = self._workers.step(actions)
+        else:
+            results = self._step_tasks(actions)
+        for i, value in enumerate(results):
+            self._terminations[i] = value[2]
+            self._truncations[i] = value[3]
+        np.logical_or(self._terminations, self._truncations, out=self._autoreset_envs)
+        return results
+
+    def _step_tasks(self, actions: list[int]) -> list[tuple]:
+        """:meth:`step_tasks` of this process's tasks, on checked actions."""
         mode = self.autoreset_mode
         plans = {}
         for i, (env, action) in enumerate(zip(self.envs, actions, strict=True)):
@@ -266,9 +299,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
             elif len(value) == 5:
                 value = (*value, None)
             results.append(value)
-            self._terminations[i] = value[2]
-            self._truncations[i] = value[3]
-        np.logical_or(self._terminations, self._truncations, out=self._autoreset_envs)
+            self._autoreset_envs[i] = value[2] or value[3]
         return results
 
     def step(self, actions):
@@ -289,10 +320,17 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         """Each task's :meth:`render` (``render_mode="rgb_array"``), as a tuple."""
         if self.render_mode is None:
             return None
-        return tuple(env.render() for env in self.envs)
+        return self.call("render")
+
+    def close_extras(self, **kwargs) -> None:
+        if self._workers is not None:
+            self._workers.close()
+            self._workers = None
 
     def call(self, name: str, *args, **kwargs) -> tuple:
         """Each task's attribute ``name``, called with the arguments if it is callable."""
+        if self._workers is not None:
+            return self._workers.gather("call", (name, args, kwargs))
         results = []
         for env in self.envs:
             value = getattr(env, name)
@@ -301,6 +339,8 @@ class HoseVectorEnv(gym.vector.VectorEnv):
 
     def get_attr(self, name: str) -> tuple:
         """Each task's attribute ``name``."""
+        if self._workers is not None:
+            return self._workers.gather("get_attr", name)
         return tuple(getattr(env, name) for env in self.envs)
 
     def set_attr(self, name: str, values) -> None:
@@ -310,8 +350,88 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         if len(values) != self.num_envs:
             raise ValueError(f"values must hold num_envs={self.num_envs} values, got "
                              f"{len(values)}")
+        if self._workers is not None:
+            self._workers.scatter("set_attr", name, list(values))
+            return
         for env, value in zip(self.envs, values, strict=True):
             setattr(env, name, value)
+
+
+def _serve(pipe, vector_class, num_envs, autoreset_mode, threads, env_kwargs) -> None:
+    """A worker process: its share of the tasks, as a vector environment in this process,
+    answering :class:`_Workers`' commands until ``close``."""
+    tasks = vector_class(num_envs, autoreset_mode=autoreset_mode, threads=threads or 1,
+                         **env_kwargs)
+    commands = {"reset": lambda payload: tasks._reset_tasks(*payload),
+                "step": tasks._step_tasks,
+                "call": lambda payload: tasks.call(payload[0], *payload[1], **payload[2]),
+                "get_attr": tasks.get_attr,
+                "set_attr": lambda payload: tasks.set_attr(*payload)}
+    while True:
+        command, payload = pipe.recv()
+        if command == "close":
+            pipe.close()
+            return
+        try:
+            pipe.send((True, commands[command](payload)))
+        except Exception as error:  # raised again in the main process
+            pipe.send((False, error))
+
+
+class _Workers:
+    """The tasks of a vector environment shared out over ``workers`` processes (started by
+    ``spawn``: safe beside numba's and PyTorch's threads), each holding a contiguous block of
+    them as an in-process vector environment with ``threads`` numba threads (default 1)."""
+
+    def __init__(self, vector_class, num_envs: int, workers: int, autoreset_mode, threads,
+                 env_kwargs: dict):
+        import multiprocessing
+
+        context = multiprocessing.get_context("spawn")
+        self.blocks = [block.tolist() for block in np.array_split(np.arange(num_envs), workers)]
+        self.pipes, self.processes = [], []
+        for block in self.blocks:
+            mine, theirs = context.Pipe()
+            process = context.Process(target=_serve, daemon=True, args=(
+                theirs, vector_class, len(block), autoreset_mode, threads, env_kwargs))
+            process.start()
+            theirs.close()
+            self.pipes.append(mine)
+            self.processes.append(process)
+
+    def _ask(self, command: str, payloads) -> list:
+        for pipe, payload in zip(self.pipes, payloads, strict=True):
+            pipe.send((command, payload))
+        answers = [pipe.recv() for pipe in self.pipes]
+        for ok, value in answers:
+            if not ok:
+                raise value
+        return [value for _, value in answers]
+
+    def reset(self, seeds: list, mask: np.ndarray, options) -> dict:
+        payloads = [([seeds[i] for i in block], mask[block], options) for block in self.blocks]
+        values = {}
+        for block, answer in zip(self.blocks, self._ask("reset", payloads), strict=True):
+            values.update({block[k]: value for k, value in answer.items()})
+        return values
+
+    def step(self, actions: list[int]) -> list[tuple]:
+        answers = self._ask("step", [[actions[i] for i in block] for block in self.blocks])
+        return [value for answer in answers for value in answer]
+
+    def gather(self, command: str, payload) -> tuple:
+        answers = self._ask(command, [payload] * len(self.pipes))
+        return tuple(value for answer in answers for value in answer)
+
+    def scatter(self, command: str, name: str, values: list) -> None:
+        self._ask(command, [(name, [values[i] for i in block]) for block in self.blocks])
+
+    def close(self) -> None:
+        for pipe in self.pipes:
+            pipe.send(("close", None))
+            pipe.close()
+        for process in self.processes:
+            process.join(timeout=10)
 
 
 class HoseDeployVectorEnv(HoseVectorEnv):
