@@ -10,13 +10,15 @@ extra is installed).
 Every environment takes uniformly random actions from seeded resets (0.5 m cells, thesis
 reading by default); every vector environment resets an ended environment in the same step
 (``SAME_STEP``), so that each counted step is a transition and a reset is paid inside the
-time, as one environment reset by hand pays it. Each core count runs in its own process
+time, as one environment reset by hand pays it. Each vector environment is timed in
+windows alternating with one environment's, and its ratio is the median of the pairs' (the
+host's load may change between measurements). Each core count runs in its own process
 pinned to that many cores (``os.sched_setaffinity``; numba's threads and the asynchronous
 workers inherit it), with as many numba threads. The table gives one environment's steps per
 second and each vector environment's as a ratio to it, on the same cores; the load average
 of the host is printed beside it (the cores may be shared).
 
-Run: ``python benchmarks/bench_vector.py [--seconds 2] [--robots 1] [--observation tabular]
+Run: ``python benchmarks/bench_vector.py [--seconds 4] [--robots 1] [--observation tabular]
 [--sizes 1 4 16 64] [--cores 1 2] [--no-ppo]``
 """
 
@@ -49,19 +51,18 @@ def _kwargs(args) -> dict:
             "observation": args.observation}
 
 
-def _timed(step, batch: int, seconds: float) -> float:
-    """Steps per second of ``step()`` (``batch`` environment steps a call), after one call
-    outside the timing, over at least ``seconds``."""
-    step()
+def _rate(step, batch: int, seconds: float) -> float:
+    """Steps per second of ``step()`` (``batch`` environment steps a call) over at least
+    ``seconds``."""
     calls, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        for _ in range(5):
-            step()
-        calls += 5
+        step()
+        calls += 1
     return calls * batch / (time.perf_counter() - start)
 
 
-def one_env(args) -> float:
+def one_env(args):
+    """One environment reset by hand: ``(step, 10)``, ``step()`` taking 10 steps."""
     import gymnasium as gym
 
     env = gym.make(ENV_IDS[min(args.robots, 2)], **_kwargs(args))
@@ -75,10 +76,13 @@ def one_env(args) -> float:
             if terminated or truncated:
                 env.reset()
 
-    return _timed(step, 10, args.seconds)
+    step()  # compiled or loaded outside the timing
+    return step, 10
 
 
-def vector(args, kind: str, n_envs: int) -> float:
+def vector(args, kind: str, n_envs: int):
+    """A vector environment of ``kind`` (:data:`KINDS`) on ``n_envs`` environments:
+    ``(step, n_envs, close)``."""
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
 
@@ -95,9 +99,26 @@ def vector(args, kind: str, n_envs: int) -> float:
     rng = np.random.default_rng(args.seed)
     envs.reset(seed=args.seed)
     n = int(envs.single_action_space.n)
-    rate = _timed(lambda: envs.step(rng.integers(n, size=n_envs)), n_envs, args.seconds)
-    envs.close()
-    return rate
+
+    def step():
+        envs.step(rng.integers(n, size=n_envs))
+
+    step()
+    return step, n_envs, envs.close
+
+
+def side_by_side(one, other, seconds: float, repeats: int) -> tuple[float, list, float]:
+    """``other``'s steps per second and its ratio to ``one``'s, timed alternately in
+    ``repeats`` pairs of windows (``seconds`` in all for each): the median ratio of the
+    pairs, so that a change of the host's load between them cancels. Returns (median rate
+    of ``other``, ``one``'s rates, median ratio)."""
+    window = seconds / repeats
+    ones, others = [], []
+    for _ in range(repeats):
+        ones.append(_rate(*one, window))
+        others.append(_rate(*other, window))
+    ratios = [b / a for a, b in zip(ones, others, strict=True)]
+    return float(np.median(others)), ones, float(np.median(ratios))
 
 
 def ppo(args, n_envs: int) -> float:
@@ -127,10 +148,16 @@ def measure(args) -> dict:
 
     cores = len(os.sched_getaffinity(0))
     numba.set_num_threads(cores)
-    rates = {"cores": cores, "load_before": os.getloadavg()[0], "one": one_env(args)}
+    rates = {"cores": cores, "load_before": os.getloadavg()[0]}
+    one, ones = one_env(args), []
     for kind in ("async", "sync", "native", "workers"):
         for n_envs in args.sizes:
-            rates[f"{kind}_{n_envs}"] = vector(args, kind, n_envs)
+            step, batch, close = vector(args, kind, n_envs)
+            rate, mine, ratio = side_by_side(one, (step, batch), args.seconds, args.repeats)
+            close()
+            rates[f"{kind}_{n_envs}"], rates[f"{kind}_{n_envs}_ratio"] = rate, ratio
+            ones += mine
+    rates["one"] = float(np.median(ones))
     if args.ppo and deep_available():
         for n_envs in PPO_ENVS:
             rates[f"ppo_{n_envs}"] = ppo(args, n_envs)
@@ -140,6 +167,7 @@ def measure(args) -> dict:
 
 def _child(args, cores: int) -> dict:
     command = [sys.executable, __file__, "--child", str(cores), "--seconds", str(args.seconds),
+               "--repeats", str(args.repeats),
                "--robots", str(args.robots), "--observation", args.observation, "--reading",
                args.reading, "--seed", str(args.seed), "--sizes", *map(str, args.sizes)]
     if not args.ppo:
@@ -156,7 +184,7 @@ def report(results: list[dict], args) -> None:
           f"{'native':>7} {'workers':>8} {'native (steps/s)':>17}")
     for rates in results:
         for n_envs in args.sizes:
-            ratios = [rates[f"{kind}_{n_envs}"] / rates["one"] for kind in KINDS]
+            ratios = [rates[f"{kind}_{n_envs}_ratio"] for kind in KINDS]
             print(f"{rates['cores']:>5} {n_envs:>4} {rates['one']:>16,.0f} "
                   + " ".join(f"{r:>6.2f}x" for r in ratios[:3]) + f" {ratios[3]:>7.2f}x"
                   + f" {rates[f'native_{n_envs}']:>17,.0f}")
@@ -172,8 +200,9 @@ def report(results: list[dict], args) -> None:
     if two and 16 in args.sizes:
         rates = two[0]
         for kind, label in (("native", "native, in-process"), ("workers", "native, 2 workers")):
-            at_16 = rates[f"{kind}_16"] / rates["one"]
-            ahead = all(rates[f"{kind}_{n}"] > rates[f"async_{n}"] for n in args.sizes)
+            at_16 = rates[f"{kind}_16_ratio"]
+            ahead = all(rates[f"{kind}_{n}_ratio"] > rates[f"async_{n}_ratio"]
+                        for n in args.sizes)
             print(f"target ({label}): N=16 on 2 cores >= 1.8x one environment: {at_16:.2f}x, "
                   f"{'met' if at_16 >= 1.8 else 'not met'}; ahead of AsyncVectorEnv at every "
                   f"N: {'yes' if ahead else 'no'}")
@@ -181,8 +210,10 @@ def report(results: list[dict], args) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=2.0,
-                        help="least timing per measurement, s")
+    parser.add_argument("--seconds", type=float, default=4.0,
+                        help="least timing of each environment per measurement, s")
+    parser.add_argument("--repeats", type=int, default=4,
+                        help="alternating windows of one environment and the vector one")
     parser.add_argument("--robots", type=int, default=1)
     parser.add_argument("--observation", default="tabular", choices=("tabular", "hose"))
     parser.add_argument("--reading", default="thesis", choices=("thesis", "physical"))
