@@ -71,11 +71,6 @@ def test_the_test_sees_a_crossing():
 MAX_LINES = 100
 """No function or method, kernel or not, is longer than this (its ``def`` to its last line,
 decorators left out, docstring in)."""
-LONG_FUNCTIONS = {("geds/dynamics.py", "_step")}
-"""Functions still over :data:`MAX_LINES` (module, name), the departures still to remove.
-``_step`` keeps its three closures: the same step as named functions inlined by numba, each
-handed the ``Physics`` and ``Work`` tuples, gave identical results but took 10-18 % longer per
-chapter-5 action at 10 control points (reference counts of the tuples' arrays on every call)."""
 
 
 def _long_functions():
@@ -88,6 +83,4 @@ def _long_functions():
 
 def test_no_function_is_longer_than_a_screen_or_two():
     long = set(_long_functions())
-    assert long <= LONG_FUNCTIONS, long - LONG_FUNCTIONS
-    # a function split since is removed from the list
-    assert long == LONG_FUNCTIONS
+    assert not long, long

@@ -405,6 +405,283 @@ N_MODIFY = 8
 then six diagonal shifts from 1e-5 to 1 times K's largest diagonal entry."""
 
 
+# The named steps of :func:`_step` below run without numba's reference counting
+# (``_nrt=False``): a call updates the reference count of every array argument on entry and
+# exit, and a Newton iteration makes several calls with a dozen arrays each. Inlining them
+# (``inline="always"``) does not avoid it: each argument becomes a variable of the caller whose
+# count is updated just the same (the kernel took 14 % longer per chapter-5 action, 24 % when
+# handed the whole Physics and Work tuples). Without the runtime the steps cannot allocate: they
+# write into the arrays of :class:`Work`.
+
+
+@njit(cache=True, _nrt=False)
+def _theta_velocities(p, v, p_new, h, theta, v_new):
+    """The velocities of the theta scheme at the iterate ``p_new`` (eq. 2.20 discretised):
+    ``v_new = ((p_new - p) / h - (1 - theta) v) / theta``."""
+    for i in range(p.shape[0]):
+        for c in range(2):
+            v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
+
+
+@njit(cache=True, _nrt=False)
+def _start_step(p, v, h, physics, numerics, p_new, damping, inertia, inertia_of, friction_force,
+                friction_jac):
+    """Start a step: ``M / (theta h^2)`` into ``inertia`` when ``h`` has changed (divided once
+    per step, not once per Newton iteration: the same bits), the explicit predictor ``p + h v``
+    (``p`` when static) into ``p_new`` and, with the lagged law, the friction coefficients of
+    the start velocity into ``damping``. Returns ``OK``, or ``NOT_FINITE`` for a state that is
+    not finite."""
+    n_ctrl = p.shape[0]
+    n = 2 * n_ctrl
+    static = numerics.static
+    for i in range(n_ctrl):
+        for c in range(2):
+            friction_force[i, c] = 0.0
+            for d in range(2):
+                friction_jac[i, c, d] = 0.0
+    if not static:
+        denominator = numerics.theta * h * h
+        if inertia_of[0] != denominator:
+            for r in range(n):
+                for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+                    inertia[r, s] = physics.mass[r, s] / denominator
+            inertia_of[0] = denominator
+    for i in range(n_ctrl):
+        for c in range(2):
+            if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
+                return NOT_FINITE
+    for i in range(n_ctrl):
+        for c in range(2):
+            p_new[i, c] = p[i, c] if static else p[i, c] + h * v[i, c]
+    if not static and not numerics.implicit_friction:
+        _friction(v, physics.lumped, physics.coulomb_g, physics.viscous_per_mass, physics.v_reg,
+                  damping)
+    return OK
+
+
+@njit(cache=True, _nrt=False)
+def _kinetic(p, v, p_new, h, mass):
+    """``|d|_M^2 / 2`` with ``d = p_new - p - h v``: M couples a coordinate only with itself at
+    the 3 neighbouring control points (eq. 2.18), and is symmetric."""
+    n_ctrl = p.shape[0]
+    kinetic = 0.0
+    for i in range(n_ctrl):
+        for c in range(2):
+            di = p_new[i, c] - p[i, c] - h * v[i, c]
+            acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
+            for j in range(i + 1, min(n_ctrl, i + 4)):
+                acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
+            kinetic += di * acc
+    return kinetic
+
+
+@njit(cache=True, _nrt=False)
+def _violation(cons, b, p_new):
+    """``sum |C p_new - b|``, the constraint violation in the line search's merit."""
+    n = 2 * p_new.shape[0]
+    violation = 0.0
+    for k in range(cons.shape[0]):
+        acc = -b[k]
+        for s in range(n):
+            acc += cons[k, s] * p_new[s // 2, s % 2]
+        violation += abs(acc)
+    return violation
+
+
+@njit(cache=True, _nrt=False)
+def _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
+              damping, friction_force, friction_jac, exact, mode):
+    """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and ``parts``
+    of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
+    :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
+    search: ``(phi, violation)``, the incremental potential
+
+        phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new)
+              - f . p_new
+
+    whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
+    :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``."""
+    n_ctrl = p.shape[0]
+    n = 2 * n_ctrl
+    theta = numerics.theta
+    for i in range(n_ctrl):
+        for c in range(2):
+            p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
+    for r in range(n):
+        grad[r] = 0.0
+        for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
+            hess[r, s] = 0.0
+    energy = potential(p_theta, physics.first, physics.d1, physics.d2, physics.weights,
+                       physics.stretch_k, physics.bend_k, physics.kappa0, mode, grad, hess, parts,
+                       exact)
+    phi = energy / theta
+    if not numerics.static:
+        dissipation = _friction_terms(p, p_new, h, physics.lumped, damping, physics.coulomb_g,
+                                      physics.viscous_per_mass, physics.v_reg,
+                                      numerics.implicit_friction, friction_force, friction_jac)
+        phi += _kinetic(p, v, p_new, h, physics.mass) / (theta * h * h) + dissipation
+    for r in range(n):
+        phi -= f_ext[r] * p_new[r // 2, r % 2]
+    return phi, _violation(cons, b, p_new)
+
+
+@njit(cache=True, _nrt=False)
+def _assemble(v, v_new, p_new, h, f_ext, cons, b, mass, numerics, inertia, grad, hess,
+              friction_force, friction_jac, kkt, rhs, shift, dense):
+    """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system into ``kkt``
+    and ``rhs``: ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20 linearised), plus
+    ``shift`` on the diagonal when Newton's matrix has to be made positive definite. Only the
+    band of K is written unless ``dense``, which also fills the rest of the dense KKT matrix
+    (zeros outside the band and the constraint blocks) for the LU solve. ``inertia`` holds
+    ``M / (theta h^2)`` on the band (:func:`_start_step`)."""
+    n = 2 * p_new.shape[0]
+    nc = cons.shape[0]
+    theta = numerics.theta
+    for r in range(n):
+        i = r // 2
+        c = r % 2
+        low = max(0, r - BAND)
+        high = min(n, r + BAND + 1)
+        if dense:
+            for s in range(n + nc):
+                kkt[r, s] = 0.0
+        if numerics.static:
+            res = grad[r] - f_ext[r]
+            for s in range(low, high):
+                kkt[r, s] = hess[r, s]
+        else:
+            res = grad[r] - f_ext[r] + friction_force[i, c]
+            for s in range(low, high):
+                res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
+                kkt[r, s] = inertia[r, s] + theta * hess[r, s]
+            kkt[r, 2 * i] += friction_jac[i, c, 0]
+            kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
+        if shift > 0.0:
+            kkt[r, r] += shift
+        rhs[r] = -res
+        if dense:
+            for k in range(nc):
+                kkt[r, n + k] = cons[k, r]
+    for k in range(nc):
+        acc = b[k]
+        for s in range(n):
+            acc -= cons[k, s] * p_new[s // 2, s % 2]
+            if dense:
+                kkt[n + k, s] = cons[k, s]
+        rhs[n + k] = acc
+        if dense:
+            for s in range(nc):
+                kkt[n + k, n + s] = 0.0
+
+
+@njit(cache=True, _nrt=False)
+def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics, p_theta, grad,
+                       hess, parts, damping, friction_force, friction_jac, inertia, kkt, rhs,
+                       residual, schur_work, violation, rho):
+    """Newton's direction ``dp`` into ``rhs[:n]`` (the constraint forces after it, negated) at
+    the iterate ``p_new``, made a descent direction of the merit ``phi + rho |C p - b|_1``.
+
+    The exact Newton matrix first; where it is not positive definite (the hose under compression
+    or sharply bent) or its direction does not descend, the projected geometric stiffness
+    (``exact=False`` of :func:`~hosekit.geds.energy.potential`), then a diagonal shift growing
+    from 1e-5 to 1 times K's largest diagonal entry: :data:`N_MODIFY` attempts in all. ``rho``
+    grows to twice the largest constraint force, so that the KKT direction descends. The
+    arguments before ``violation`` are those of :func:`_evaluate`, :func:`_assemble` and
+    :func:`_schur_solve` (``schur_work`` its last eight); ``violation`` is ``sum |C p_new - b|``
+    at the iterate. Returns ``(found, rho, largest, slope)``: whether a descent direction was
+    found (False also for a solve that is not finite), the merit's weight it was found for, the
+    largest ``|dp|`` and the merit's slope along ``dp``."""
+    n = 2 * p.shape[0]
+    nc = cons.shape[0]
+    shift = 0.0
+    scale = 0.0
+    slope = 0.0
+    largest = 0.0
+    for attempt in range(N_MODIFY):
+        if attempt == 1:
+            _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess,
+                      parts, damping, friction_force, friction_jac, False, 2)
+        elif attempt > 1:
+            shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
+        _assemble(v, v_new, p_new, h, f_ext, cons, b, physics.mass, numerics, inertia, grad,
+                  hess, friction_force, friction_jac, kkt, rhs, shift, False)
+        if attempt == 0:
+            for r in range(n):
+                scale = max(scale, abs(kkt[r, r]))
+        for r in range(n):
+            residual[r] = rhs[r]
+        if numerics.banded:
+            solved = _schur_solve(kkt, rhs, cons, n, nc, *schur_work)
+        else:
+            _assemble(v, v_new, p_new, h, f_ext, cons, b, physics.mass, numerics, inertia, grad,
+                      hess, friction_force, friction_jac, kkt, rhs, shift, True)
+            solved = _solve_dense(kkt, rhs, n + nc)
+        if not solved:
+            continue
+        largest = 0.0
+        slope = 0.0
+        for r in range(n):
+            slope -= residual[r] * rhs[r]  # R . dp, with rhs holding -R before the solve
+            largest = max(largest, abs(rhs[r]))
+        force = 0.0
+        for k in range(nc):
+            force = max(force, abs(rhs[n + k]))
+        if not (np.isfinite(largest) and np.isfinite(force)):
+            return False, rho, largest, slope
+        weight = max(rho, 2.0 * force)
+        slope -= weight * violation
+        if largest < numerics.tol or slope < 0.0:
+            return True, weight, largest, slope
+    return False, rho, largest, slope
+
+
+@njit(cache=True, _nrt=False)
+def _line_search(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
+                 damping, friction_force, friction_jac, p_base, direction, base, rho, slope,
+                 mode):
+    """Backtracking along ``dp = direction[:n]`` from ``p_new`` on the merit
+    ``phi + rho |C p - b|_1``, whose value there is ``base`` and slope along ``dp`` ``slope``:
+    the step is halved until it decreases the merit by :data:`ARMIJO` of the prediction, each
+    trial evaluated by :func:`_evaluate` in ``mode`` (2 with the Hessian, 1 without; the
+    arguments before ``p_base`` are its own). Returns ``(accepted, phi, violation, alpha)`` at
+    the accepted point, left in ``p_new`` (``accepted`` False below :data:`MIN_STEP`)."""
+    n = 2 * p.shape[0]
+    for i in range(p.shape[0]):
+        for c in range(2):
+            p_base[i, c] = p_new[i, c]
+    alpha = 1.0
+    while True:
+        for r in range(n):
+            p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * direction[r]
+        phi, violation = _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta,
+                                   grad, hess, parts, damping, friction_force, friction_jac, True,
+                                   mode)
+        merit = phi + rho * violation
+        if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
+                + 1e-12 * (1.0 + abs(base)):
+            return True, phi, violation, alpha
+        alpha *= 0.5
+        if alpha < MIN_STEP:
+            return False, phi, violation, alpha
+
+
+@njit(cache=True, _nrt=False)
+def _finish(p, v, h, physics, numerics, p_new, v_new, grad, hess, parts, iterations):
+    """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
+    strain check; ``iterations``, or ``OVERSTRETCHED``."""
+    if not numerics.static:
+        _theta_velocities(p, v, p_new, h, numerics.theta, v_new)
+    # the strain of the last evaluation stands for the converged state when it was evaluated
+    # there (backward Euler, static); the midpoint scheme evaluated the midpoint, so check the
+    # end state itself
+    if numerics.theta != 1.0:
+        potential(p_new, physics.first, physics.d1, physics.d2, physics.weights,
+                  physics.stretch_k, physics.bend_k, physics.kappa0, 0, grad, hess, parts, True)
+    if parts[2] > numerics.max_strain:
+        return OVERSTRETCHED
+    return iterations
+
+
 @njit(cache=True)
 def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
     """One implicit step from ``(p, v)`` to ``(work.p_new, work.v_new)`` with
@@ -420,259 +697,72 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
 
     Notes
     -----
-    The step is the stationary point of the incremental potential ``phi`` of ``evaluate`` on
-    ``C p = b``, and Newton's method is globalised on it: a Newton step is taken in full only if
-    it decreases the merit ``phi + rho |C p - b|_1`` (``rho`` twice the largest constraint
-    force, so that the KKT direction descends), and is halved until it does. A direction that
-    does not descend (Newton's matrix not positive definite: the hose under compression or
-    sharply bent) is recomputed with the projected geometric stiffness, then with a growing
-    diagonal shift. Plain Newton from the explicit predictor could wander to a far, spuriously
-    stretched root: the chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s
-    reached 76 % strain in its second step and was refused. Where the exact Newton matrix is
-    positive definite and every full step decreases the merit, the iterates are those of plain
-    Newton bit for bit (the merit comes from the evaluation the next iteration needs anyway).
+    The step is the stationary point of the incremental potential ``phi`` of :func:`_evaluate`
+    on ``C p = b``, and Newton's method is globalised on it: each iteration's direction descends
+    on the merit ``phi + rho |C p - b|_1`` (:func:`_descent_direction`), and is taken in full
+    only if it decreases the merit, else halved until it does (:func:`_line_search`). Plain
+    Newton from the explicit predictor could wander to a far, spuriously stretched root: the
+    chapter-5 fold move of ``tests/test_geds_moves.py`` at dt = 0.2 s reached 76 % strain in its
+    second step and was refused. Where the exact Newton matrix is positive definite and every
+    full step decreases the merit, the iterates are those of plain Newton bit for bit (the merit
+    comes from the evaluation the next iteration needs anyway).
 
     With ``numerics.banded`` the KKT system is solved by banded Cholesky of K, substitution of
     the single-coordinate constraints and a Schur complement on the others; without it, by
     dense LU of the whole KKT matrix (the reference). ``benchmarks/bench_geds.py`` measures
-    both side by side.
-
-    ``evaluate``, ``assemble`` and ``finish`` are closures, which numba inlines where they are
-    called: they read the step's arrays, bound once here, where a function would take them as
-    arguments (numba updates an array argument's reference count on every call, and a Newton
-    iteration makes several).
+    both side by side. The named steps take the arrays of ``work`` they use, not the whole
+    tuple, and run without reference counts: a chapter-5 action takes as long as with the
+    step written as one function (ratio 0.98-1.01).
     """
-    n_ctrl = p.shape[0]
-    n = 2 * n_ctrl
-    nc = cons.shape[0]
-    size = n + nc
-    mass, lumped = physics.mass, physics.lumped
-    first, d1, d2, weights = physics.first, physics.d1, physics.d2, physics.weights
-    stretch_k, bend_k, kappa0 = physics.stretch_k, physics.bend_k, physics.kappa0
-    coulomb_g, viscous_per_mass, v_reg = physics.coulomb_g, physics.viscous_per_mass, physics.v_reg
-    theta, tol, static = numerics.theta, numerics.tol, numerics.static
-    implicit_friction = numerics.implicit_friction
-    kkt, rhs, grad, hess, parts = work.kkt, work.rhs, work.grad, work.hess, work.parts
-    p_theta, p_new, v_new, lam, damping = (work.p_theta, work.p_new, work.v_new, work.lam,
-                                           work.damping)
-    fixed, general, value, saved_r = work.fixed, work.general, work.value, work.saved_r
-    target, mu, schur, is_fixed = work.target, work.mu, work.schur, work.is_fixed
-    friction_force, friction_jac = work.friction_force, work.friction_jac
-    p_base, residual, inertia, inertia_of = work.p_base, work.residual, work.inertia, \
-        work.inertia_of
-
-    def evaluate(exact, mode):
-        """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and
-        ``parts`` of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
-        :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
-        search: ``(phi, violation)``, the incremental potential
-
-            phi = |p_new - p - h v|_M^2 / (2 theta h^2) + U(p_theta) / theta + D(p_new)
-                  - f . p_new
-
-        whose gradient is the residual R of eq. 2.20 (``D`` the dissipation potential of
-        :func:`_friction_terms`; ``phi = U - f . p`` when static), and ``sum |C p_new - b|``."""
-        for i in range(n_ctrl):
-            for c in range(2):
-                p_theta[i, c] = (1.0 - theta) * p[i, c] + theta * p_new[i, c]
-        grad[:] = 0.0
-        for r in range(n):
-            for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-                hess[r, s] = 0.0
-        energy = potential(p_theta, first, d1, d2, weights, stretch_k, bend_k, kappa0, mode,
-                           grad, hess, parts, exact)
-        phi = energy / theta
-        if not static:
-            dissipation = _friction_terms(p, p_new, h, lumped, damping, coulomb_g,
-                                          viscous_per_mass, v_reg, implicit_friction,
-                                          friction_force, friction_jac)
-            # |d|_M^2 with d = p_new - p - h v: M couples a coordinate only with itself at the 3
-            # neighbouring control points (eq. 2.18), and is symmetric
-            kinetic = 0.0
-            for i in range(n_ctrl):
-                for c in range(2):
-                    di = p_new[i, c] - p[i, c] - h * v[i, c]
-                    acc = 0.5 * mass[2 * i + c, 2 * i + c] * di
-                    for j in range(i + 1, min(n_ctrl, i + 4)):
-                        acc += mass[2 * i + c, 2 * j + c] * (p_new[j, c] - p[j, c] - h * v[j, c])
-                    kinetic += di * acc
-            phi += kinetic / (theta * h * h) + dissipation
-        for r in range(n):
-            phi -= f_ext[r] * p_new[r // 2, r % 2]
-        violation = 0.0
-        for k in range(nc):
-            acc = -b[k]
-            for s in range(n):
-                acc += cons[k, s] * p_new[s // 2, s % 2]
-            violation += abs(acc)
-        return phi, violation
-
-    def assemble(shift, dense):
-        """Newton's matrix K and right-hand side ``[-R; b - C p]`` of the KKT system into
-        ``kkt`` and ``rhs``: ``K = M / (theta h^2) + theta d2U + dF_e/dp`` (eq. 2.20
-        linearised), plus ``shift`` on the diagonal when Newton's matrix has to be made positive
-        definite. Only the band of K is written unless ``dense``, which also fills the rest of
-        the dense KKT matrix (zeros outside the band and the constraint blocks) for the LU
-        solve. ``inertia`` holds ``M / (theta h^2)`` on the band (divided once per step, not
-        once per Newton iteration: the same bits)."""
-        for r in range(n):
-            i = r // 2
-            c = r % 2
-            low = max(0, r - BAND)
-            high = min(n, r + BAND + 1)
-            if dense:
-                for s in range(n + nc):
-                    kkt[r, s] = 0.0
-            if static:
-                res = grad[r] - f_ext[r]
-                for s in range(low, high):
-                    kkt[r, s] = hess[r, s]
-            else:
-                res = grad[r] - f_ext[r] + friction_force[i, c]
-                for s in range(low, high):
-                    res += mass[r, s] * (v_new[s // 2, s % 2] - v[s // 2, s % 2]) / h
-                    kkt[r, s] = inertia[r, s] + theta * hess[r, s]
-                kkt[r, 2 * i] += friction_jac[i, c, 0]
-                kkt[r, 2 * i + 1] += friction_jac[i, c, 1]
-            if shift > 0.0:
-                kkt[r, r] += shift
-            rhs[r] = -res
-            if dense:
-                for k in range(nc):
-                    kkt[r, n + k] = cons[k, r]
-        for k in range(nc):
-            acc = b[k]
-            for s in range(n):
-                acc -= cons[k, s] * p_new[s // 2, s % 2]
-                if dense:
-                    kkt[n + k, s] = cons[k, s]
-            rhs[n + k] = acc
-            if dense:
-                for s in range(nc):
-                    kkt[n + k, n + s] = 0.0
-
-    def finish(iterations):
-        """End of a converged Newton solve: the new velocities (eq. 2.20's theta scheme) and the
-        strain check; ``iterations``, or ``OVERSTRETCHED``."""
-        if not static:
-            for i in range(n_ctrl):
-                for c in range(2):
-                    v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
-        # the strain of the last evaluation stands for the converged state when it was
-        # evaluated there (backward Euler, static); the midpoint scheme evaluated the midpoint,
-        # so check the end state itself
-        if theta != 1.0:
-            potential(p_new, first, d1, d2, weights, stretch_k, bend_k, kappa0, 0, grad, hess,
-                      parts, True)
-        if parts[2] > numerics.max_strain:
-            return OVERSTRETCHED
-        return iterations
-
-    friction_force[:, :] = 0.0
-    friction_jac[:, :, :] = 0.0
-    if not static:
-        denominator = theta * h * h
-        if inertia_of[0] != denominator:  # M / (theta h^2) again only when h has changed
-            for r in range(n):
-                for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-                    inertia[r, s] = mass[r, s] / denominator
-            inertia_of[0] = denominator
-    for i in range(n_ctrl):
-        for c in range(2):
-            if not (np.isfinite(p[i, c]) and np.isfinite(v[i, c])):
-                return NOT_FINITE
-    if static:
-        p_new[:, :] = p
-    else:
-        for i in range(n_ctrl):
-            for c in range(2):
-                p_new[i, c] = p[i, c] + h * v[i, c]
-    if not static and not implicit_friction:
-        _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping)
-    phi, violation = evaluate(True, 2)
+    n = 2 * p.shape[0]
+    kkt, rhs, residual, p_base = work.kkt, work.rhs, work.residual, work.p_base
+    p_new, v_new, lam, inertia = work.p_new, work.v_new, work.lam, work.inertia
+    p_theta, grad, hess, parts = work.p_theta, work.grad, work.hess, work.parts
+    damping, friction_force, friction_jac = work.damping, work.friction_force, work.friction_jac
+    schur_work = (work.fixed, work.value, work.saved_r, work.general, work.is_fixed, work.target,
+                  work.schur, work.mu)
+    if _start_step(p, v, h, physics, numerics, p_new, damping, inertia, work.inertia_of,
+                   friction_force, friction_jac) != OK:
+        return NOT_FINITE
+    phi, violation = _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad,
+                               hess, parts, damping, friction_force, friction_jac, True, 2)
     if not np.isfinite(phi):
         return NEWTON_FAILED
     hessian_here = True
     rho = 0.0
     previous = np.inf
     for it in range(numerics.max_iter):
-        if not static:
-            for i in range(n_ctrl):
-                for c in range(2):
-                    v_new[i, c] = ((p_new[i, c] - p[i, c]) / h - (1.0 - theta) * v[i, c]) / theta
-        # a descent direction: exact Newton, else projected geometric stiffness, else shifted
-        shift = 0.0
-        scale = 0.0
-        slope = 0.0
-        largest = 0.0
-        found = False
+        if not numerics.static:
+            _theta_velocities(p, v, p_new, h, numerics.theta, v_new)
         if not hessian_here:  # the last trial of a predicted stop evaluated no Hessian
-            evaluate(True, 2)
+            _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess,
+                      parts, damping, friction_force, friction_jac, True, 2)
             hessian_here = True
-        for attempt in range(N_MODIFY):
-            if attempt == 1:
-                evaluate(False, 2)
-            elif attempt > 1:
-                shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
-            assemble(shift, False)
-            if attempt == 0:
-                for r in range(n):
-                    scale = max(scale, abs(kkt[r, r]))
-            residual[:] = rhs[:n]
-            if numerics.banded:
-                solved = _schur_solve(kkt, rhs, cons, n, nc, fixed, value, saved_r, general,
-                                      is_fixed, target, schur, mu)
-            else:
-                assemble(shift, True)
-                solved = _solve_dense(kkt, rhs, size)
-            if not solved:
-                continue
-            largest = 0.0
-            slope = 0.0
-            for r in range(n):
-                slope -= residual[r] * rhs[r]  # R . dp, with rhs holding -R before the solve
-                largest = max(largest, abs(rhs[r]))
-            force = 0.0
-            for k in range(nc):
-                force = max(force, abs(rhs[n + k]))
-            if not (np.isfinite(largest) and np.isfinite(force)):
-                return NEWTON_FAILED
-            weight = max(rho, 2.0 * force)
-            slope -= weight * violation
-            if largest < tol or slope < 0.0:
-                rho = weight
-                found = True
-                break
+        found, rho, largest, slope = _descent_direction(
+            p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
+            damping, friction_force, friction_jac, inertia, kkt, rhs, residual, schur_work,
+            violation, rho)
         if not found:
             return NEWTON_FAILED
         finishing = numerics.predicted_stop and previous < np.inf and largest < previous \
-            and largest * largest < tol * previous
+            and largest * largest < numerics.tol * previous
         previous = largest
-        for k in range(nc):
+        for k in range(cons.shape[0]):
             lam[k] = -rhs[n + k]
-        if largest < tol:
+        if largest < numerics.tol:
             for r in range(n):
                 p_new[r // 2, r % 2] += rhs[r]
-            return finish(it + 1)
-        # backtracking line search along dp (rhs[:n]) on the merit phi + rho |C p - b|_1
-        p_base[:, :] = p_new
-        base = phi + rho * violation
-        alpha = 1.0
+            return _finish(p, v, h, physics, numerics, p_new, v_new, grad, hess, parts, it + 1)
         trial_mode = 1 if finishing else 2
-        while True:
-            for r in range(n):
-                p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * rhs[r]
-            phi, violation = evaluate(True, trial_mode)
-            hessian_here = trial_mode == 2
-            merit = phi + rho * violation
-            if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
-                    + 1e-12 * (1.0 + abs(base)):
-                break
-            alpha *= 0.5
-            if alpha < MIN_STEP:
-                return NEWTON_FAILED
+        accepted, phi, violation, alpha = _line_search(
+            p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
+            damping, friction_force, friction_jac, p_base, rhs, phi + rho * violation, rho, slope,
+            trial_mode)
+        if not accepted:
+            return NEWTON_FAILED
+        hessian_here = trial_mode == 2
         if finishing and alpha == 1.0:  # the predicted last update, taken in full
-            return finish(it + 1)
+            return _finish(p, v, h, physics, numerics, p_new, v_new, grad, hess, parts, it + 1)
     return NEWTON_FAILED
 
 
