@@ -50,8 +50,9 @@ WIDGETS = {
             ("Coulomb friction", ("slider", "Coulomb μ", ["0.5", "0.3"]), None),
             ("length", ("slider", "length (m)", ["0.9", "1.0"]), None),
             ("control points", ("slider", "control points", ["12", "10"]), None),
-            ("undo", ("button", "undo", [None]), ("slider", "target y (m)", ["0.2", "0.15"])),
-            ("reset", ("button", "reset", [None]), ("slider", "target y (m)", ["0.25", "0.35"])),
+            ("undo", ("button", "undo", [None]), [("slider", "target y (m)", ["0.2", "0.15"])]),
+            ("reset", ("button", "reset", [None]),
+             [("slider", "target y (m)", ["0.25", "0.35"])]),
         ],
     },
     "consensus": {
@@ -68,25 +69,29 @@ WIDGETS = {
     },
     "replay_single": {
         "source": "from hosekit.interactive import PolicyReplay\n\n"
-                  "PolicyReplay(task='single', profile='smoke', configuration_seed=3)",
+                  "PolicyReplay(task='single', profile='smoke', configuration_seed=18)",
         "controls": [
-            ("step", ("button", "step", [None]), ("button", "restart", [None])),
-            ("restart", ("button", "restart", [None]), ("button", "step", [None])),
-            ("configuration seed", ("text", "config. seed", ["4", "3"]), None),
+            ("step", ("button", "step", [None]), [("button", "restart", [None])]),
+            ("restart", ("button", "restart", [None]),
+             [("button", "restart", [None]), ("button", "step", [None])]),
+            ("configuration seed", ("text", "config. seed", ["26", "18"]), None),
         ],
     },
     "replay_team": {
         "source": "from hosekit.interactive import PolicyReplay\n\n"
-                  "PolicyReplay(task='team', profile='smoke', configuration_seed=3)",
+                  "PolicyReplay(task='team', profile='smoke', configuration_seed=8)",
         "controls": [
-            ("step", ("button", "step", [None]), ("button", "restart", [None])),
-            ("restart", ("button", "restart", [None]), ("button", "step", [None])),
-            ("configuration seed", ("text", "config. seed", ["4", "3"]), None),
+            ("step", ("button", "step", [None]), [("button", "restart", [None])]),
+            ("restart", ("button", "restart", [None]),
+             [("button", "restart", [None]), ("button", "step", [None])]),
+            ("configuration seed", ("text", "config. seed", ["10", "8"]), None),
         ],
     },
 }
-"""Each widget's cell and its controls: (name, (kind, label, values cycled through), an
-untimed change made before each timed one, or None)."""
+"""Each widget's cell and its controls: (name, (kind, label, values cycled through), the
+untimed changes made before each timed one, or None). A replay's timed step and restart each
+follow a restart, so they never meet an episode that has ended; its configuration seeds are
+ones whose greedy episodes at the smoke size last several steps."""
 
 WATCH = """(selector) => {
   const el = document.querySelector(selector);
@@ -136,6 +141,8 @@ def _act(page, kind: str, label: str | None, value: str | None) -> float:
     if kind == "button":
         button = page.locator("button.jupyter-button", has_text=label).first
         button.wait_for()
+        if button.is_disabled():
+            raise RuntimeError(f"the button {label!r} is disabled (an episode that has ended?)")
         started = page.evaluate(clock)
         button.click()
         return started
@@ -202,8 +209,7 @@ def measure(name: str, spec: dict, page, base: str, repeats: int, timeout_s: flo
     for control, (kind, label, values), before in spec["controls"]:
         times = []
         for k in range(repeats):
-            if before is not None:
-                before_kind, before_label, before_values = before
+            for before_kind, before_label, before_values in before or ():
                 _act(page, before_kind, before_label, before_values[k % len(before_values)])
                 _settle(page, selector)
             value = values[k % len(values)]
@@ -227,6 +233,9 @@ def main(argv=None) -> int:
     parser.add_argument("--timeout", type=float, default=180.0,
                         help="seconds to wait for a kernel, a widget or a redraw")
     parser.add_argument("--json", type=Path, default=None, help="also write the rows here")
+    parser.add_argument("--pythonpath", default=None,
+                        help="sources the kernels import hosekit from (default the project's; "
+                             "an older commit's, exported with git archive, times those)")
     parser.add_argument("widgets", nargs="*", default=list(WIDGETS),
                         help=f"which widgets (default all: {', '.join(WIDGETS)})")
     args = parser.parse_args(argv)
@@ -240,6 +249,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as folder:
         for name in args.widgets:
             Path(folder, f"{name}.ipynb").write_text(json.dumps(_notebook(WIDGETS[name]["source"])))
+        if args.pythonpath:
+            os.environ["PYTHONPATH"] = args.pythonpath
         lab = _start_lab(Path(folder), args.jupyter, port, token)
         try:
             with sync_playwright() as playwright:
