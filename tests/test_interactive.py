@@ -23,6 +23,7 @@ from hosekit.deploy.team import HoseTeamEnv
 from hosekit.experiment import protocol
 from hosekit.geds import Hose
 from hosekit.interactive import ConsensusExplorer, HosePlayground, PolicyReplay
+from hosekit.interactive._display import Widget
 from hosekit.interactive.replay import agent_file, load_or_train, replay_run
 from hosekit.report import WIDGETS_ENV, show_widgets
 from hosekit.sweeps import job_rng
@@ -254,6 +255,38 @@ def test_explorer_arguments_are_checked():
         explorer.update(stiffness=float("nan"))
     with pytest.raises(ValueError, match="settings must be among"):
         explorer.update(gain=3.0)
+
+
+def _rendered_whole(widget) -> np.ndarray:
+    """The pixels of the widget's current state with its still part rendered whole."""
+    widget._background = None
+    widget.render()
+    return np.array(widget.fig.canvas.buffer_rgba())
+
+
+def test_a_picture_rendered_in_parts_is_the_picture_rendered_whole(monkeypatch):
+    """A change that moves an axes's limits renders that axes's region only (the rest of the
+    still part is kept); the picture comes out pixel for pixel as a whole render of the same
+    state: a new view of the formation, a new experiment (ticks and thesis bars), a longer
+    hose, a large strain."""
+    regions = []
+    render_region = Widget._render_region
+    monkeypatch.setattr(Widget, "_render_region",
+                        lambda self, ax: (regions.append(ax), render_region(self, ax)))
+    explorer = ConsensusExplorer()
+    playground = HosePlayground()
+    changes = [(explorer, lambda: explorer.show_time(0.9)),
+               (explorer, lambda: explorer.update(experiment="B")),
+               (explorer, lambda: explorer.update(speed=0.5)),
+               (playground, lambda: playground.set_hose(length=1.4)),
+               (playground, lambda: playground.move_to(1.9, 0.0))]
+    for widget, change in changes:
+        widget.render()
+        regions.clear()
+        change()
+        widget.render()
+        assert regions, "the change renders a region"
+        assert np.array_equal(np.array(widget.fig.canvas.buffer_rgba()), _rendered_whole(widget))
 
 
 # --- the policy replay ------------------------------------------------------------------------

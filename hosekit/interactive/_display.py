@@ -1,14 +1,12 @@
 """What every widget of :mod:`hosekit.interactive` shares: one matplotlib figure, built once and
-updated in place, shown live in a matplotlib canvas widget (``ipympl``, which sends only the
-pixels that changed) when the notebook is live, or in an ``ipywidgets.Image`` where ``ipympl``
-is not installed, and as a plain PNG (the widget's static frame) in a batch run
-(:func:`hosekit.report.show_widgets`)."""
+updated in place (only what changed is rendered again), shown live in an ``ipywidgets.Image``
+that receives the picture's PNG after each change when the notebook is live, and as a plain PNG
+(the widget's static frame) in a batch run (:func:`hosekit.report.show_widgets`)."""
 
 from __future__ import annotations
 
 import functools
 import io
-import warnings
 
 from hosekit.report import show_widgets
 
@@ -18,6 +16,13 @@ a redraw within about 0.1 s)."""
 
 FONT = 9
 """The smallest font of a widget's picture, points (our choice: 10 pixels at :data:`DPI`)."""
+
+PNG_COMPRESSION = 1
+"""zlib level of a picture's PNG (our choice: the fastest; the picture goes to a browser on
+the same machine, where a few more kilobytes cost nothing)."""
+
+_PAD = 3.0
+"""Pixels around an artist's extent that its drawing may reach (line widths, antialiasing)."""
 
 
 def figure(width: float, height: float, **margins):
@@ -39,55 +44,40 @@ def figure(width: float, height: float, **margins):
     return fig
 
 
+def nice_ceiling(value: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten at or above ``value`` (> 0): an axis
+    scaled by it changes only when the values cross one of these."""
+    import numpy as np
+
+    value = max(float(value), 1e-12)
+    power = 10.0 ** np.floor(np.log10(value))
+    return float(next(power * m for m in (1, 2, 2.5, 5, 10) if power * m >= value))
+
+
 def png_bytes(fig) -> bytes:
-    """The PNG of ``fig``'s canvas as last rendered (at :data:`DPI`)."""
+    """The PNG of ``fig``'s canvas as last rendered (at :data:`DPI`, without its alpha
+    channel: the figure is opaque)."""
     import numpy as np
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).save(buffer, format="png")
+    Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]).save(
+        buffer, format="png", compress_level=PNG_COMPRESSION)
     return buffer.getvalue()
 
 
-def _data_url(fig) -> str:
-    import base64
+def _drawn_extent(pixels, blank):
+    """The box (display pixels, y up) holding every pixel of ``pixels`` that differs from
+    ``blank``; an empty box at the origin if none does."""
+    import numpy as np
+    from matplotlib.transforms import Bbox
 
-    return "data:image/png;base64," + base64.b64encode(png_bytes(fig)).decode("ascii")
-
-
-def canvas_widget(fig, render):
-    """``fig`` on an ``ipympl`` canvas widget (no toolbar, header or footer, fixed size), or
-    None where ``ipympl`` is not installed. ``render()`` brings the canvas's pixels up to date
-    (:meth:`Widget.render`); every frame the canvas sends, those the browser asks for
-    included, is rendered by it, and only the pixels that changed since the last frame go to
-    the browser."""
-    try:
-        from ipympl.backend_nbagg import Canvas, FigureManager
-    except ImportError:
-        return None
-
-    class WidgetCanvas(Canvas):
-        def draw(self):
-            self._png_is_old = True
-            try:
-                render()
-            finally:
-                self.manager.refresh_all()
-
-        def send_binary(self, data):
-            if self.syncing_data_url:  # no browser view yet: the whole frame as a data URL
-                self._data_url = _data_url(self.figure)
-            self.send({"data": '{"type": "binary"}'}, buffers=[data])
-
-    canvas = WidgetCanvas(fig)
-    canvas._size = fig.canvas.get_width_height()  # the view's size before its first frame
-    canvas.header_visible = canvas.footer_visible = canvas.resizable = False
-    canvas.toolbar_visible = False
-    canvas.capture_scroll = False
-    with warnings.catch_warnings():  # ipympl's toolbar (hidden) passes traitlets a canvas
-        warnings.simplefilter("ignore", DeprecationWarning)
-        FigureManager(canvas, 0)
-    return canvas
+    drawn = np.any(pixels != blank, axis=2)
+    rows, columns = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+    if not len(rows):
+        return Bbox([[0, 0], [0, 0]])
+    height = pixels.shape[0]
+    return Bbox([[columns[0], height - rows[-1] - 1], [columns[-1] + 1, height - rows[0]]])
 
 
 class Widget:
@@ -102,9 +92,12 @@ class Widget:
 
     Notes
     -----
-    Updating the artists in place and sending the canvas's changed pixels, rather than
-    building a new figure and shipping its whole PNG per change, is what keeps a click to
-    picture within 0.3 s in the browser (``benchmarks/bench_widgets_browser.py``)."""
+    A change updates the artists in place and renders only what changed (:meth:`render`),
+    so a click to picture stays within 0.3 s in the browser
+    (``benchmarks/bench_widgets_browser.py``). The picture goes to the browser as one PNG
+    in an ``ipywidgets.Image``: an ``ipympl`` canvas, which sends only the changed pixels,
+    answered more slowly there, its browser side encoding every frame again as a data URL
+    (``docs/interactive.md``)."""
 
     redraws: int = 0
     """Pictures drawn so far (the initial one included)."""
@@ -115,9 +108,10 @@ class Widget:
         raise NotImplementedError
 
     def _update_figure(self) -> None:
-        """Bring the figure's artists up to the current state, in place; set
-        :attr:`_background` to None when something of the still part changed (an axis's
-        limits, say)."""
+        """Bring the figure's artists up to the current state, in place; call
+        :meth:`_still_changed` with the axes whose still part changed (their limits, ticks or
+        still artists), or set :attr:`_background` to None to render the whole still part
+        again."""
         raise NotImplementedError
 
     def _moving(self) -> list:
@@ -127,13 +121,20 @@ class Widget:
 
     _background = None
     _background_size = None
-    """The still part of the figure as last rendered (``copy_from_bbox``), None when it must
-    be rendered again."""
+    """The still part of the figure as last rendered (a copy of the canvas's pixels), None
+    when it must be rendered again."""
+
+    def _still_changed(self, *axes) -> None:
+        """Note that the still part of ``axes`` changed: :meth:`render` renders it again in
+        those axes' region of the picture only."""
+        self.__dict__.setdefault("_stale_axes", set()).update(axes)
 
     def render(self) -> None:
         """Bring the canvas's pixels up to the current state: the still part from
-        :attr:`_background` (rendered again only when it changed), the moving artists drawn
-        over it (matplotlib's blitting)."""
+        :attr:`_background` (rendered again where it changed: the whole figure, or the regions
+        of the axes :meth:`_still_changed` names), the moving artists drawn over it
+        (matplotlib's blitting)."""
+        import numpy as np
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         fig = self.fig
@@ -143,14 +144,72 @@ class Widget:
             artist.set_animated(True)
         canvas = fig.canvas
         size = (canvas.get_width_height(), fig.dpi)
+        stale = self.__dict__.pop("_stale_axes", set())
         if self._background is None or size != self._background_size:
             FigureCanvasAgg.draw(canvas)  # the still part (animated artists are left out)
-            self._background = canvas.copy_from_bbox(fig.bbox)
-            self._background_size = size
+            renderer = canvas.get_renderer()
+            self._extents = {ax: ax.get_tightbbox(renderer) for ax in fig.axes}
+        elif stale:
+            np.copyto(np.asarray(canvas.buffer_rgba()), self._background)
+            for ax in fig.axes:
+                if ax in stale:
+                    self._render_region(ax)
         else:
-            canvas.restore_region(self._background)
+            np.copyto(np.asarray(canvas.buffer_rgba()), self._background)
+            stale = None
+        if stale is not None:
+            self._background = np.array(canvas.buffer_rgba())
+            self._background_size = size
         for artist in moving:
             fig.draw_artist(artist)
+
+    _extents = None
+    """The extents on the picture (pixels) of the figure's still artists as last rendered: an
+    axes's tight box, a figure legend's box."""
+
+    def _extent(self, artist):
+        extents = self._extents
+        if artist not in extents:
+            extents[artist] = artist.get_window_extent(self.fig.canvas.get_renderer())
+        return extents[artist]
+
+    def _render_region(self, ax) -> None:
+        """Render the still part again inside the region ``ax`` covered and covers now, a few
+        pixels wider: ``ax`` is drawn anew (where it reaches is read from the pixels it
+        draws), with every still artist of the figure that reaches into the region, and the
+        pixels outside the region are put back. A still artist of the figure other than an
+        axes (a figure legend) is taken not to move."""
+        import numpy as np
+        from matplotlib.transforms import Bbox
+
+        fig, canvas = self.fig, self.fig.canvas
+        renderer = canvas.get_renderer()
+        pixels = np.asarray(canvas.buffer_rgba())
+        before = pixels.copy()
+        renderer.clear()
+        fig.patch.draw(renderer)
+        blank = pixels.copy()
+        ax.apply_aspect()
+        ax.draw(renderer)
+        extent = _drawn_extent(pixels, blank)
+        box = Bbox.intersection(Bbox.union([self._extents[ax], extent]).padded(_PAD),
+                                fig.bbox)
+        self._extents[ax] = extent
+        still = sorted((a for a in fig.get_children()
+                        if a is not fig.patch and a.get_visible() and not a.get_animated()),
+                       key=lambda a: a.get_zorder())
+        reaching = [a for a in still if a is not ax and self._extent(a).padded(_PAD).overlaps(box)]
+        if reaching:  # drawn again with ax, in the figure's order
+            np.copyto(pixels, blank)
+            for artist in still:
+                if artist is ax or artist in reaching:
+                    artist.draw(renderer)
+        height = pixels.shape[0]
+        columns = slice(int(np.floor(box.x0)), int(np.ceil(box.x1)))
+        rows = slice(height - int(np.ceil(box.y1)), height - int(np.floor(box.y0)))
+        region = pixels[rows, columns].copy()
+        np.copyto(pixels, before)
+        pixels[rows, columns] = region
 
     def _build_controls(self) -> dict:
         """The ipywidgets controls by name, their observers attached."""
@@ -194,14 +253,7 @@ class Widget:
 
     @functools.cached_property
     def image(self):
-        """The live picture: the figure's canvas widget (:func:`canvas_widget`), else an
-        ``ipywidgets.Image`` holding its PNG."""
-        canvas = canvas_widget(self.fig, self.render)
-        if canvas is not None:
-            self._background = None
-            self.redraws += 1
-            canvas.draw()
-            return canvas
+        """The live picture: an ``ipywidgets.Image`` holding the PNG of :meth:`picture`."""
         import ipywidgets
 
         return ipywidgets.Image(value=self.picture(), format="png")
@@ -224,11 +276,7 @@ class Widget:
         """Redraw the picture and the status text, and bring the controls up to the state
         (if the live widget exists)."""
         if "image" in self.__dict__:
-            if hasattr(self.image, "value"):
-                self.image.value = self.picture()
-            else:
-                self.redraws += 1
-                self.image.draw()  # renders and sends the changed pixels
+            self.image.value = self.picture()
         if "status" in self.__dict__:
             self.status.value = self.status_html()
         if "controls" in self.__dict__:
@@ -236,9 +284,7 @@ class Widget:
 
     def live_png(self) -> bytes:
         """The PNG of the live picture as it is now (without drawing the state anew)."""
-        if hasattr(self.image, "value"):
-            return bytes(self.image.value)
-        return png_bytes(self.fig)  # the canvas's last frame
+        return bytes(self.image.value)
 
     def _ipython_display_(self):
         from IPython.display import HTML, Image, display

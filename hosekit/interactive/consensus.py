@@ -27,7 +27,7 @@ from hosekit.ch3.experiments import (
     weak_robot_config,
 )
 from hosekit.control import Path
-from hosekit.interactive._display import FONT, Widget, figure
+from hosekit.interactive._display import FONT, Widget, figure, nice_ceiling
 
 RECORD_EVERY = 5
 """Steps between two recorded samples of the formation (0.05 s at the default time step)."""
@@ -37,14 +37,6 @@ TABLE_NAMES = {"A": "Table 3.1", "B": "Table 3.2"}
 
 VIEW_STEP = 0.5
 """The formation's view moves in steps of this much, m (its axes, drawn once per step)."""
-
-
-def _nice_ceiling(value: float) -> float:
-    """The smallest of 1, 2, 2.5, 5 times a power of ten at or above ``value`` (> 0): the
-    bars' scale changes only when the values cross one of these."""
-    value = max(float(value), 1e-12)
-    power = 10.0 ** np.floor(np.log10(value))
-    return float(next(power * m for m in (1, 2, 2.5, 5, 10) if power * m >= value))
 
 
 class ConsensusExplorer(Widget):
@@ -150,8 +142,11 @@ class ConsensusExplorer(Widget):
     # ------------------------------------------------------------------ drawing
     def _build_figure(self):
         """Left: the path and both formations at one time; right: e_pos per robot, ours
-        with and without the hose beside the thesis's table."""
-        fig = figure(8.0, 4.9, left=0.08, bottom=0.3, top=0.92, wspace=0.28)
+        with and without the hose beside the thesis's table. The legends stand below the
+        drawings; the settings and the seed's growth are in the titles."""
+        from matplotlib.ticker import MaxNLocator, MultipleLocator
+
+        fig = figure(8.0, 4.9, left=0.08, bottom=0.3, top=0.9, wspace=0.28)
         scene, bars = fig.subplots(1, 2, width_ratios=(1.2, 1))
         s = np.linspace(-0.3, self.path.length, 400)
         scene.plot(*self.path.point(s).T, "--", color="0.6", lw=1, label="path H(s)")
@@ -161,7 +156,8 @@ class ConsensusExplorer(Widget):
             "bare": scene.plot([], [], "o", color="0.45", ms=6,
                                label="robots, no hose (Ks = 0)")[0],
             "hose": scene.plot([], [], "-", color="k", lw=2.2, alpha=0.55)[0],
-            "robots": scene.plot([], [], "o", color="tab:green", ms=7, label="robots, hose")[0],
+            "robots": scene.plot([], [], "o", color="tab:green", ms=7,
+                                 label="robots, with the hose")[0],
             "weak": scene.plot([], [], "o", ms=13, mfc="none", mec="tab:orange", mew=2,
                                label="weak robot")[0],
         }
@@ -169,8 +165,8 @@ class ConsensusExplorer(Widget):
         scene.set_xlabel("x (m)", fontsize=FONT)
         scene.set_ylabel("y (m)", fontsize=FONT)
         scene.tick_params(labelsize=FONT)
-        art["scene legend"] = scene.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13),
-                                           ncols=2, fontsize=FONT - 1, frameon=False)
+        for axis in (scene.xaxis, scene.yaxis):
+            axis.set_major_locator(MultipleLocator(VIEW_STEP))
         art["scene title"] = scene.set_title("", fontsize=FONT)
         n = len(self.without.e_pos)
         x = np.arange(n)
@@ -182,19 +178,22 @@ class ConsensusExplorer(Widget):
                        for k, (label, colour, hatch) in enumerate(styles)]
         bars.set_ylabel("e_pos (1e-3 m²)", fontsize=FONT)
         bars.tick_params(labelsize=FONT)
-        art["bars legend"] = bars.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13),
-                                         ncols=2, fontsize=FONT - 1, frameon=False)
+        bars.yaxis.set_major_locator(MaxNLocator(5))
         art["bars title"] = bars.set_title("", fontsize=FONT)
+        for ax in (scene, bars):  # figure legends: an axes's region is rendered without them
+            fig.legend(*ax.get_legend_handles_labels(), loc="upper center",
+                       bbox_to_anchor=(0.5, -0.2), bbox_transform=ax.transAxes, ncols=2,
+                       fontsize=FONT - 1, frameon=False)
         self._axes, self._artists, self._drawn = (scene, bars), art, {}
         return fig
 
-    def _still(self, key: str, value) -> bool:
+    def _still(self, ax, key: str, value) -> bool:
         """Whether the still part's ``key`` already shows ``value`` (else it is noted, and
-        the still part is rendered again)."""
+        the still part of ``ax`` is rendered again)."""
         if self._drawn.get(key) == value:
             return True
         self._drawn[key] = value
-        self._background = None
+        self._still_changed(ax)
         return False
 
     def _update_figure(self) -> None:
@@ -211,42 +210,40 @@ class ConsensusExplorer(Widget):
         weak = EXPERIMENT_WEAK_ROBOT[self.experiment]
         art["weak"].set_data([robots[weak][0]], [robots[weak][1]])
         centre = np.round(robots.mean(axis=0) / VIEW_STEP) * VIEW_STEP
-        if not self._still("centre", tuple(centre)):
+        if not self._still(scene, "centre", tuple(centre)):
             scene.set_xlim(centre[0] - 0.9, centre[0] + 0.9)
             scene.set_ylim(centre[1] - 0.65, centre[1] + 0.65)
-        labels = (f"robots, hose Ks = {self.stiffness:g} N/m",
-                  f"weak robot ({self.weak_fmax:g} N)", f"ours, Ks = {self.stiffness:g}")
-        if not self._still("labels", labels):
-            texts = art["scene legend"].get_texts()
-            texts[3].set_text(labels[0])
-            texts[4].set_text(labels[1])
-            art["bars legend"].get_texts()[1].set_text(labels[2])
         art["scene title"].set_text(
-            f"Exp. {self.experiment}, {MODELS[self.model].label}\nv = {self.speed:g} m/s, "
+            f"Exp. {self.experiment}, {MODELS[self.model].label}\nKs = {self.stiffness:g} N/m, "
+            f"weak Fmax = {self.weak_fmax:g} N, v = {self.speed:g} m/s, "
             f"t = {trace.times[sample]:.1f} s")
         thesis = self.thesis()["e_pos"]
         ours = self.e_pos
         series = (ours["without"], ours["with"], np.array(thesis[0], dtype=float),
                   np.array(thesis[40], dtype=float))
-        for container, values in zip(art["bars"], series, strict=True):
+        top = nice_ceiling(1.25 * max(float(np.max(v)) for v in series))
+        for container, values in zip(art["bars"][:2], series[:2], strict=True):
             for bar, value in zip(container, values, strict=True):
                 bar.set_height(value)
-        top = _nice_ceiling(1.25 * max(float(np.max(v)) for v in series))
-        if not self._still("bars", (top, weak)):
+        if not self._still(bars, "bars", (top, self.experiment)):
             bars.set_ylim(0.0, top)
             x = np.arange(len(ours["without"]))
             bars.set_xticks(x, [f"robot {i}" + ("\n(weak)" if i == weak else "") for i in x],
                             fontsize=FONT)
-        title = (f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} %\n(thesis "
-                 f"{TABLE_NAMES[self.experiment]}: {self.thesis()['growth_percent']:+.0f} %)")
-        if not self._still("bars title", title):
-            art["bars title"].set_text(title)
+            for container, values in zip(art["bars"][2:], series[2:], strict=True):
+                for bar, value in zip(container, values, strict=True):
+                    bar.set_height(value)
+        art["bars title"].set_text(
+            f"seed {self.seed}: e_pos growth {self.growth_percent:+.0f} %\n(thesis "
+            f"{TABLE_NAMES[self.experiment]}: {self.thesis()['growth_percent']:+.0f} %)")
 
     def _moving(self) -> list:
+        """The formation, the titles and our bars; the thesis's bars (they change with the
+        experiment only) belong to the still part."""
         art = self._artists
-        bars = [bar for container in art["bars"] for bar in container]
+        bars = [bar for container in art["bars"][:2] for bar in container]
         return [art[name] for name in ("references", "bare", "hose", "robots", "weak",
-                                       "scene title")] + bars
+                                       "scene title", "bars title")] + bars
 
     def status_html(self) -> str:
         """e_pos totals, ours and the thesis's, as an HTML table."""

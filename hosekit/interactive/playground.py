@@ -28,10 +28,15 @@ from hosekit.deploy.settings import (
     TaskConfig,
 )
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.interactive._display import FONT, Widget, figure
+from hosekit.interactive._display import FONT, Widget, figure, nice_ceiling
 
 STRAIN_POINTS = 101
 """Points along the hose at which the strain is drawn."""
+STRAIN_TOP = 25.0
+"""The strain axis reaches at least this far up, % (the physical reading's cap, 20 %, in
+sight); beyond, the next of 1, 2, 2.5, 5 times a power of ten above the largest strain."""
+STRAIN_BOTTOM = 5.0
+"""The strain axis reaches at least this far down, % (likewise beyond)."""
 ARROW_LENGTH = 0.35
 """Drawn length of the force arrow, m (its direction is the force's; its value is in the
 title)."""
@@ -277,8 +282,9 @@ class HosePlayground(Widget):
         ax.set_xlabel("x (m)", fontsize=FONT)
         ax.set_ylabel("y (m)", fontsize=FONT)
         ax.tick_params(labelsize=FONT)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=3, fontsize=FONT,
-                  frameon=False, handlelength=1.6, columnspacing=1.0)
+        fig.legend(*ax.get_legend_handles_labels(), loc="upper center",
+                   bbox_to_anchor=(0.5, -0.17), bbox_transform=ax.transAxes, ncols=3,
+                   fontsize=FONT, frameon=False, handlelength=1.6, columnspacing=1.0)
         for reading, rules in READINGS.items():
             cap = 100 * rules["max_strain"]
             artists[f"cap {reading}"] = strain_ax.axhline(
@@ -287,9 +293,10 @@ class HosePlayground(Widget):
         strain_ax.set_ylabel("axial strain (%)", fontsize=FONT)
         strain_ax.tick_params(labelsize=FONT)
         strain_ax.set_title("strain along the hose", fontsize=FONT)
-        artists["caps legend"] = strain_ax.legend(
-            loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=2, fontsize=FONT,
-            frameon=False)
+        artists["caps legend"] = fig.legend(
+            *strain_ax.get_legend_handles_labels(), loc="upper center",
+            bbox_to_anchor=(0.5, -0.17), bbox_transform=strain_ax.transAxes, ncols=2,
+            fontsize=FONT, frameon=False)
         artists["title"] = ax.set_title("", fontsize=FONT)
         artists["verdicts"] = fig.suptitle("", fontsize=FONT, x=0.01, ha="left")
         self._axes, self._artists, self._drawn_reach = (ax, strain_ax), artists, None
@@ -304,7 +311,7 @@ class HosePlayground(Widget):
             ax.set_xlim(-limit, limit)
             ax.set_ylim(-limit, limit)
             self._drawn_reach = reach
-            self._background = None
+            self._still_changed(ax)
         art["hose"].set_data(*self.hose.points(201).T)
         art["control"].set_data(*self.hose.control_points.T)
         robot = self.robot
@@ -319,14 +326,14 @@ class HosePlayground(Widget):
         art["title"].set_text(self._force_text())
         u, eps = self.strain()
         art["strain"].set_data(u, 100 * eps)
-        top = max(25.0, 110 * float(eps.max()))
-        for reading, rules in READINGS.items():
-            art[f"cap {reading}"].set_visible(100 * rules["max_strain"] <= top)
-        limits = (min(-5.0, 110 * float(eps.min())), top)
+        top = max(STRAIN_TOP, nice_ceiling(110 * float(eps.max())))
+        limits = (-max(STRAIN_BOTTOM, nice_ceiling(-110 * float(eps.min()))), top)
         if limits != strain_ax.get_ylim() or strain_ax.get_xlim()[1] != self.params.length:
+            for reading, rules in READINGS.items():
+                art[f"cap {reading}"].set_visible(100 * rules["max_strain"] <= top)
             strain_ax.set_xlim(0.0, float(self.params.length))
             strain_ax.set_ylim(*limits)
-            self._background = None
+            self._still_changed(strain_ax)
         lines = [textwrap.fill(line, 85, subsequent_indent="    ")
                  for line in self._verdict_lines()] or ["the task's verdicts: no move yet"]
         art["verdicts"].set_text("\n".join(lines))
