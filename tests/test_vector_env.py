@@ -70,6 +70,11 @@ def test_the_simple_hose_model_steps_as_single_environments():
     _same_run(native, singles, 20)
 
 
+def test_lookahead_flags_simulate_inside_a_batched_step_as_alone():
+    native, singles = _pair("team", "thesis", "tabular", 2, collision_flags="lookahead")
+    _same_run(native, singles, 8)
+
+
 def test_seeds_are_per_environment_and_a_masked_reset_resets_only_those():
     native, singles = _pair("single", "thesis", "tabular", 3)
     seeds = [11, None, 7]

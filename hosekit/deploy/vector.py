@@ -63,8 +63,12 @@ class HoseVectorEnv(gym.vector.VectorEnv):
     together; see the module's docstring. ``num_envs`` is a positive integer,
     ``autoreset_mode`` one of :data:`AUTORESET_MODES`, ``threads`` the numba threads the GEDS
     moves are spread over (default: numba's setting; 1 in a job of a sweep that runs one job
-    per core); the other keywords build each task as the single environment takes them.
-    ``envs`` holds the tasks (``envs[i].state`` is task ``i``'s tabular state)."""
+    per core), ``workers`` the processes the tasks are shared out over (default 1: all in
+    this process; ``k`` > 1 starts ``k`` worker processes, each a batch of its block of tasks
+    on ``threads`` threads, default 1, so that the tasks' Python runs in parallel too; the
+    results are the same); the other keywords build each task as the single environment takes
+    them. ``envs`` holds the tasks (``envs[i].state`` is task ``i``'s tabular state), or is
+    None when they live in workers (:meth:`get_attr` and :meth:`call` reach them there)."""
 
     env_class: type[HoseTaskEnv] = HoseTaskEnv
 
@@ -161,33 +165,38 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         ``VectorEnv._add_info`` stacks them one by one: a value array and a ``_key`` mask per
         key, nested dictionaries stacked in turn, ``final_obs`` an object array. Built a key
         at a time (one array per key, not one lookup per task and key); a key whose values
-        are not all of one kind is left to ``_add_info``."""
+        are not all of one type is left to ``_add_info``."""
+        n = self.num_envs
         columns: dict[str, list] = {}
         for i, info in entries:
             for key, value in info.items():
                 columns.setdefault(key, []).append((i, value))
         infos: dict = {}
         for key, items in columns.items():
-            kinds = {_kind(value) for _, value in items}
-            if len(kinds) != 1:
-                return self._added(entries)
             first = items[0][1]
-            index = [i for i, _ in items]
-            kind = "object" if key == "final_obs" else kinds.pop()
-            if kind == "dict":
+            kind = type(first)
+            if any(type(value) is not kind for _, value in items):
+                return self._added(entries)
+            every = len(items) == n  # each task once, in order
+            stack = "object" if key == "final_obs" else _kind(first)
+            if stack == "dict":
                 array = self._stacked(items)
-            elif kind == "number":
-                array = np.zeros(self.num_envs, dtype=type(first))
-                array[index] = [value for _, value in items]
+            elif stack == "number" and every:
+                array = np.array([value for _, value in items], dtype=kind)
             else:
-                if kind == "array":
-                    array = np.zeros((self.num_envs, *first.shape), dtype=first.dtype)
+                if stack == "number":
+                    array = np.zeros(n, dtype=kind)
+                elif stack == "array":
+                    array = np.zeros((n, *first.shape), dtype=first.dtype)
                 else:
-                    array = np.full(self.num_envs, fill_value=None, dtype=object)
+                    array = np.empty(n, dtype=object)
                 for i, value in items:
                     array[i] = value
-            mask = np.zeros(self.num_envs, dtype=np.bool_)
-            mask[index] = True
+            if every:
+                mask = np.ones(n, dtype=np.bool_)
+            else:
+                mask = np.zeros(n, dtype=np.bool_)
+                mask[[i for i, _ in items]] = True
             infos[key], infos[f"_{key}"] = array, mask
         return infos
 

@@ -2,16 +2,18 @@
 
 A vector environment steps many hose-deployment tasks at once; each holds its own
 :class:`~hosekit.geds.Hose`, with its own robots, constraints and state. :class:`HoseBatch`
-moves a chosen set of them in one call of :func:`_move_batch`, a loop over the hoses (spread
+moves a chosen set of them in one call of :func:`_move_parallel`, a loop over the hoses (spread
 over numba's threads) that runs, for each, the very kernel :meth:`Hose.drive` runs
 (:func:`hosekit.geds.dynamics.move`) on that hose's own arrays: every hose's floating-point
 operations are those of its own drive, so a batched move gives the same bits as one
 :meth:`Hose.drive` per hose.
 
-The batch keeps the hoses' stacked state, constraint rows and targets in arrays whose leading
-axis is the hose (slot ``i`` is hose ``i``); a drive copies the moving hoses' arrays in, runs
-the kernel and copies the results out, with :meth:`Hose.drive`'s bookkeeping (the undo point,
-the targets, the clock, a failed move leaving the hose as it was).
+The kernel moves each hose's own control points and velocities in place (numba typed lists
+of the hoses' arrays); the constraint rows and the targets of a move are stacked in arrays
+whose leading axis is the hose (slot ``i`` is hose ``i``). A drive keeps
+:meth:`Hose.drive`'s bookkeeping: the undo point, the targets, the clock, a failed move
+leaving the hose as it was. One hose, or one thread, runs the same loop without waking
+numba's thread team (:func:`_move_serial`).
 """
 
 from __future__ import annotations
@@ -33,24 +35,54 @@ from hosekit.geds.hose import Hose, SimulationError
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
+@njit(cache=True)
+def _move_hose(i, points, velocities, start_points, start_velocities, cons, b_start, b_end,
+               f_ext, duration, n_steps, forces, strains, snapshots, physics, numerics, works,
+               results):
+    """:meth:`Hose.drive`'s kernel part for hose ``i``: keep its undo point
+    (``start_points[i]``, ``start_velocities[i]``), :func:`~hosekit.geds.dynamics.move` its
+    own control points ``points[i]`` (m) and velocities ``velocities[i]`` (m/s) under the
+    constraint rows ``cons[i]`` from the targets ``b_start[i]`` to ``b_end[i]`` (m), smoothstep
+    profile, ``duration[i]`` seconds in ``n_steps[i]`` steps, into ``forces[i]`` (N) and
+    ``strains[i]``, with its ``physics[i]`` and ``works[i]`` tuples; a failed move puts the
+    hose back at its undo point. ``results[i]``: (status, Newton iterations, failed step)."""
+    p = points[i]
+    v = velocities[i]
+    start_points[i][:, :] = p
+    start_velocities[i][:, :] = v
+    status, iterations, failed = move(p, v, cons[i], b_start[i], b_end[i], f_ext, duration[i],
+                                      n_steps[i], True, forces[i], strains[i], snapshots,
+                                      physics[i], numerics, works[i])
+    if status != dynamics.OK:
+        p[:, :] = start_points[i]
+        v[:, :] = start_velocities[i]
+    results[i, 0] = status
+    results[i, 1] = iterations
+    results[i, 2] = failed
+
+
 @njit(cache=True, parallel=True)
-def _move_batch(slots, p, v, cons, b_start, b_end, f_ext, duration, n_steps, forces, strains,
-                snapshots, physics, numerics, works, results):
-    """:func:`~hosekit.geds.dynamics.move` (smoothstep profile) for each hose ``i`` of
-    ``slots``, on its slices ``p[i]``, ``v[i]``, ``cons[i]``, ``b_start[i]``, ``b_end[i]``
-    (control points m, velocities m/s, constraint rows, targets m), its ``duration[i]``
-    seconds in ``n_steps[i]`` steps, into ``forces[i]`` (N) and ``strains[i]``, with its
-    ``physics[i]`` and ``works[i]`` tuples and the shared ``numerics``. ``results[i]`` receives
-    (status, Newton iterations, failed step). The hoses are independent: the loop is spread
-    over numba's threads."""
+def _move_parallel(slots, points, velocities, start_points, start_velocities, cons, b_start,
+                   b_end, f_ext, duration, n_steps, forces, strains, snapshots, physics,
+                   numerics, works, results):
+    """:func:`_move_hose` for each hose of ``slots``, spread over numba's threads (the hoses
+    are independent)."""
     for j in prange(slots.shape[0]):
-        i = slots[j]
-        status, iterations, failed = move(p[i], v[i], cons[i], b_start[i], b_end[i], f_ext,
-                                          duration[i], n_steps[i], True, forces[i], strains[i],
-                                          snapshots, physics[i], numerics, works[i])
-        results[i, 0] = status
-        results[i, 1] = iterations
-        results[i, 2] = failed
+        _move_hose(slots[j], points, velocities, start_points, start_velocities, cons, b_start,
+                   b_end, f_ext, duration, n_steps, forces, strains, snapshots, physics,
+                   numerics, works, results)
+
+
+@njit(cache=True)
+def _move_serial(slots, points, velocities, start_points, start_velocities, cons, b_start,
+                 b_end, f_ext, duration, n_steps, forces, strains, snapshots, physics,
+                 numerics, works, results):
+    """:func:`_move_parallel` on the calling thread alone (one thread, or one hose: no
+    thread team to wake)."""
+    for j in range(slots.shape[0]):
+        _move_hose(slots[j], points, velocities, start_points, start_velocities, cons, b_start,
+                   b_end, f_ext, duration, n_steps, forces, strains, snapshots, physics,
+                   numerics, works, results)
 
 
 class HoseBatch:
@@ -92,9 +124,15 @@ class HoseBatch:
         self.max_steps = int(max_steps)
         self.threads = threads
         count, (n, nc) = len(hoses), shape
-        self._p = np.zeros((count, n, 2))
-        self._v = np.zeros((count, n, 2))
+        # the hoses' own state arrays (updated in place, never replaced by a Hose)
+        self._points = typed.List([hose.control_points for hose in hoses])
+        self._velocities = typed.List([hose.velocities for hose in hoses])
+        self._start_points = typed.List([hose._drive_start[0] for hose in hoses])
+        self._start_velocities = typed.List([hose._drive_start[1] for hose in hoses])
         self._cons = np.zeros((count, nc, 2 * n))
+        self._cons_of: list = [None] * count
+        """The constraint rows each slot of ``_cons`` holds (a hose replaces its rows when it
+        lays a new shape)."""
         self._b_start = np.zeros((count, nc))
         self._b_end = np.zeros((count, nc))
         self._duration = np.zeros(count)
@@ -141,26 +179,34 @@ class HoseBatch:
         for j, (slot, positions, duration, n_steps) in enumerate(requests):
             hose = self.hoses[slot]
             self._refresh(slot)
+            if self._cons_of[slot] is not hose.constraints:
+                np.copyto(self._cons[slot], hose.constraints)
+                self._cons_of[slot] = hose.constraints
             k = hose._n_source_rows
-            np.copyto(self._p[slot], hose.control_points)
-            np.copyto(self._v[slot], hose.velocities)
-            np.copyto(self._cons[slot], hose.constraints)
-            np.copyto(self._b_start[slot], hose.targets)
+            self._b_start[slot] = hose.targets
             end = self._b_end[slot]
             end[:k] = hose.targets[:k]
             end[k:] = positions.ravel()
             self._duration[slot] = duration
             self._n_steps[slot] = n_steps
             slots[j] = slot
+        arguments = (slots, self._points, self._velocities, self._start_points,
+                     self._start_velocities, self._cons, self._b_start, self._b_end,
+                     self._no_force, self._duration, self._n_steps, self._forces,
+                     self._strains, self._no_snapshots, self._physics, self._numerics,
+                     self._works, self._results)
         threads = get_num_threads()
-        set_num_threads(min(self.threads or threads, len(requests)))  # no idle thread woken
-        try:
-            _move_batch(slots, self._p, self._v, self._cons, self._b_start, self._b_end,
-                        self._no_force, self._duration, self._n_steps, self._forces,
-                        self._strains, self._no_snapshots, self._physics, self._numerics,
-                        self._works, self._results)
-        finally:
-            set_num_threads(threads)
+        wanted = min(self.threads or threads, len(requests))  # no idle thread woken
+        if wanted == 1:
+            _move_serial(*arguments)
+        elif wanted == threads:
+            _move_parallel(*arguments)
+        else:
+            set_num_threads(wanted)
+            try:
+                _move_parallel(*arguments)
+            finally:
+                set_num_threads(threads)
         return [self._finish(slot, duration, n_steps)
                 for slot, _, duration, n_steps in requests]
 
@@ -168,16 +214,12 @@ class HoseBatch:
         """What :meth:`Hose.drive` does after its kernel, for hose ``slot``: its forces, or
         the error of a failed move (the hose untouched)."""
         hose = self.hoses[slot]
-        np.copyto(hose._drive_start[0], hose.control_points)
-        np.copyto(hose._drive_start[1], hose.velocities)
         status, _, failed = self._results[slot]
         if status != dynamics.OK:
             try:
                 hose._raise(status, duration, hose.time + failed * duration / n_steps)
             except SimulationError as error:
                 return error
-        np.copyto(hose.control_points, self._p[slot])
-        np.copyto(hose.velocities, self._v[slot])
         hose._drive_undo = (hose.targets, hose.time)
         hose.targets = self._b_end[slot].copy()
         hose.time += duration
