@@ -18,8 +18,10 @@ actions on Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest 
 the moves both accept, the median against the implicit friction law's dt = 0.002 s too, and the
 arc above after four actions) and how many 10 N force verdicts (``ok``, ``force``, or the
 refusal's kind) agree with ``EARLIER_SOLVER`` and with the fine
-reference. ``--levers`` prints that table alone. The machine is shared: read the ratios, not
-the microseconds, and run it twice before trusting a difference of 10 %.
+reference. ``--levers`` prints that table alone. ``--iterations`` prints instead where the
+task's Newton iterations go, from the counters the kernel keeps in ``Work.stats`` when it has
+rows for them: per step of the move and per friction regime. The machine is shared: read the
+ratios, not the microseconds, and run it twice before trusting a difference of 10 %.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import time
 import numpy as np
 
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
+from hosekit.geds.dynamics import STAT_FIELDS, allocate_work
 from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
 
 ACTIONS = [(-0.5, 0.0), (0.0, -0.5), (0.5, 0.0), (0.0, 0.5)]
@@ -257,9 +260,170 @@ def report_levers(n_configurations=25, repeats=2000):
               f"{same_ref:>3}/{n_moves:<3}")
 
 
-def main(levers_only=False):
+# ------------------------------------------------------------- Newton's iterations
+STATS_ROWS = 64
+"""Steps whose Newton statistics one move records (two steps per action, more when split)."""
+
+
+def _recording(hose):
+    """The hose with work arrays that record each step's Newton statistics
+    (:attr:`hosekit.geds.dynamics.Work.stats`)."""
+    hose._work = allocate_work(hose.n_control, hose.constraints.shape[0], STATS_ROWS)
+    hose._move_cache = None
+    return hose
+
+
+def _regime(speeds, v_reg):
+    """A step's friction regime from its free interior control points' mean speeds (m/s):
+    'sliding' if all move faster than the regularisation speed, 'sticking' if none does,
+    'partly sticking' between."""
+    sticking = int(np.sum(speeds < v_reg))
+    if sticking == 0:
+        return "sliding"
+    return "sticking" if sticking == speeds.size else "partly sticking"
+
+
+def newton_statistics(starts, fields=TASK_SOLVER):
+    """One row per ``_step`` call of the chapter-5 moves of ``starts`` (every start, every
+    move of :data:`ACTIONS`) with the task's solver: the kernel's counters
+    (:data:`~hosekit.geds.dynamics.STAT_FIELDS`), the move's index, wall time (s) and whether
+    it was refused, and the friction regime of the step (from the control points' mean speeds
+    over it, the pinned source and the robot's tip left out)."""
+    rows = []
+    moves = [(start, step) for start in starts for step in ACTIONS]
+    for index, (start, step) in enumerate(moves):
+        hose = _recording(_hose_from(start, _lever_solver(fields)))
+        stats = hose._work.stats
+        v_reg = hose.params.friction_regularisation
+        target = hose.robot_positions() + np.array(step)
+        begin = time.perf_counter()
+        try:
+            move = hose.move_robots(target, 1.0, record=True)
+        except SimulationError:
+            move = None
+        seconds = time.perf_counter() - begin
+        n_steps = hose.settle_steps(1.0)
+        for values in stats[1:int(stats[0, 0]) + 1]:
+            row = dict(zip(STAT_FIELDS, values, strict=True))
+            row.update(move=index, seconds=seconds, refused=move is None, regime="refused")
+            if move is not None:
+                k = int(row["step"])
+                shift = move.snapshots[k + 1, 1:-1] - move.snapshots[k, 1:-1]
+                row["regime"] = _regime(np.linalg.norm(shift, axis=1) * n_steps, v_reg)
+            rows.append(row)
+    return rows
+
+
+_COUNTERS = ("iterations", "projected", "shifted", "halvings", "short_steps",
+             "hessian_evaluations", "gradient_evaluations", "predicted_stop")
+
+
+def _counter_line(label, rows):
+    """A table line: how many steps ``rows`` holds and their mean Newton counters."""
+    if not rows:
+        return f"{label:>28} {0:>6}"
+    means = [np.mean([row[name] for row in rows]) for name in _COUNTERS]
+    return f"{label:>28} {len(rows):>6} " + " ".join(f"{m:>9.2f}" for m in means)
+
+
+def episode_iterations(reading, n_steps=3000, seed=0):
+    """Moves and Newton iterations of ``n_steps`` steps of chapter-5 episodes under a uniformly
+    random policy (``HoseDeployEnv`` at ``reading``, seeded): ``{kind: (moves, iterations per
+    move, of them in split sub-steps)}`` for the accepted and the refused moves."""
+    from hosekit.deploy import HoseDeployEnv
+    from hosekit.deploy.settings import TaskConfig
+
+    env = HoseDeployEnv(TaskConfig.for_reading(reading), state_pool=True)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    tally = {"accepted": [0, 0.0, 0.0], "refused": [0, 0.0, 0.0]}
+    for _ in range(n_steps):
+        hose = env.hose
+        if hose._work.stats.shape[0] == 1:
+            _recording(hose)
+        hose._work.stats[:] = 0.0
+        _, _, terminated, truncated, _ = env.step(int(rng.integers(env.action_space.n)))
+        rows = hose._work.stats[1:int(hose._work.stats[0, 0]) + 1]
+        if len(rows):  # a move the simulator made (not one the task decided without it)
+            entry = tally["refused" if rows[-1, STAT_FIELDS.index("status")] < 0
+                          else "accepted"]
+            iterations = rows[:, STAT_FIELDS.index("iterations")]
+            entry[0] += 1
+            entry[1] += iterations.sum()
+            entry[2] += iterations[rows[:, STAT_FIELDS.index("split")] > 0].sum()
+        if terminated or truncated:
+            env.reset(seed=int(rng.integers(2**31)))
+    return {kind: (moves, total / max(moves, 1), split / max(moves, 1))
+            for kind, (moves, total, split) in tally.items()}
+
+
+def report_iterations(n_configurations=25):
+    """Print where the Newton iterations of the task's moves go: per move (accepted or refused,
+    in whole steps, failed steps and the sub-steps of their splitting), per step of an accepted
+    move and its friction regime, with the line search's halvings and the descent-direction
+    fallbacks."""
+    starts = task_configurations(n_configurations)
+    _recording(_hose_from(starts[0], _lever_solver(TASK_SOLVER))).move_robots(
+        starts[0].robot_positions() + np.array(ACTIONS[0]), 1.0)  # compile before timing
+    rows = newton_statistics(starts)
+    print(f"\nNewton's iterations of the task's solver: {n_configurations} Algorithm 5.1 hoses x "
+          f"{len(ACTIONS)} moves, counted by the kernel (Work.stats)")
+    print("per move: Newton iterations in all, in whole steps, in failed steps (split after) "
+          "and in the sub-steps of split steps; the median wall time of a move and the share "
+          "of the moves' time (from the medians)")
+    print(f"{'moves':>16} {'moves':>6} {'iterations':>10} {'whole':>7} {'failed':>7} "
+          f"{'split':>7} {'median (us)':>12} {'share':>6}")
+    seconds = {r["move"]: r["seconds"] for r in rows}
+    kinds = {"accepted": [False], "refused": [True], "all": [False, True]}
+    chosen = {label: [r for r in rows if r["refused"] in refused]
+              for label, refused in kinds.items()}
+    moves = {label: sorted({r["move"] for r in chosen[label]}) for label in kinds}
+    medians = {label: np.median([seconds[m] for m in moves[label]]) if moves[label] else 0.0
+               for label in kinds}
+    total = sum(len(moves[label]) * medians[label] for label in ("accepted", "refused"))
+    for label in kinds:
+        if not moves[label]:
+            continue
+        parts = [sum(r["iterations"] for r in chosen[label] if test(r)) / len(moves[label])
+                 for test in (lambda r: True, lambda r: r["split"] == 0 and r["status"] >= 0,
+                              lambda r: r["split"] == 0 and r["status"] < 0,
+                              lambda r: r["split"] > 0)]
+        share = len(moves[label]) * medians[label] / total if label != "all" else 1.0
+        print(f"{label:>16} {len(moves[label]):>6} {parts[0]:>10.2f} {parts[1]:>7.2f} "
+              f"{parts[2]:>7.2f} {parts[3]:>7.2f} {medians[label] * 1e6:>12.0f} {share:>6.2f}")
+    print("\nper step, means ('short': iterations whose step the line search halved; "
+          "'hessian_e', 'gradient_': evaluations of U with the Hessian, with the gradient "
+          "alone; regimes from the interior control points' mean speeds against v_reg)")
+    print(f"{'steps':>28} {'steps':>6} " + " ".join(f"{name[:9]:>9}" for name in _COUNTERS))
+    whole = [r for r in rows if not r["refused"] and r["split"] == 0 and r["status"] >= 0]
+    n_steps = int(max(r["step"] for r in rows)) + 1
+    for k in range(n_steps):
+        print(_counter_line(f"accepted, step {k + 1} of {n_steps}",
+                            [r for r in whole if r["step"] == k]))
+        for regime in ("sliding", "partly sticking", "sticking"):
+            print(_counter_line(f"{regime}", [r for r in whole if r["step"] == k
+                                              and r["regime"] == regime]))
+    for status, name in ((-3, "strain cap"), (-1, "Newton failed")):
+        print(_counter_line(f"failed: {name}", [r for r in rows if r["status"] == status]))
+    for split in range(1, int(max(r["split"] for r in rows)) + 1):
+        print(_counter_line(f"sub-steps, split {split}", [r for r in rows if r["split"] == split
+                                                          and r["status"] >= 0]))
+    counts = np.bincount([int(r["iterations"]) for r in whole])
+    print("accepted whole steps by iterations: " + ", ".join(
+        f"{i}: {c}" for i, c in enumerate(counts) if c))
+    print("\nchapter-5 episodes, uniformly random actions, 3,000 steps per reading")
+    print(f"{'reading':>10} {'moves':>16} {'moves':>6} {'iterations':>10} {'split':>7}")
+    for reading in ("thesis", "physical"):
+        for kind, (moves, iterations, split) in episode_iterations(reading).items():
+            print(f"{reading:>10} {kind:>16} {moves:>6} {iterations:>10.2f} {split:>7.2f}")
+
+
+def main(levers_only=False, iterations_only=False):
     if levers_only:
         report_levers()
+        return
+    if iterations_only:
+        report_iterations()
         return
     for n in (10, 20, 50):  # compile and warm up
         time_actions(n, 0.2, repeats=2)
@@ -297,4 +461,4 @@ def main(levers_only=False):
 
 
 if __name__ == "__main__":
-    main(levers_only="--levers" in sys.argv[1:])
+    main(levers_only="--levers" in sys.argv[1:], iterations_only="--iterations" in sys.argv[1:])

@@ -161,3 +161,38 @@ def test_invalid_lever_values_name_their_field_and_the_allowed_ones(field, value
 if __name__ == "__main__":  # rewrite the reference from the default path of this checkout
     np.savez_compressed(REFERENCE, **_sequence(SolverParams(n_control=10, dt=0.2)))
     print("wrote", REFERENCE)
+
+
+def test_newton_statistics_count_the_steps_without_changing_them():
+    from hosekit.geds import dynamics
+
+    solver = SolverParams(**{**EARLIER_SOLVER, **TASK_SOLVER})
+    plain, counted = (Hose.straight(PARAMS, solver, robot_knots=[1.0]) for _ in range(2))
+    counted._work = dynamics.allocate_work(counted.n_control, counted.constraints.shape[0], 64)
+    counted._move_cache = None
+    column = {name: i for i, name in enumerate(dynamics.STAT_FIELDS)}
+    rng = np.random.default_rng(2026)
+    steps = np.array([[0.0, 0.5], [0.0, -0.5], [0.5, 0.0], [-0.5, 0.0]])
+    refused = 0
+    for _ in range(12):
+        step = steps[rng.integers(4)]
+        counted._work.stats[:] = 0.0
+        results = []
+        for hose in (plain, counted):
+            try:
+                results.append(hose.move_robots(hose.robot_positions() + step, 1.0))
+            except SimulationError as error:
+                results.append(error.kind)
+        assert np.array_equal(plain.control_points, counted.control_points)
+        rows = counted._work.stats[1:int(counted._work.stats[0, 0]) + 1]
+        accepted = rows[rows[:, column["status"]] >= 0]
+        assert np.array_equal(accepted[:, column["iterations"]], accepted[:, column["status"]])
+        if isinstance(results[0], str):
+            assert results[0] == results[1] and rows[-1, column["status"]] < 0
+            refused += 1
+        else:
+            assert np.array_equal(results[0].robot_forces, results[1].robot_forces)
+            assert accepted[:, column["iterations"]].sum() == results[1].newton_iterations
+    assert 0 < refused < 12
+    assert plain._work.stats.shape == (1, len(dynamics.STAT_FIELDS))
+    assert not plain._work.stats.any()

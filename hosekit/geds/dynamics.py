@@ -49,6 +49,18 @@ NEWTON_FAILED = -1
 NOT_FINITE = -2
 OVERSTRETCHED = -3
 
+STAT_FIELDS = ("step", "split", "h", "status", "iterations", "projected", "shifted", "halvings",
+               "short_steps", "hessian_evaluations", "gradient_evaluations", "predicted_stop")
+"""Columns of :attr:`Work.stats`, one row per :func:`_step` call of :func:`move`: the move's
+step index and split level (the step in ``2**split`` sub-steps), the (sub-)step length h (s),
+its status (Newton iterations, or a negative status code), the Newton iterations it made (also
+when it failed), how many of their directions came from the projected geometric stiffness
+and from a shifted matrix (the descent-direction fallbacks), the line search's halvings and
+the iterations whose step was shortened, the evaluations of U with the Hessian and with the
+gradient alone, and whether the predicted stop ended the step (1) or not (0)."""
+(STAT_STEP, STAT_SPLIT, STAT_H, STAT_STATUS, STAT_ITERATIONS, STAT_PROJECTED, STAT_SHIFTED,
+ STAT_HALVINGS, STAT_SHORT, STAT_HESSIAN, STAT_GRADIENT, STAT_PREDICTED) = range(len(STAT_FIELDS))
+
 
 class Physics(NamedTuple):
     """What the equations of motion take from the hose (eq. 2.11, 2.18, 2.25)."""
@@ -105,8 +117,8 @@ class Numerics(NamedTuple):
 class Work(NamedTuple):
     """The work arrays of :func:`move` and :func:`solve_static` for ``n`` control points and
     ``nc`` constraint rows (:func:`allocate_work`); their contents between calls mean nothing,
-    but ``lam`` (the last step's constraint forces) and ``parts`` (the last evaluation's energies
-    and strain)."""
+    but ``lam`` (the last step's constraint forces), ``parts`` (the last evaluation's energies
+    and strain) and ``stats`` (Newton's statistics, where recorded)."""
 
     kkt: np.ndarray
     """KKT matrix, ``(2n + nc, 2n + nc)``."""
@@ -162,11 +174,17 @@ class Work(NamedTuple):
     """``M / (theta h^2)`` on the band, ``(2n, 2n)``."""
     inertia_of: np.ndarray
     """The ``theta h^2`` ``inertia`` was computed for (0: not yet), ``(1,)``."""
+    stats: np.ndarray
+    """Newton's statistics of each step of :func:`move` (columns :data:`STAT_FIELDS`), for
+    ``benchmarks/bench_geds.py --iterations``: row 0 counts the rows filled since it was last
+    zeroed, the steps fill rows 1, 2, ... while there are rows left; ``(1, len(STAT_FIELDS))``
+    records nothing, ``(rows + 1, len(STAT_FIELDS))`` up to ``rows`` steps."""
 
 
-def allocate_work(n_ctrl: int, nc: int) -> Work:
+def allocate_work(n_ctrl: int, nc: int, stats_rows: int = 0) -> Work:
     """The :class:`Work` arrays for a hose of ``n_ctrl`` control points and ``nc`` constraint
-    rows, allocated once per hose."""
+    rows, allocated once per hose; ``stats_rows`` steps' Newton statistics (:attr:`Work.stats`,
+    none by default)."""
     n = 2 * n_ctrl
     size = n + nc
     return Work(kkt=np.zeros((size, size)), rhs=np.zeros(size), grad=np.zeros(n),
@@ -179,7 +197,7 @@ def allocate_work(n_ctrl: int, nc: int) -> Work:
                 schur=np.empty((nc, nc)), is_fixed=np.empty(n, dtype=np.bool_),
                 friction_force=np.zeros((n_ctrl, 2)), friction_jac=np.zeros((n_ctrl, 2, 2)),
                 p_base=np.empty((n_ctrl, 2)), residual=np.empty(n), inertia=np.zeros((n, n)),
-                inertia_of=np.zeros(1))
+                inertia_of=np.zeros(1), stats=np.zeros((stats_rows + 1, len(STAT_FIELDS))))
 
 
 @njit(cache=True)
@@ -588,9 +606,10 @@ def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics,
     grows to twice the largest constraint force, so that the KKT direction descends. The
     arguments before ``violation`` are those of :func:`_evaluate`, :func:`_assemble` and
     :func:`_schur_solve` (``schur_work`` its last eight); ``violation`` is ``sum |C p_new - b|``
-    at the iterate. Returns ``(found, rho, largest, slope)``: whether a descent direction was
-    found (False also for a solve that is not finite), the merit's weight it was found for, the
-    largest ``|dp|`` and the merit's slope along ``dp``."""
+    at the iterate. Returns ``(attempt, rho, largest, slope)``: the attempt that found a descent
+    direction (0 the exact matrix, 1 the projected one, 2 and more a shift; -1 if none did, or
+    the solve was not finite), the merit's weight it was found for, the largest ``|dp|`` and the
+    merit's slope along ``dp``."""
     n = 2 * p.shape[0]
     nc = cons.shape[0]
     shift = 0.0
@@ -627,12 +646,12 @@ def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics,
         for k in range(nc):
             force = max(force, abs(rhs[n + k]))
         if not (np.isfinite(largest) and np.isfinite(force)):
-            return False, rho, largest, slope
+            return -1, rho, largest, slope
         weight = max(rho, 2.0 * force)
         slope -= weight * violation
         if largest < numerics.tol or slope < 0.0:
-            return True, weight, largest, slope
-    return False, rho, largest, slope
+            return attempt, weight, largest, slope
+    return -1, rho, largest, slope
 
 
 @njit(cache=True, _nrt=False)
@@ -682,13 +701,53 @@ def _finish(p, v, h, physics, numerics, p_new, v_new, grad, hess, parts, iterati
     return iterations
 
 
+@njit(cache=True, _nrt=False)
+def _tally_direction(stats, row, attempt, refreshed):
+    """One Newton iteration in ``stats[row]`` (:data:`STAT_FIELDS`): the fallback its direction
+    came from (``attempt`` of :func:`_descent_direction`) and its evaluations with the Hessian
+    (the projected matrix's, and one ``refreshed`` after a predicted stop's trial)."""
+    stats[row, STAT_ITERATIONS] += 1.0
+    if attempt == 1:
+        stats[row, STAT_PROJECTED] += 1.0
+    elif attempt > 1:
+        stats[row, STAT_SHIFTED] += 1.0
+    stats[row, STAT_HESSIAN] += (1.0 if refreshed else 0.0) + (1.0 if attempt != 0 else 0.0)
+
+
+@njit(cache=True, _nrt=False)
+def _tally_line_search(stats, row, accepted, alpha, mode):
+    """The line search of one Newton iteration in ``stats[row]``: its halvings (``alpha`` the
+    last step tried, a power of 1/2) and its evaluations, with the Hessian if ``mode`` is 2."""
+    halvings = -np.log2(alpha)
+    stats[row, STAT_HALVINGS] += halvings
+    if halvings > 0.0:
+        stats[row, STAT_SHORT] += 1.0
+    stats[row, STAT_HESSIAN if mode == 2 else STAT_GRADIENT] += halvings + (1.0 if accepted
+                                                                             else 0.0)
+
+
+@njit(cache=True, _nrt=False)
+def _close_stats_row(stats, k, split, h, status):
+    """Complete the row of ``stats`` that :func:`_step` has just tallied (step ``k`` of the
+    move at split level ``split``, length ``h``, its ``status``); the next step tallies the
+    next row, while rows are left."""
+    row = int(stats[0, 0]) + 1
+    if row < stats.shape[0]:
+        stats[row, STAT_STEP] = k
+        stats[row, STAT_SPLIT] = split
+        stats[row, STAT_H] = h
+        stats[row, STAT_STATUS] = status
+        stats[0, 0] = row
+
+
 @njit(cache=True)
 def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
     """One implicit step from ``(p, v)`` to ``(work.p_new, work.v_new)`` with
     ``cons @ p_new = b``; with ``numerics.static``, the static equilibrium ``P = F_e`` instead.
 
     ``work.lam`` receives the constraint forces on the hose, ``work.damping`` the lagged
-    friction coefficients of the control points (N s/m). Returns the number of Newton
+    friction coefficients of the control points (N s/m), and ``work.stats`` its Newton
+    statistics, if it has rows for them (a time step only). Returns the number of Newton
     iterations, or a negative status code. With ``numerics.predicted_stop`` Newton ends one
     iteration earlier: when the update ``dp_k``, contracting at the rate
     ``r = |dp_k| / |dp_(k-1)|``, predicts a next update ``r |dp_k|`` below ``tol``, the full
@@ -721,11 +780,16 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
     damping, friction_force, friction_jac = work.damping, work.friction_force, work.friction_jac
     schur_work = (work.fixed, work.value, work.saved_r, work.general, work.is_fixed, work.target,
                   work.schur, work.mu)
+    stats = work.stats
+    row = int(stats[0, 0]) + 1
+    record = row < stats.shape[0] and not numerics.static
     if _start_step(p, v, h, physics, numerics, p_new, damping, inertia, work.inertia_of,
                    friction_force, friction_jac) != OK:
         return NOT_FINITE
     phi, violation = _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad,
                                hess, parts, damping, friction_force, friction_jac, True, 2)
+    if record:
+        stats[row, STAT_HESSIAN] += 1.0
     if not np.isfinite(phi):
         return NEWTON_FAILED
     hessian_here = True
@@ -734,15 +798,18 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
     for it in range(numerics.max_iter):
         if not numerics.static:
             _theta_velocities(p, v, p_new, h, numerics.theta, v_new)
-        if not hessian_here:  # the last trial of a predicted stop evaluated no Hessian
+        refreshed = not hessian_here
+        if refreshed:  # the last trial of a predicted stop evaluated no Hessian
             _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess,
                       parts, damping, friction_force, friction_jac, True, 2)
             hessian_here = True
-        found, rho, largest, slope = _descent_direction(
+        attempt, rho, largest, slope = _descent_direction(
             p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
             damping, friction_force, friction_jac, inertia, kkt, rhs, residual, schur_work,
             violation, rho)
-        if not found:
+        if record:
+            _tally_direction(stats, row, attempt, refreshed)
+        if attempt < 0:
             return NEWTON_FAILED
         finishing = numerics.predicted_stop and previous < np.inf and largest < previous \
             and largest * largest < numerics.tol * previous
@@ -758,10 +825,14 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
             p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
             damping, friction_force, friction_jac, p_base, rhs, phi + rho * violation, rho, slope,
             trial_mode)
+        if record:
+            _tally_line_search(stats, row, accepted, alpha, trial_mode)
         if not accepted:
             return NEWTON_FAILED
         hessian_here = trial_mode == 2
         if finishing and alpha == 1.0:  # the predicted last update, taken in full
+            if record:
+                stats[row, STAT_PREDICTED] = 1.0
             return _finish(p, v, h, physics, numerics, p_new, v_new, grad, hess, parts, it + 1)
     return NEWTON_FAILED
 
@@ -816,6 +887,7 @@ def move(p, v, cons, b_start, b_end, f_ext, duration, n_steps, smooth, forces_ou
                 for m in range(nc):
                     b[m] = b_start[m] + (b_end[m] - b_start[m]) * s
                 status = _step(p, v, cons, b, f_ext, hs, physics, numerics, work)
+                _close_stats_row(work.stats, k, split, hs, status)
                 if status < 0:
                     break
                 total_iter += status
