@@ -93,8 +93,8 @@ class Widget:
     Notes
     -----
     A change updates the artists in place and renders only what changed (:meth:`render`),
-    so a click to picture stays within 0.3 s in the browser
-    (``benchmarks/bench_widgets_browser.py``). The picture goes to the browser as one PNG
+    toward a click to picture of 0.3 s in the browser (``benchmarks/bench_widgets_browser.py``
+    measures it). The picture goes to the browser as one PNG
     in an ``ipywidgets.Image``: an ``ipympl`` canvas, which sends only the changed pixels,
     answered more slowly there, its browser side encoding every frame again as a data URL
     (``docs/interactive.md``)."""
