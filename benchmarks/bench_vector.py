@@ -34,10 +34,11 @@ import time
 import numpy as np
 
 ENV_IDS = {1: "hosekit/HoseDeploy-v0", 2: "hosekit/HoseDeployTeam-v0"}
-KINDS = ("sync", "async", "native", "workers")
+KINDS = ("sync", "async", "native", "threads", "workers")
 """The vector environments: Gymnasium's two over single environments, the native one in this
-process (its moves spread over numba's threads) and the native one shared out over one worker
-process per core (``workers=``), each worker a native batch on one thread."""
+process on one thread (its default), the same with its moves spread over one numba thread
+per core (``threads=``) and the native one shared out over one worker process per core
+(``workers=``), each worker a native batch on one thread."""
 PPO_ENVS = (1, 4, 16)
 """Tasks PPO trains on side by side in the PPO rows (1: one environment, SB3's own wrapper)."""
 
@@ -88,10 +89,12 @@ def vector(args, kind: str, n_envs: int):
 
     env_id, kwargs = ENV_IDS[min(args.robots, 2)], _kwargs(args)
     mode = AutoresetMode.SAME_STEP
-    if kind in ("native", "workers"):
-        workers = min(n_envs, len(os.sched_getaffinity(0))) if kind == "workers" else 1
+    if kind in ("native", "threads", "workers"):
+        cores = len(os.sched_getaffinity(0))
+        workers = min(n_envs, cores) if kind == "workers" else 1
         envs = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
-                            autoreset_mode=mode, workers=workers, **kwargs)
+                            autoreset_mode=mode, workers=workers,
+                            threads=cores if kind == "threads" else 1, **kwargs)
     else:
         make = [lambda: gym.make(env_id, **kwargs) for _ in range(n_envs)]
         cls = gym.vector.SyncVectorEnv if kind == "sync" else gym.vector.AsyncVectorEnv
@@ -150,7 +153,7 @@ def measure(args) -> dict:
     numba.set_num_threads(cores)
     rates = {"cores": cores, "load_before": os.getloadavg()[0]}
     one, ones = one_env(args), []
-    for kind in ("async", "sync", "native", "workers"):
+    for kind in ("async", "sync", "native", "threads", "workers"):
         for n_envs in args.sizes:
             step, batch, close = vector(args, kind, n_envs)
             rate, mine, ratio = side_by_side(one, (step, batch), args.seconds, args.repeats)
@@ -181,12 +184,13 @@ def report(results: list[dict], args) -> None:
           f"0.5 m cells, random actions, resets in the time; ratios to one environment on "
           f"the same cores")
     print(f"{'cores':>5} {'N':>4} {'1 env (steps/s)':>16} {'Sync':>7} {'Async':>7} "
-          f"{'native':>7} {'workers':>8} {'native (steps/s)':>17}")
+          f"{'native':>7} {'threads':>8} {'workers':>8} {'native (steps/s)':>17}")
     for rates in results:
         for n_envs in args.sizes:
             ratios = [rates[f"{kind}_{n_envs}_ratio"] for kind in KINDS]
             print(f"{rates['cores']:>5} {n_envs:>4} {rates['one']:>16,.0f} "
-                  + " ".join(f"{r:>6.2f}x" for r in ratios[:3]) + f" {ratios[3]:>7.2f}x"
+                  + " ".join(f"{r:>6.2f}x" for r in ratios[:3])
+                  + "".join(f" {r:>7.2f}x" for r in ratios[3:])
                   + f" {rates[f'native_{n_envs}']:>17,.0f}")
         print(f"{'':>5} load average {rates['load_before']:.1f} -> {rates['load_after']:.1f}")
     for rates in results:
@@ -199,7 +203,8 @@ def report(results: list[dict], args) -> None:
     two = [rates for rates in results if rates["cores"] == 2]
     if two and 16 in args.sizes:
         rates = two[0]
-        for kind, label in (("native", "native, in-process"), ("workers", "native, 2 workers")):
+        for kind, label in (("native", "native, 1 thread"), ("threads", "native, 2 threads"),
+                            ("workers", "native, 2 workers")):
             at_16 = rates[f"{kind}_16_ratio"]
             ahead = all(rates[f"{kind}_{n}_ratio"] > rates[f"async_{n}_ratio"]
                         for n in args.sizes)

@@ -18,13 +18,14 @@ TASKS = {"single": ("hosekit/HoseDeploy-v0", TaskConfig),
          "team": ("hosekit/HoseDeployTeam-v0", TeamConfig)}
 
 
-def _pair(task, reading, observation, n, mode=AutoresetMode.NEXT_STEP, **fields):
+def _pair(task, reading, observation, n, mode=AutoresetMode.NEXT_STEP, threads=1, **fields):
     """The native vector environment and n single environments in Gymnasium's
     SyncVectorEnv (which stacks their results as a VectorEnv must), same task."""
     env_id, kind = TASKS[task]
     config = kind.for_reading(reading, **fields)
     native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
-                          config=config, observation=observation, autoreset_mode=mode)
+                          config=config, observation=observation, autoreset_mode=mode,
+                          threads=threads)
     singles = gym.vector.SyncVectorEnv(
         [lambda: gym.make(env_id, config=config, observation=observation)
          for _ in range(n)], autoreset_mode=mode)
@@ -57,6 +58,11 @@ def test_a_batch_steps_as_single_environments_do(task, reading, observation):
     native, singles = _pair(task, reading, observation, 4)
     assert isinstance(native, HoseDeployVectorEnv if task == "single" else HoseTeamVectorEnv)
     assert _same_run(native, singles, 30) > 0  # tasks reset in the middle of the batch
+
+
+def test_a_batch_on_every_numba_thread_steps_as_single_environments():
+    native, singles = _pair("single", "physical", "hose", 5, threads=None)
+    assert _same_run(native, singles, 20) > 0
 
 
 def test_same_step_autoreset_gives_final_observations_as_gymnasium():

@@ -154,8 +154,8 @@ class DeepRun:
     def make_vec_env(self):
         """``n_envs`` tasks of the run in one native vector environment, as Stable-Baselines3's
         ``VecEnv`` (SAME_STEP autoreset, episode statistics by ``VecMonitor``); what the
-        network sees is :meth:`make_env`'s, task by task. One numba thread, as PyTorch's: a
-        sweep runs one job per core."""
+        network sees is :meth:`make_env`'s, task by task. One numba thread (the vector
+        environment's default), as PyTorch's: a sweep runs one job per core."""
         from gymnasium.vector import AutoresetMode
         from stable_baselines3.common.vec_env import VecMonitor
 
@@ -163,8 +163,8 @@ class DeepRun:
         from hosekit.deploy.vector import HoseDeployVectorEnv, HoseTeamVectorEnv
 
         cls = HoseTeamVectorEnv if isinstance(self.task, TeamConfig) else HoseDeployVectorEnv
-        tasks = cls(self.n_envs, autoreset_mode=AutoresetMode.SAME_STEP, threads=1,
-                    config=self.task, hose_params=self.hose,
+        tasks = cls(self.n_envs, autoreset_mode=AutoresetMode.SAME_STEP, config=self.task,
+                    hose_params=self.hose,
                     observation="hose" if self.observation == "hose" else "tabular")
         if self.observation == "hose":
             return VecMonitor(HoseSB3VecEnv(tasks))

@@ -62,18 +62,18 @@ class HoseVectorEnv(gym.vector.VectorEnv):
     """A batch of ``num_envs`` hose-deployment tasks of one kind (:attr:`env_class`) stepped
     together; see the module's docstring. ``num_envs`` is a positive integer,
     ``autoreset_mode`` one of :data:`AUTORESET_MODES`, ``threads`` the numba threads the GEDS
-    moves are spread over (default: numba's setting; 1 in a job of a sweep that runs one job
-    per core), ``workers`` the processes the tasks are shared out over (default 1: all in
-    this process; ``k`` > 1 starts ``k`` worker processes, each a batch of its block of tasks
-    on ``threads`` threads, default 1, so that the tasks' Python runs in parallel too; the
-    results are the same); the other keywords build each task as the single environment takes
+    moves are spread over (default 1; None: numba's setting, ``numba.get_num_threads()``),
+    ``workers`` the processes the tasks are shared out over (default 1: all in this process;
+    ``k`` > 1 starts ``k`` worker processes, each a batch of its block of tasks on
+    ``threads`` threads, so that the tasks' Python runs in parallel too; the results are the
+    same); the other keywords build each task as the single environment takes
     them. ``envs`` holds the tasks (``envs[i].state`` is task ``i``'s tabular state), or is
     None when they live in workers (:meth:`get_attr` and :meth:`call` reach them there)."""
 
     env_class: type[HoseTaskEnv] = HoseTaskEnv
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode=AutoresetMode.NEXT_STEP,
-                 threads: int | None = None, workers: int = 1,
+                 threads: int | None = 1, workers: int = 1,
                  max_episode_steps: int | None = None, **env_kwargs):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
                 or num_envs < 1:
@@ -369,7 +369,7 @@ class HoseVectorEnv(gym.vector.VectorEnv):
 def _serve(pipe, vector_class, num_envs, autoreset_mode, threads, env_kwargs) -> None:
     """A worker process: its share of the tasks, as a vector environment in this process,
     answering :class:`_Workers`' commands until ``close``."""
-    tasks = vector_class(num_envs, autoreset_mode=autoreset_mode, threads=threads or 1,
+    tasks = vector_class(num_envs, autoreset_mode=autoreset_mode, threads=threads,
                          **env_kwargs)
     commands = {"reset": lambda payload: tasks._reset_tasks(*payload),
                 "step": tasks._step_tasks,
@@ -390,7 +390,7 @@ def _serve(pipe, vector_class, num_envs, autoreset_mode, threads, env_kwargs) ->
 class _Workers:
     """The tasks of a vector environment shared out over ``workers`` processes (started by
     ``spawn``: safe beside numba's and PyTorch's threads), each holding a contiguous block of
-    them as an in-process vector environment with ``threads`` numba threads (default 1)."""
+    them as an in-process vector environment with ``threads`` numba threads."""
 
     def __init__(self, vector_class, num_envs: int, workers: int, autoreset_mode, threads,
                  env_kwargs: dict):
