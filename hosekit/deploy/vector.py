@@ -35,6 +35,11 @@ from hosekit.deploy.team import HoseTeamEnv
 from hosekit.geds import Hose, SimulationError
 from hosekit.geds.batch import HoseBatch
 
+STACK_BY_KEY = 4
+"""From this many infos on, :meth:`HoseVectorEnv._stacked` builds each key's array at once
+(measured: about 2x faster than Gymnasium's one-info-at-a-time stacking at 16 tasks, 2x slower
+at one)."""
+
 AUTORESET_MODES = tuple(mode.value for mode in AutoresetMode)
 """The autoreset modes a vector environment takes (Gymnasium's ``AutoresetMode`` values)."""
 
@@ -139,10 +144,10 @@ class HoseVectorEnv(gym.vector.VectorEnv):
     def _drive(self, requests) -> list:
         """The outcome (forces or the ``SimulationError``) of each ``(task, robot_positions,
         duration, n_steps)`` drive request, as ``envs[task].hose.drive`` gives it."""
-        if self._batch is not None:
+        if self._batch is not None and len(requests) > 1:
             return self._batch.drive(requests)
         outcomes = []
-        for i, positions, duration, n_steps in requests:  # the simple model: no kernel batch
+        for i, positions, duration, n_steps in requests:  # one move, or the simple model
             try:
                 outcomes.append(self.envs[i].hose.drive(positions, duration, n_steps))
             except SimulationError as error:
@@ -165,8 +170,11 @@ class HoseVectorEnv(gym.vector.VectorEnv):
         ``VectorEnv._add_info`` stacks them one by one: a value array and a ``_key`` mask per
         key, nested dictionaries stacked in turn, ``final_obs`` an object array. Built a key
         at a time (one array per key, not one lookup per task and key); a key whose values
-        are not all of one type is left to ``_add_info``."""
+        are not all of one type, and fewer than :data:`STACK_BY_KEY` infos (where one at a
+        time is faster), are left to ``_add_info``."""
         n = self.num_envs
+        if len(entries) < STACK_BY_KEY:
+            return self._added(entries)
         columns: dict[str, list] = {}
         for i, info in entries:
             for key, value in info.items():
