@@ -18,10 +18,12 @@ actions on Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest 
 the moves both accept, the median against the implicit friction law's dt = 0.002 s too, and the
 arc above after four actions) and how many 10 N force verdicts (``ok``, ``force``, or the
 refusal's kind) agree with ``EARLIER_SOLVER`` and with the fine
-reference. ``--levers`` prints that table alone. ``--iterations`` prints instead where the
-task's Newton iterations go, from the counters the kernel keeps in ``Work.stats`` when it has
-rows for them: per step of the move and per friction regime. The machine is shared: read the
-ratios, not the microseconds, and run it twice before trusting a difference of 10 %.
+reference. ``--levers`` prints that table alone; ``--designs`` the solver designs of
+:data:`DESIGNS` the same way, with their Newton iterations. ``--iterations`` prints instead
+where the task's Newton iterations go, from the counters the kernel keeps in ``Work.stats``
+when it has rows for them: per step of the move and per friction regime. The machine is
+shared: read the ratios, not the microseconds, and run it twice before trusting a difference of
+10 %.
 """
 
 from __future__ import annotations
@@ -169,17 +171,19 @@ def _verdict(hose, step):
     return ("force" if peak > FORCE_LIMIT else "ok"), hose.points(201)
 
 
-def time_levers(starts, repeats):
-    """Median wall time (s) of one chapter-5 action per lever, interleaved: each round runs
-    every lever once on the same start and action, in a rotating order."""
-    names = list(LEVERS)
+def time_levers(starts, repeats, levers=None):
+    """Median wall time (s) of one chapter-5 action per lever (of ``levers``, default
+    :data:`LEVERS`), interleaved: each round runs every lever once on the same start and action,
+    in a rotating order."""
+    levers = LEVERS if levers is None else levers
+    names = list(levers)
     times = {name: [] for name in names}
     for k in range(repeats):
         start = starts[k % len(starts)]
         step = np.array(ACTIONS[(k // len(starts)) % 4])
         order = names[k % len(names):] + names[:k % len(names)]
         for name in order:
-            hose = _hose_from(start, _lever_solver(LEVERS[name]))
+            hose = _hose_from(start, _lever_solver(levers[name]))
             target = hose.robot_positions() + step
             begin = time.perf_counter()
             try:
@@ -190,9 +194,10 @@ def time_levers(starts, repeats):
     return {name: np.array(t) for name, t in times.items()}
 
 
-def lever_accuracy(starts):
-    """Per lever: the largest shape error (m) over the moves both it and the dt = 0.002 s
-    reference accept, the bench arc's 4-action error, and the verdicts of every move."""
+def lever_accuracy(starts, levers=None):
+    """Per lever (of ``levers``, default :data:`LEVERS`): the largest shape error (m) over the
+    moves both it and the dt = 0.002 s reference accept, the bench arc's 4-action error, and
+    the verdicts of every move."""
     moves = [(start, step) for start in starts for step in ACTIONS]
     reference = [_verdict(_hose_from(start, _lever_solver({"dt": 0.002})), step)
                  for start, step in moves]
@@ -203,7 +208,7 @@ def lever_accuracy(starts):
         {"dt": 0.002, "friction": "implicit"})), step) for start, step in moves]
     arc_reference = shape_after_actions(10, 0.002)[0]
     results = {}
-    for name, fields in LEVERS.items():
+    for name, fields in (LEVERS if levers is None else levers).items():
         verdicts, errors, implicit_errors = [], [], []
         for (start, step), (_, ref_points), (_, implicit_points) in zip(
                 moves, reference, implicit_reference, strict=True):
@@ -258,6 +263,55 @@ def report_levers(n_configurations=25, repeats=2000):
               f"{a['implicit_error'] * 1e3:>9.2f} "
               f"{a['arc_error'] * 1e3:>8.2f} {same_earlier:>4}/{n_moves:<3} "
               f"{same_ref:>3}/{n_moves:<3}")
+
+
+# ------------------------------------------------------------- solver designs
+DESIGNS = {
+    "(task)": TASK_SOLVER,
+    "primal-dual friction Newton": {**TASK_SOLVER, "friction_newton": "primal_dual"},
+    "kinematic predictor": {**TASK_SOLVER, "newton_start": "kinematic"},
+    "one step, split past 8 iterations": {**TASK_SOLVER, "dt": 1.0, "max_newton": 8},
+    "one step, split past 12 iterations": {**TASK_SOLVER, "dt": 1.0, "max_newton": 12},
+    "two steps, split past 12 iterations": {**TASK_SOLVER, "max_newton": 12},
+}
+"""Designs of the GEDS action that change the solver's structure, each a ``SolverParams`` set
+timed against the task's own (``TASK_SOLVER``): Newton's matrix of the implicit friction law
+from a dual variable of the friction direction (Chan, Golub & Mulet's primal-dual Newton for the
+same ``sqrt(|w|^2 + v_reg^2)`` structure), and Newton started from the constraint motion (the
+predictor moved onto ``C p = b`` by its least kinetic energy displacement)."""
+
+
+def report_designs(n_configurations=25, repeats=2000):
+    """Print the solver designs side by side: time per chapter-5 action (interleaved, as the
+    levers), Newton's iterations per accepted move and per step, the shape error against the
+    dt = 0.002 s reference and the 10 N verdicts equal to the reference's."""
+    starts = task_configurations(n_configurations)
+    time_levers(starts, 2 * len(DESIGNS), DESIGNS)  # compile every design before timing
+    accuracy = lever_accuracy(starts, DESIGNS)
+    times = time_levers(starts, repeats, DESIGNS)
+    reference = accuracy["reference"]["verdicts"]
+    print(f"\nsolver designs: one chapter-5 action, {repeats} interleaved timings over "
+          f"{n_configurations} Algorithm 5.1 hoses x 4 moves; Newton iterations per accepted "
+          f"move and per whole step of it; shape error (mm, median) against dt = 0.002 s "
+          f"(implicit law); 10 N verdicts equal to the reference's")
+    print(f"{'design':>30} {'median (us)':>11} {'task/this':>9} {'this/60us':>9} "
+          f"{'accepted':>8} {'it/move':>7} {'step 1':>6} {'step 2':>6} {'med err':>7} "
+          f"{'=ref':>7}")
+    t0 = np.median(times["(task)"])
+    for name, fields in DESIGNS.items():
+        rows = newton_statistics(starts, fields)
+        accepted = [r for r in rows if not r["refused"]]
+        n_accepted = len({r["move"] for r in accepted})
+        whole = [r for r in accepted if r["split"] == 0 and r["status"] >= 0]
+        per_step = [f"{np.mean(its):>6.2f}" if its else f"{'-':>6}" for its in
+                    ([r["iterations"] for r in whole if r["step"] == k] for k in (0, 1))]
+        a = accuracy[name]
+        same = sum(x == y for x, y in zip(a["verdicts"], reference, strict=True))
+        t = np.median(times[name])
+        print(f"{name:>30} {t * 1e6:>11.1f} {t0 / t:>9.2f} {t * 1e6 / LEVER_TARGET_US:>9.2f} "
+              f"{n_accepted:>8} {sum(r['iterations'] for r in accepted) / n_accepted:>7.2f} "
+              f"{per_step[0]} {per_step[1]} {a['implicit_error'] * 1e3:>7.2f} "
+              f"{same:>3}/{len(reference):<3}")
 
 
 # ------------------------------------------------------------- Newton's iterations
@@ -418,7 +472,10 @@ def report_iterations(n_configurations=25):
             print(f"{reading:>10} {kind:>16} {moves:>6} {iterations:>10.2f} {split:>7.2f}")
 
 
-def main(levers_only=False, iterations_only=False):
+def main(levers_only=False, iterations_only=False, designs_only=False):
+    if designs_only:
+        report_designs()
+        return
     if levers_only:
         report_levers()
         return
@@ -461,4 +518,5 @@ def main(levers_only=False, iterations_only=False):
 
 
 if __name__ == "__main__":
-    main(levers_only="--levers" in sys.argv[1:], iterations_only="--iterations" in sys.argv[1:])
+    main(levers_only="--levers" in sys.argv[1:], iterations_only="--iterations" in sys.argv[1:],
+         designs_only="--designs" in sys.argv[1:])
