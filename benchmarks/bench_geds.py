@@ -19,7 +19,9 @@ the moves both accept, the median against the implicit friction law's dt = 0.002
 arc above after four actions) and how many 10 N force verdicts (``ok``, ``force``, or the
 refusal's kind) agree with ``EARLIER_SOLVER`` and with the fine
 reference. ``--levers`` prints that table alone; ``--designs`` the solver designs of
-:data:`DESIGNS` the same way, with their Newton iterations. ``--iterations`` prints instead
+:data:`DESIGNS` the same way, with their Newton iterations; ``--floor`` what an action costs
+and why (the kernel's time per Newton iteration, the Python around it, and the iterations under
+one-change counterfactuals). ``--iterations`` prints instead
 where the task's Newton iterations go, from the counters the kernel keeps in ``Work.stats``
 when it has rows for them: per step of the move and per friction regime. The machine is
 shared: read the ratios, not the microseconds, and run it twice before trusting a difference of
@@ -32,9 +34,10 @@ import sys
 import time
 
 import numpy as np
+from numba import njit
 
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geds.dynamics import STAT_FIELDS, allocate_work
+from hosekit.geds.dynamics import STAT_FIELDS, Numerics, Physics, Work, _step, allocate_work
 from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
 
 ACTIONS = [(-0.5, 0.0), (0.0, -0.5), (0.5, 0.0), (0.0, 0.5)]
@@ -268,17 +271,17 @@ def report_levers(n_configurations=25, repeats=2000):
 # ------------------------------------------------------------- solver designs
 DESIGNS = {
     "(task)": TASK_SOLVER,
-    "primal-dual friction Newton": {**TASK_SOLVER, "friction_newton": "primal_dual"},
-    "kinematic predictor": {**TASK_SOLVER, "newton_start": "kinematic"},
     "one step, split past 8 iterations": {**TASK_SOLVER, "dt": 1.0, "max_newton": 8},
     "one step, split past 12 iterations": {**TASK_SOLVER, "dt": 1.0, "max_newton": 12},
     "two steps, split past 12 iterations": {**TASK_SOLVER, "max_newton": 12},
 }
-"""Designs of the GEDS action that change the solver's structure, each a ``SolverParams`` set
-timed against the task's own (``TASK_SOLVER``): Newton's matrix of the implicit friction law
-from a dual variable of the friction direction (Chan, Golub & Mulet's primal-dual Newton for the
-same ``sqrt(|w|^2 + v_reg^2)`` structure), and Newton started from the constraint motion (the
-predictor moved onto ``C p = b`` by its least kinetic energy displacement)."""
+"""Designs of the GEDS action, each a ``SolverParams`` set timed against the task's own
+(``TASK_SOLVER``): one step per action with the step split when Newton needs more than
+``max_newton`` iterations (a convergence-controlled split), and today's two steps with the same
+control. Two designs that changed the kernel were measured the same way and removed, since
+neither was faster (``docs/speed.md`` has their rows and the commit that measured them): Newton's
+matrix of the implicit friction law from a dual variable of the friction direction (primal-dual
+Newton), and Newton started from the constraint motion (a kinematic predictor on ``C p = b``)."""
 
 
 def report_designs(n_configurations=25, repeats=2000):
@@ -312,6 +315,137 @@ def report_designs(n_configurations=25, repeats=2000):
               f"{n_accepted:>8} {sum(r['iterations'] for r in accepted) / n_accepted:>7.2f} "
               f"{per_step[0]} {per_step[1]} {a['implicit_error'] * 1e3:>7.2f} "
               f"{same:>3}/{len(reference):<3}")
+
+
+# ------------------------------------------------------------- the action's floor
+def _first_step_kernel(hose, step, repeats):
+    """Wall time (s) of the first implicit step of a chapter-5 move from ``hose``'s state (the
+    robot half-way, as the smoothstep profile has it after one of two steps), ``repeats`` times
+    in one compiled loop, and its Newton iterations; the hose is left as it was."""
+    physics, numerics, work = hose._move_arguments()
+    targets = hose._robot_targets(hose.robot_positions() + 0.5 * np.asarray(step))
+    b = hose.targets + 0.5 * (targets - hose.targets)
+    h = 1.0 / hose.settle_steps(1.0)
+    _repeat_step(hose.control_points, hose.velocities, hose.constraints, b, hose._no_force, h,
+                 physics, numerics, work, 1)
+    begin = time.perf_counter()
+    iterations = _repeat_step(hose.control_points, hose.velocities, hose.constraints, b,
+                              hose._no_force, h, physics, numerics, work, repeats)
+    return (time.perf_counter() - begin) / repeats, iterations
+
+
+@njit(cache=True)
+def _repeat_step(p, v, cons, b, f_ext, h, physics_fields, numerics_fields, work_fields, repeats):
+    """``repeats`` calls of :func:`hosekit.geds.dynamics._step` from the same state; the
+    iterations of one (a negative status if it failed)."""
+    physics = Physics(*physics_fields)
+    numerics = Numerics(*numerics_fields)
+    work = Work(*work_fields)
+    status = 0
+    for _ in range(repeats):
+        work.inertia_of[0] = 0.0
+        status = _step(p, v, cons, b, f_ext, h, physics, numerics, work)
+    return status
+
+
+def _hoses_with(starts, params_changes, fields):
+    """Copies of ``starts`` with some ``HoseParams`` fields changed and the solver ``fields``."""
+    solver = _lever_solver(fields)
+    return [Hose(start.control_points, start.params.replace(**params_changes), solver,
+                 robot_knots=[start.params.length], velocities=start.velocities)
+            for start in starts]
+
+
+FLOOR_CASES = {
+    "task": ({}, {}, 1.0),
+    "move x 0.5 (25 cm)": ({}, {}, 0.5),
+    "move x 0.2 (10 cm)": ({}, {}, 0.2),
+    "move x 0.05 (2.5 cm)": ({}, {}, 0.05),
+    "Young's modulus / 10": ({"youngs_modulus": 5.0e5}, {}, 1.0),
+    "Young's modulus x 10": ({"youngs_modulus": 5.0e7}, {}, 1.0),
+    "no Coulomb friction": ({"coulomb_friction": 0.0}, {}, 1.0),
+    "v_reg x 50 (0.5 m/s)": ({"friction_regularisation": 0.5}, {}, 1.0),
+    "newton_tol 1e-3": ({}, {"newton_tol": 1e-3}, 1.0),
+}
+"""One-change counterfactuals of the task's moves: ``(HoseParams changes, SolverParams changes
+on TASK_SOLVER, scale of the 0.5 m move)``; each says whether the amplitude of the move, the
+hose's stiffness, the friction law or the tolerance sets Newton's iterations."""
+
+
+def report_floor(n_configurations=25, repeats=200):
+    """Print what one chapter-5 action costs and why: the kernel's time per Newton iteration
+    (first steps of the task's moves, repeated in one compiled loop), the Python around it
+    (``Hose.move_robots`` on a fresh hose as the levers are timed, ``Hose.drive`` as the task
+    calls it), and Newton's iterations per accepted move under one-change counterfactuals."""
+    starts = task_configurations(n_configurations)
+    solver = _lever_solver(TASK_SOLVER)
+    per_iteration, kernel = [], []
+    for start in starts:
+        for step in ACTIONS:
+            seconds, iterations = _first_step_kernel(_hose_from(start, solver), step, repeats)
+            if iterations > 0:
+                per_iteration.append(seconds / iterations)
+                kernel.append(seconds)
+    fresh, drive = [], []
+    for k in range(40 * len(starts)):
+        start, step = starts[k % len(starts)], np.array(ACTIONS[(k // len(starts)) % 4])
+        hose = _hose_from(start, solver)
+        target = hose.robot_positions() + step
+        begin = time.perf_counter()
+        try:
+            hose.move_robots(target, 1.0)
+        except SimulationError:
+            pass
+        fresh.append(time.perf_counter() - begin)
+        hose = _hose_from(start, solver)
+        hose.move_robots(hose.robot_positions(), 1.0)  # a first call, then the one timed
+        begin = time.perf_counter()
+        try:
+            hose.drive(target, 1.0, hose.settle_steps(1.0))
+        except SimulationError:
+            pass
+        drive.append(time.perf_counter() - begin)
+    rows = newton_statistics(starts, TASK_SOLVER)
+    accepted = [r for r in rows if not r["refused"]]
+    iterations = sum(r["iterations"] for r in accepted) / len({r["move"] for r in accepted})
+    us = 1e6 * float(np.median(per_iteration))
+    print(f"\nthe floor of one chapter-5 action (task's solver, {n_configurations} Algorithm 5.1 "
+          f"hoses x {len(ACTIONS)} moves)")
+    print(f"  kernel, per Newton iteration (first steps, {repeats} repeats each): {us:.2f} us "
+          f"(median); a first step {1e6 * np.median(kernel):.1f} us")
+    print(f"  accepted move: {iterations:.2f} Newton iterations, about {iterations * us:.0f} us "
+          f"of kernel; 60 us allows {LEVER_TARGET_US / us:.1f} iterations")
+    print(f"  Hose.move_robots on a fresh hose (the levers' protocol): "
+          f"{1e6 * np.median(fresh):.0f} us; Hose.drive on a hose in use (the task's call): "
+          f"{1e6 * np.median(drive):.0f} us (medians, all moves)")
+    print("\nNewton's iterations per accepted move under one change (the others as the task's); "
+          "steps 1 and 2: those taken whole (not split), and the line search's halvings in "
+          "step 1")
+    print(f"{'case':>24} {'accepted':>8} {'it/move':>8} {'step 1':>7} {'step 2':>7} "
+          f"{'halvings 1':>10}")
+    for label, (params_changes, solver_changes, scale) in FLOOR_CASES.items():
+        hoses = _hoses_with(starts, params_changes, {**TASK_SOLVER, **solver_changes})
+        moves = [(hose, np.array(step) * scale) for hose in hoses for step in ACTIONS]
+        counts = []
+        for hose, step in moves:
+            hose = _recording(hose.copy())
+            try:
+                hose.move_robots(hose.robot_positions() + step, 1.0)
+            except SimulationError:
+                continue
+            table = hose._work.stats[1:int(hose._work.stats[0, 0]) + 1]
+            column = STAT_FIELDS.index("iterations")
+            whole = (table[:, STAT_FIELDS.index("split")] == 0) \
+                & (table[:, STAT_FIELDS.index("status")] >= 0)
+            first = table[whole & (table[:, STAT_FIELDS.index("step")] == 0)]
+            second = table[whole & (table[:, STAT_FIELDS.index("step")] == 1)]
+            counts.append((table[:, column].sum(),
+                           first[0, column] if len(first) else np.nan,
+                           second[0, column] if len(second) else np.nan,
+                           first[0, STAT_FIELDS.index("halvings")] if len(first) else np.nan))
+        means = np.nanmean(counts, axis=0) if counts else np.full(4, np.nan)
+        print(f"{label:>24} {len(counts):>4}/{len(moves):<3} {means[0]:>8.2f} {means[1]:>7.2f} "
+              f"{means[2]:>7.2f} {means[3]:>10.2f}")
 
 
 # ------------------------------------------------------------- Newton's iterations
@@ -472,7 +606,10 @@ def report_iterations(n_configurations=25):
             print(f"{reading:>10} {kind:>16} {moves:>6} {iterations:>10.2f} {split:>7.2f}")
 
 
-def main(levers_only=False, iterations_only=False, designs_only=False):
+def main(levers_only=False, iterations_only=False, designs_only=False, floor_only=False):
+    if floor_only:
+        report_floor()
+        return
     if designs_only:
         report_designs()
         return
@@ -519,4 +656,4 @@ def main(levers_only=False, iterations_only=False, designs_only=False):
 
 if __name__ == "__main__":
     main(levers_only="--levers" in sys.argv[1:], iterations_only="--iterations" in sys.argv[1:],
-         designs_only="--designs" in sys.argv[1:])
+         designs_only="--designs" in sys.argv[1:], floor_only="--floor" in sys.argv[1:])

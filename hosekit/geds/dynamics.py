@@ -112,12 +112,6 @@ class Numerics(NamedTuple):
     """End Newton once the contraction predicts convergence (``newton_stop="predicted"``)."""
     static: bool
     """Solve the static equilibrium ``P = F_e`` (eq. 2.20 with ``A = 0``), not a time step."""
-    primal_dual: bool
-    """Newton's matrix of the implicit friction law from its dual variable (prototype)."""
-    kinematic: bool
-    """Start Newton from the kinematic predictor (``newton_start="kinematic"``), else ``p + h v``."""
-    """Newton's matrix of the implicit friction law from its dual variable
-    (``friction_newton="primal_dual"``, :func:`_friction_terms`), else the exact Jacobian."""
 
 
 class Work(NamedTuple):
@@ -180,9 +174,6 @@ class Work(NamedTuple):
     """``M / (theta h^2)`` on the band, ``(2n, 2n)``."""
     inertia_of: np.ndarray
     """The ``theta h^2`` ``inertia`` was computed for (0: not yet), ``(1,)``."""
-    dual: np.ndarray
-    """The dual variable ``z_i`` of the implicit friction law, the direction and share of full
-    Coulomb friction at each control point (``friction_newton="primal_dual"``), ``(n, 2)``."""
     stats: np.ndarray
     """Newton's statistics of each step of :func:`move` (columns :data:`STAT_FIELDS`), for
     ``benchmarks/bench_geds.py --iterations``: row 0 counts the rows filled since it was last
@@ -206,8 +197,7 @@ def allocate_work(n_ctrl: int, nc: int, stats_rows: int = 0) -> Work:
                 schur=np.empty((nc, nc)), is_fixed=np.empty(n, dtype=np.bool_),
                 friction_force=np.zeros((n_ctrl, 2)), friction_jac=np.zeros((n_ctrl, 2, 2)),
                 p_base=np.empty((n_ctrl, 2)), residual=np.empty(n), inertia=np.zeros((n, n)),
-                inertia_of=np.zeros(1), dual=np.zeros((n_ctrl, 2)),
-                stats=np.zeros((stats_rows + 1, len(STAT_FIELDS))))
+                inertia_of=np.zeros(1), stats=np.zeros((stats_rows + 1, len(STAT_FIELDS))))
 
 
 @njit(cache=True)
@@ -385,7 +375,7 @@ def _friction(v, lumped, coulomb_g, viscous_per_mass, v_reg, damping):
 
 @njit(cache=True)
 def _friction_terms(p, p_new, h, lumped, damping, coulomb_g, viscous_per_mass, v_reg, implicit,
-                    force, jac, dual, primal_dual):
+                    force, jac):
     """Ground friction on the control points at the step's mean velocity ``w = (p_new - p)/h``
     (eq. 2.25, lumped), its Jacobian in ``p_new``, and the dissipation potential it is the
     gradient of (returned, J; the line search's share of friction).
@@ -407,20 +397,10 @@ def _friction_terms(p, p_new, h, lumped, damping, coulomb_g, viscous_per_mass, v
             curv = coulomb / (speed * speed * speed)
             force[i, 0] = coef * wx
             force[i, 1] = coef * wy
-            if primal_dual:
-                # z w^T / s in place of w w^T / s^2, symmetrised (Chan, Golub & Mulet 1999)
-                zx = dual[i, 0]
-                zy = dual[i, 1]
-                share = coulomb / (speed * speed)
-                jac[i, 0, 0] = (coef - share * zx * wx) / h
-                jac[i, 0, 1] = -0.5 * share * (zx * wy + zy * wx) / h
-                jac[i, 1, 0] = jac[i, 0, 1]
-                jac[i, 1, 1] = (coef - share * zy * wy) / h
-            else:
-                jac[i, 0, 0] = (coef - curv * wx * wx) / h
-                jac[i, 0, 1] = -curv * wx * wy / h
-                jac[i, 1, 0] = -curv * wx * wy / h
-                jac[i, 1, 1] = (coef - curv * wy * wy) / h
+            jac[i, 0, 0] = (coef - curv * wx * wx) / h
+            jac[i, 0, 1] = -curv * wx * wy / h
+            jac[i, 1, 0] = -curv * wx * wy / h
+            jac[i, 1, 1] = (coef - curv * wy * wy) / h
             total += h * (coulomb * speed + 0.5 * viscous * (wx * wx + wy * wy))
         else:
             d = damping[i]
@@ -463,7 +443,7 @@ def _theta_velocities(p, v, p_new, h, theta, v_new):
 
 @njit(cache=True, _nrt=False)
 def _start_step(p, v, h, physics, numerics, p_new, damping, inertia, inertia_of, friction_force,
-                friction_jac, dual):
+                friction_jac):
     """Start a step: ``M / (theta h^2)`` into ``inertia`` when ``h`` has changed (divided once
     per step, not once per Newton iteration: the same bits), the explicit predictor ``p + h v``
     (``p`` when static) into ``p_new`` and, with the lagged law, the friction coefficients of
@@ -494,11 +474,6 @@ def _start_step(p, v, h, physics, numerics, p_new, damping, inertia, inertia_of,
     if not static and not numerics.implicit_friction:
         _friction(v, physics.lumped, physics.coulomb_g, physics.viscous_per_mass, physics.v_reg,
                   damping)
-    if not static and numerics.primal_dual:  # z = w / s at the predictor, whose w is v
-        for i in range(n_ctrl):
-            speed = np.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + physics.v_reg * physics.v_reg)
-            dual[i, 0] = v[i, 0] / speed
-            dual[i, 1] = v[i, 1] / speed
     return OK
 
 
@@ -533,7 +508,7 @@ def _violation(cons, b, p_new):
 
 @njit(cache=True, _nrt=False)
 def _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
-              damping, friction_force, friction_jac, dual, exact, mode):
+              damping, friction_force, friction_jac, exact, mode):
     """Everything Newton needs at the iterate ``p_new``: ``grad``, ``hess`` (band) and ``parts``
     of U at ``p_theta`` (``mode`` 2 with the Hessian, 1 without; ``exact`` as in
     :func:`hosekit.geds.energy.potential`), the friction terms, and the merit of the line
@@ -561,8 +536,7 @@ def _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, 
     if not numerics.static:
         dissipation = _friction_terms(p, p_new, h, physics.lumped, damping, physics.coulomb_g,
                                       physics.viscous_per_mass, physics.v_reg,
-                                      numerics.implicit_friction, friction_force, friction_jac,
-                                      dual, numerics.primal_dual)
+                                      numerics.implicit_friction, friction_force, friction_jac)
         phi += _kinetic(p, v, p_new, h, physics.mass) / (theta * h * h) + dissipation
     for r in range(n):
         phi -= f_ext[r] * p_new[r // 2, r % 2]
@@ -620,7 +594,7 @@ def _assemble(v, v_new, p_new, h, f_ext, cons, b, mass, numerics, inertia, grad,
 
 @njit(cache=True, _nrt=False)
 def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics, p_theta, grad,
-                       hess, parts, damping, friction_force, friction_jac, dual, inertia, kkt, rhs,
+                       hess, parts, damping, friction_force, friction_jac, inertia, kkt, rhs,
                        residual, schur_work, violation, rho):
     """Newton's direction ``dp`` into ``rhs[:n]`` (the constraint forces after it, negated) at
     the iterate ``p_new``, made a descent direction of the merit ``phi + rho |C p - b|_1``.
@@ -645,7 +619,7 @@ def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics,
     for attempt in range(N_MODIFY):
         if attempt == 1:
             _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess,
-                      parts, damping, friction_force, friction_jac, dual, False, 2)
+                      parts, damping, friction_force, friction_jac, False, 2)
         elif attempt > 1:
             shift = scale * 10.0 ** (attempt - N_MODIFY + 1)
         _assemble(v, v_new, p_new, h, f_ext, cons, b, physics.mass, numerics, inertia, grad,
@@ -682,7 +656,7 @@ def _descent_direction(p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics,
 
 @njit(cache=True, _nrt=False)
 def _line_search(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
-                 damping, friction_force, friction_jac, dual, p_base, direction, base, rho, slope,
+                 damping, friction_force, friction_jac, p_base, direction, base, rho, slope,
                  mode):
     """Backtracking along ``dp = direction[:n]`` from ``p_new`` on the merit
     ``phi + rho |C p - b|_1``, whose value there is ``base`` and slope along ``dp`` ``slope``:
@@ -699,8 +673,8 @@ def _line_search(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, gra
         for r in range(n):
             p_new[r // 2, r % 2] = p_base[r // 2, r % 2] + alpha * direction[r]
         phi, violation = _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta,
-                                   grad, hess, parts, damping, friction_force, friction_jac, dual,
-                                   True, mode)
+                                   grad, hess, parts, damping, friction_force, friction_jac, True,
+                                   mode)
         merit = phi + rho * violation
         if np.isfinite(merit) and merit <= base + ARMIJO * alpha * slope \
                 + 1e-12 * (1.0 + abs(base)):
@@ -708,55 +682,6 @@ def _line_search(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, gra
         alpha *= 0.5
         if alpha < MIN_STEP:
             return False, phi, violation, alpha
-
-
-@njit(cache=True, _nrt=False)
-def _kinematic_predictor(cons, b, p_new, inertia, kkt, rhs, schur_work):
-    """Move the predictor ``p_new`` onto ``C p = b`` by the displacement of least kinetic
-    energy, ``d = M^-1 C^T (C M^-1 C^T)^-1 (b - C p_new)``: the KKT system with the mass in
-    place of Newton's matrix and no residual. Returns False if the solve failed."""
-    n = 2 * p_new.shape[0]
-    nc = cons.shape[0]
-    for r in range(n):
-        for s in range(max(0, r - BAND), min(n, r + BAND + 1)):
-            kkt[r, s] = inertia[r, s]
-        rhs[r] = 0.0
-    for k in range(nc):
-        acc = b[k]
-        for s in range(n):
-            acc -= cons[k, s] * p_new[s // 2, s % 2]
-        rhs[n + k] = acc
-    if not _schur_solve(kkt, rhs, cons, n, nc, schur_work[0], schur_work[1], schur_work[2],
-                        schur_work[3], schur_work[4], schur_work[5], schur_work[6],
-                        schur_work[7]):
-        return False
-    for r in range(n):
-        p_new[r // 2, r % 2] += rhs[r]
-    return True
-
-
-@njit(cache=True, _nrt=False)
-def _update_dual(p, p_base, p_new, h, v_reg, dual):
-    """The dual variable's Newton update for the step just taken from ``p_base`` to ``p_new``:
-    the linearisation of ``s z - w = 0`` (``s = sqrt(|w|^2 + v_reg^2)``) at the step's start,
-    ``dz = ((I - z w^T / s) dw + w - s z) / s``, then ``z`` scaled back into the unit disc."""
-    for i in range(p.shape[0]):
-        wx = (p_base[i, 0] - p[i, 0]) / h
-        wy = (p_base[i, 1] - p[i, 1]) / h
-        dwx = (p_new[i, 0] - p_base[i, 0]) / h
-        dwy = (p_new[i, 1] - p_base[i, 1]) / h
-        speed = np.sqrt(wx * wx + wy * wy + v_reg * v_reg)
-        zx = dual[i, 0]
-        zy = dual[i, 1]
-        along = (wx * dwx + wy * dwy) / speed
-        nx = zx + (dwx - zx * along + wx - speed * zx) / speed
-        ny = zy + (dwy - zy * along + wy - speed * zy) / speed
-        size = np.sqrt(nx * nx + ny * ny)
-        if size > 1.0:
-            nx /= size
-            ny /= size
-        dual[i, 0] = nx
-        dual[i, 1] = ny
 
 
 @njit(cache=True, _nrt=False)
@@ -853,20 +778,16 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
     p_new, v_new, lam, inertia = work.p_new, work.v_new, work.lam, work.inertia
     p_theta, grad, hess, parts = work.p_theta, work.grad, work.hess, work.parts
     damping, friction_force, friction_jac = work.damping, work.friction_force, work.friction_jac
-    dual = work.dual
     schur_work = (work.fixed, work.value, work.saved_r, work.general, work.is_fixed, work.target,
                   work.schur, work.mu)
     stats = work.stats
     row = int(stats[0, 0]) + 1
     record = row < stats.shape[0] and not numerics.static
     if _start_step(p, v, h, physics, numerics, p_new, damping, inertia, work.inertia_of,
-                   friction_force, friction_jac, dual) != OK:
+                   friction_force, friction_jac) != OK:
         return NOT_FINITE
-    if numerics.kinematic and numerics.banded and not numerics.static:
-        if not _kinematic_predictor(cons, b, p_new, inertia, kkt, rhs, schur_work):
-            return NEWTON_FAILED
     phi, violation = _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad,
-                               hess, parts, damping, friction_force, friction_jac, dual, True, 2)
+                               hess, parts, damping, friction_force, friction_jac, True, 2)
     if record:
         stats[row, STAT_HESSIAN] += 1.0
     if not np.isfinite(phi):
@@ -880,11 +801,11 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
         refreshed = not hessian_here
         if refreshed:  # the last trial of a predicted stop evaluated no Hessian
             _evaluate(p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess,
-                      parts, damping, friction_force, friction_jac, dual, True, 2)
+                      parts, damping, friction_force, friction_jac, True, 2)
             hessian_here = True
         attempt, rho, largest, slope = _descent_direction(
             p, v, p_new, v_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
-            damping, friction_force, friction_jac, dual, inertia, kkt, rhs, residual, schur_work,
+            damping, friction_force, friction_jac, inertia, kkt, rhs, residual, schur_work,
             violation, rho)
         if record:
             _tally_direction(stats, row, attempt, refreshed)
@@ -902,14 +823,12 @@ def _step(p, v, cons, b, f_ext, h, physics, numerics, work):
         trial_mode = 1 if finishing else 2
         accepted, phi, violation, alpha = _line_search(
             p, v, p_new, h, f_ext, cons, b, physics, numerics, p_theta, grad, hess, parts,
-            damping, friction_force, friction_jac, dual, p_base, rhs, phi + rho * violation, rho,
-            slope, trial_mode)
+            damping, friction_force, friction_jac, p_base, rhs, phi + rho * violation, rho, slope,
+            trial_mode)
         if record:
             _tally_line_search(stats, row, accepted, alpha, trial_mode)
         if not accepted:
             return NEWTON_FAILED
-        if numerics.primal_dual and not numerics.static:
-            _update_dual(p, p_base, p_new, h, physics.v_reg, dual)
         hessian_here = trial_mode == 2
         if finishing and alpha == 1.0:  # the predicted last update, taken in full
             if record:

@@ -571,9 +571,7 @@ class Hose(HoseState):
                           p.friction_regularisation)
         numerics = Numerics(1.0 if s.scheme == "backward_euler" else 0.5, s.friction == "implicit",
                             s.newton_tol, s.max_newton, s.max_strain, s.linear_solver == "banded",
-                            s.max_split, s.newton_stop == "predicted", False,
-                            s.friction_newton == "primal_dual" and s.friction == "implicit",
-                            s.newton_start == "kinematic")
+                            s.max_split, s.newton_stop == "predicted", False)
         key = (self.params, self.solver, self.quadrature, self.mass, self.lumped_mass)
         self._move_cache = (key, (tuple(physics), tuple(numerics), tuple(self._work)))
         return self._move_cache[1]
@@ -607,7 +605,7 @@ class Hose(HoseState):
         s = self.solver
         physics, _, work = self._move_arguments()
         numerics = Numerics(1.0, False, s.newton_tol, 200, s.max_strain,
-                            s.linear_solver == "banded", s.max_split, False, True, False, False)
+                            s.linear_solver == "banded", s.max_split, False, True)
         status = solve_static(self.control_points.copy(), self.velocities, self.constraints,
                               targets, f_ext, physics, tuple(numerics), work)
         if status < 0:

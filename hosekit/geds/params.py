@@ -81,8 +81,6 @@ SCHEMES = ("backward_euler", "midpoint")
 LINEAR_SOLVERS = ("banded", "dense")
 FRICTION_LAWS = ("lagged", "implicit")
 NEWTON_STOPS = ("update", "predicted")
-FRICTION_NEWTONS = ("primal", "primal_dual")
-PREDICTORS = ("explicit", "kinematic")
 
 
 @dataclass(frozen=True)
@@ -112,10 +110,6 @@ class SolverParams:
     """Ground friction (eq. 2.25) at the step's start velocity ('lagged') or own ('implicit')."""
     newton_stop: str = "update"
     """Stop Newton at an update below newton_tol ('update') or an iteration sooner ('predicted')."""
-    friction_newton: str = "primal"
-    """Newton's matrix of the implicit friction law: its exact Jacobian or 'primal_dual'."""
-    newton_start: str = "explicit"
-    """Newton's start: 'explicit' p + h v, or 'kinematic' (moved onto C p = b, least M-norm)."""
 
     def __post_init__(self):
         if int(self.n_control) != self.n_control or self.n_control < 4:
@@ -138,8 +132,6 @@ class SolverParams:
                                  f"cap, got {self.max_strain!r}") from None
         validate.choice("friction", self.friction, FRICTION_LAWS)
         validate.choice("newton_stop", self.newton_stop, NEWTON_STOPS)
-        validate.choice("friction_newton", self.friction_newton, FRICTION_NEWTONS)
-        validate.choice("newton_start", self.newton_start, PREDICTORS)
 
     def replace(self, **changes) -> SolverParams:
         """A copy with some fields changed (validated again)."""
