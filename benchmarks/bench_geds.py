@@ -277,11 +277,12 @@ DESIGNS = {
 }
 """Designs of the GEDS action, each a ``SolverParams`` set timed against the task's own
 (``TASK_SOLVER``): one step per action with the step split when Newton needs more than
-``max_newton`` iterations (a convergence-controlled split), and the task's two steps with the same
-control. Two designs that changed the kernel were measured the same way and removed, since
-neither was faster (``docs/speed.md`` has their rows and the commit that measured them): Newton's
-matrix of the implicit friction law from a dual variable of the friction direction (primal-dual
-Newton), and Newton started from the constraint motion (a kinematic predictor on ``C p = b``)."""
+``max_newton`` iterations (a convergence-controlled split), and the task's two steps with the
+same control. Two designs that changed the kernel were measured the same way and removed, since
+neither was faster (``docs/speed.md`` has their rows, ``CHANGELOG.md`` the commit that measured
+them): Newton's matrix of the implicit friction law from a dual variable of the friction
+direction (primal-dual Newton), and Newton started from the constraint motion (a kinematic
+predictor on ``C p = b``)."""
 
 
 def report_designs(n_configurations=25, repeats=2000):
