@@ -174,6 +174,16 @@ def _verdict(hose, step):
     return ("force" if peak > FORCE_LIMIT else "ok"), hose.points(201)
 
 
+def _timed_move(move, *args):
+    """Wall time (s) of ``move(*args)``, a move the simulator may refuse."""
+    begin = time.perf_counter()
+    try:
+        move(*args)
+    except SimulationError:
+        pass
+    return time.perf_counter() - begin
+
+
 def time_levers(starts, repeats, levers=None):
     """Median wall time (s) of one chapter-5 action per lever (of ``levers``, default
     :data:`LEVERS`), interleaved: each round runs every lever once on the same start and action,
@@ -187,13 +197,7 @@ def time_levers(starts, repeats, levers=None):
         order = names[k % len(names):] + names[:k % len(names)]
         for name in order:
             hose = _hose_from(start, _lever_solver(levers[name]))
-            target = hose.robot_positions() + step
-            begin = time.perf_counter()
-            try:
-                hose.move_robots(target, 1.0)
-            except SimulationError:
-                pass
-            times[name].append(time.perf_counter() - begin)
+            times[name].append(_timed_move(hose.move_robots, hose.robot_positions() + step, 1.0))
     return {name: np.array(t) for name, t in times.items()}
 
 
@@ -392,20 +396,10 @@ def report_floor(n_configurations=25, repeats=200):
         start, step = starts[k % len(starts)], np.array(ACTIONS[(k // len(starts)) % 4])
         hose = _hose_from(start, solver)
         target = hose.robot_positions() + step
-        begin = time.perf_counter()
-        try:
-            hose.move_robots(target, 1.0)
-        except SimulationError:
-            pass
-        fresh.append(time.perf_counter() - begin)
+        fresh.append(_timed_move(hose.move_robots, target, 1.0))
         hose = _hose_from(start, solver)
         hose.move_robots(hose.robot_positions(), 1.0)  # a first call, then the one timed
-        begin = time.perf_counter()
-        try:
-            hose.drive(target, 1.0, hose.settle_steps(1.0))
-        except SimulationError:
-            pass
-        drive.append(time.perf_counter() - begin)
+        drive.append(_timed_move(hose.drive, target, 1.0, hose.settle_steps(1.0)))
     rows = newton_statistics(starts, TASK_SOLVER)
     accepted = [r for r in rows if not r["refused"]]
     iterations = sum(r["iterations"] for r in accepted) / len({r["move"] for r in accepted})
