@@ -144,10 +144,11 @@ def _lever_solver(fields, n_control=10):
     return SolverParams(**{"n_control": n_control, **EARLIER, **fields})
 
 
-def _hose_from(start, solver):
-    """A copy of a chapter-5 hose (pinned source, the robot at the tip) with another solver."""
-    return Hose(start.control_points, start.params, solver, robot_knots=[start.params.length],
-                velocities=start.velocities)
+def _hose_from(start, solver, params=None):
+    """A copy of a chapter-5 hose (pinned source, the robot at the tip) with another solver
+    (and other ``HoseParams``, if given)."""
+    return Hose(start.control_points, start.params if params is None else params, solver,
+                robot_knots=[start.params.length], velocities=start.velocities)
 
 
 def task_configurations(n_configurations, seed=0):
@@ -353,14 +354,6 @@ def _repeat_step(p, v, cons, b, f_ext, h, physics_fields, numerics_fields, work_
     return status
 
 
-def _hoses_with(starts, params_changes, fields):
-    """Copies of ``starts`` with some ``HoseParams`` fields changed and the solver ``fields``."""
-    solver = _lever_solver(fields)
-    return [Hose(start.control_points, start.params.replace(**params_changes), solver,
-                 robot_knots=[start.params.length], velocities=start.velocities)
-            for start in starts]
-
-
 FLOOR_CASES = {
     "task": ({}, {}, 1.0),
     "move x 0.5 (25 cm)": ({}, {}, 0.5),
@@ -419,7 +412,9 @@ def report_floor(n_configurations=25, repeats=200):
     print(f"{'case':>24} {'accepted':>8} {'it/move':>8} {'step 1':>7} {'step 2':>7} "
           f"{'halvings 1':>10}")
     for label, (params_changes, solver_changes, scale) in FLOOR_CASES.items():
-        hoses = _hoses_with(starts, params_changes, {**TASK_SOLVER, **solver_changes})
+        solver = _lever_solver({**TASK_SOLVER, **solver_changes})
+        hoses = [_hose_from(start, solver, start.params.replace(**params_changes))
+                 for start in starts]
         moves = [(hose, np.array(step) * scale) for hose in hoses for step in ACTIONS]
         counts = []
         for hose, step in moves:
