@@ -12,12 +12,12 @@ action (a move from rest, where the lagged law overstates friction) against the 
 
 The last table (target: one action in at most 60 us) puts the speed levers side by side:
 ``SolverParams`` fields alone and in combination, the task's own (``TASK_SOLVER``) among them,
-against ``EARLIER_SOLVER`` (SolverParams' defaults at a 0.2 s step), timed interleaved
+against ``EARLIER`` (SolverParams' defaults at a 0.2 s step), timed interleaved
 (every round runs each lever on the same start and action, in a rotating order) over chapter-5
 actions on Algorithm 5.1 hoses; their shape error against dt = 0.002 s (largest and median over
 the moves both accept, the median against the implicit friction law's dt = 0.002 s too, and the
 arc above after four actions) and how many 10 N force verdicts (``ok``, ``force``, or the
-refusal's kind) agree with ``EARLIER_SOLVER`` and with the fine
+refusal's kind) agree with ``EARLIER`` and with the fine
 reference. ``--levers`` prints that table alone; ``--designs`` the solver designs of
 :data:`DESIGNS` the same way, with their Newton iterations; ``--floor`` what an action costs
 and why (the kernel's time per Newton iteration, the Python around it, and the iterations under
@@ -38,7 +38,7 @@ from numba import njit
 
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
 from hosekit.geds.dynamics import STAT_FIELDS, Numerics, Physics, Work, _step, allocate_work
-from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
+from hosekit.geds.params import TASK_SOLVER
 
 ACTIONS = [(-0.5, 0.0), (0.0, -0.5), (0.5, 0.0), (0.0, 0.5)]
 """A cycle of four cell moves of the tip robot: W, S, E, N (m), all within reach."""
@@ -107,9 +107,10 @@ LEVER_TARGET_US = 60.0
 FORCE_LIMIT = 10.0
 """The physical reading's robot force limit, N (``hosekit.deploy.settings``): a move's verdict
 is whether its peak robot force exceeds it (or the simulator refuses the move)."""
-EARLIER = EARLIER_SOLVER
-"""``EARLIER_SOLVER`` (SolverParams' defaults at dt 0.2 s); every lever is timed
-against it. The task's solver is the row marked ``(task)``."""
+EARLIER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+           "newton_stop": "update"}
+"""SolverParams' own defaults at a 0.2 s step, the solver every lever is timed against (and
+the base each lever's fields are laid on). The task's solver is the row marked ``(task)``."""
 LEVERS = {
     "earlier (dt 0.2)": {},
     "newton_tol 1e-6": {"newton_tol": 1e-6},

@@ -33,8 +33,15 @@ import pandas as pd
 from hosekit import REPO_ROOT  # re-exported: the runner and notebooks import it from here
 
 REPLICATION_COLUMNS = [
-    "item", "quantity", "thesis", "ours", "ci_low", "ci_high", "n_seeds", "profile",
+    "item", "quantity", "thesis", "ours", "ci_low", "ci_high", "n_seeds", "profile", "epoch",
 ]
+RESULTS_EPOCH = 2
+"""The results epoch the code computes: every committed output is regenerated when a change
+moves every random stream or the simulator's path, and ``CHANGELOG.md`` names each epoch and
+the commit that reproduces it. A row of ``data/replication.csv`` carries the epoch it was
+computed in; a ``full`` row not yet run again keeps its value and its earlier epoch."""
+EARLIER_EPOCH = 1
+"""The epoch of the rows stored before rows carried one (the first)."""
 README_BEGIN = "<!-- replication:begin -->"
 README_END = "<!-- replication:end -->"
 REPLICATION_KEY = ["item", "quantity", "profile"]
@@ -313,7 +320,8 @@ def replication_row(item, quantity, thesis, ours, ci_low=math.nan, ci_high=math.
     if not item or not quantity:
         raise ValueError("replication rows need a non-empty item and quantity")
     return {"item": item, "quantity": quantity, "thesis": thesis, "ours": ours,
-            "ci_low": ci_low, "ci_high": ci_high, "n_seeds": int(n_seeds), "profile": profile}
+            "ci_low": ci_low, "ci_high": ci_high, "n_seeds": int(n_seeds), "profile": profile,
+            "epoch": RESULTS_EPOCH}
 
 
 def update_replication(rows, data_dir, drop_stale: bool = False,
@@ -346,6 +354,8 @@ def _update_replication(rows, folder: Path, drop_stale: bool) -> Path:
     new = new[~timed]
     if path.exists():
         old = pd.read_csv(path, dtype=object)
+        if "epoch" not in old:
+            old["epoch"] = str(EARLIER_EPOCH)
         stored_timings = old["quantity"].map(is_wall_time).astype(bool)
         if stored_timings.any():  # written before timings had their own file: move them
             _update_replication_timings(folder, old[stored_timings], drop_stale=False,

@@ -120,29 +120,18 @@ CACHE_ENV = "HOSEKIT_CACHE"
 def canonical(value, *, seed: bool = False) -> str:
     """Stable text of a configuration: the same value gives the same text in every process.
 
-    Accepts dataclass instances (tagged with :func:`stable_name`: the ``seed_name`` their class
-    declares, else its qualified name without the module, so that moving a class never changes
-    a seed), mappings with string keys (sorted), lists and tuples, ``str``, ``int``, ``float``
-    (by ``repr``, exact), ``bool``, ``None``, enums, paths, NumPy scalars and arrays (dtype,
-    shape and a hash of the bytes).
+    Accepts dataclass instances (tagged with their class's qualified name without the module,
+    so that moving a class never changes a seed), mappings with string keys (sorted), lists and
+    tuples, ``str``, ``int``, ``float`` (by ``repr``, exact), ``bool``, ``None``, enums, paths,
+    NumPy scalars and arrays (dtype, shape and a hash of the bytes).
     Raises ``ValueError`` for anything else (a generator, an open file, a lambda...).
 
     With ``seed=True`` (the text :func:`job_seed` hashes), dataclass fields whose metadata
-    says ``{"seed": False}`` are left out: rules added to a settings class after results were
-    committed, so that the configurations that existed before keep their seeds. The cache key
-    always uses the full text. Fields whose metadata says ``{"omit_default": True}`` are left
-    out of both texts while they hold their default: options added to a run class after
-    results were committed, so that those runs keep their seeds and cache keys, and a run that
-    sets the option gets its own. A dataclass whose class sets ``canonical_mapping = True`` is
-    written as the mapping of its fields, the text of a dict with the same keys and values.
+    says ``{"seed": False}`` are left out: the fields that split one job into parts
+    (:class:`hosekit.experiment.planner.CeilingRun`'s ``part`` and ``parts``), so that every
+    part draws the streams of the whole. The cache key always uses the full text.
     """
     return _canonical(value, "config", seed)
-
-
-def stable_name(cls: type) -> str:
-    """The name a configuration class enters seeds and cache keys with: its ``seed_name``
-    class attribute if it declares one, else its qualified name (never its module)."""
-    return getattr(cls, "seed_name", None) or cls.__qualname__
 
 
 def _canonical(value, where: str, seed: bool = False) -> str:
@@ -165,21 +154,10 @@ def _canonical(value, where: str, seed: bool = False) -> str:
         digest = hashlib.sha256(data.tobytes()).hexdigest()
         return f"ndarray({data.dtype.str},{data.shape},{digest})"
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        if getattr(type(value), "canonical_mapping", False):
-            return _canonical({f.name: getattr(value, f.name) for f in dataclasses.fields(value)},
-                              where, seed)
-        parts = []
-        for f in dataclasses.fields(value):
-            if seed and f.metadata.get("seed") is False:
-                continue
-            held = getattr(value, f.name)
-            if f.metadata.get("omit_default") and held == _field_default(f):
-                continue
-            if f.metadata.get("inline"):
-                parts += _inline(f, held, f"{where}.{f.name}", seed)
-            else:
-                parts.append(f"{f.name}=" + _canonical(held, f"{where}.{f.name}", seed))
-        return f"{stable_name(type(value))}({','.join(parts)})"
+        parts = [f"{f.name}=" + _canonical(getattr(value, f.name), f"{where}.{f.name}", seed)
+                 for f in dataclasses.fields(value)
+                 if not (seed and f.metadata.get("seed") is False)]
+        return f"{type(value).__qualname__}({','.join(parts)})"
     if isinstance(value, Mapping):
         if not all(isinstance(k, str) for k in value):
             raise ValueError(f"{where}: mapping keys must be strings, got {list(value)!r}")
@@ -191,33 +169,6 @@ def _canonical(value, where: str, seed: bool = False) -> str:
                               for i, v in enumerate(value)) + "]"
     raise ValueError(f"{where}: cannot build a stable key from {type(value).__name__} "
                      f"value {value!r}; use plain values, dataclasses, dicts, lists or arrays")
-
-
-def _field_default(spec):
-    """A dataclass field's default value (its factory's product)."""
-    if spec.default is not dataclasses.MISSING:
-        return spec.default
-    if spec.default_factory is not dataclasses.MISSING:
-        return spec.default_factory()
-    return dataclasses.MISSING
-
-
-def _inline(spec, held, where: str, seed: bool) -> list[str]:
-    """The text of a dataclass field whose metadata ``{"inline": names}`` says that the
-    settings object it holds replaced flat fields of those names: those fields as if they were
-    the holder's own (``alpha=1.0``), then each other field of the held object that differs
-    from the field's default (``agent.q_init=1.0``), so that the configurations that existed
-    before keep their text, seeds and cache keys, and a new variant gets its own."""
-    parts = [f"{name}=" + _canonical(getattr(held, name), f"{where}.{name}", seed)
-             for name in spec.metadata["inline"]]
-    default = _field_default(spec)
-    for f in dataclasses.fields(held):
-        if f.name in spec.metadata["inline"] or (seed and f.metadata.get("seed") is False):
-            continue
-        if getattr(held, f.name) != getattr(default, f.name):
-            parts.append(f"{spec.name}.{f.name}=" +
-                         _canonical(getattr(held, f.name), f"{where}.{f.name}", seed))
-    return parts
 
 
 def _progress_bar():

@@ -53,19 +53,6 @@ def test_models_agree_without_hose():
         np.testing.assert_array_equal(result["e_pos_with"][model][0], result["e_pos_without"])
 
 
-def test_a_growth_run_keeps_the_seed_and_key_of_its_mapping():
-    """A GrowthRun's canonical text is that of the dict of its fields, so each committed sweep
-    configuration keeps its random stream."""
-    from dataclasses import fields
-
-    from hosekit.sweeps import canonical, job_seed
-
-    for run in growth_configs(["literal", "net"], (40.0,), speed=[0.2, 0.25]):
-        mapping = {f.name: getattr(run, f.name) for f in fields(run)}
-        assert canonical(run) == canonical(mapping)
-        assert job_seed(3, run, 1).spawn_key == job_seed(3, mapping, 1).spawn_key
-
-
 def test_cruise_start_removes_the_start_up_transient():
     path = Path.straight(6.0, heading=0.4)
     errors = {}

@@ -69,21 +69,18 @@ def test_outcome_classes_group_every_refused_move():
 # --- the transfer protocols on the two-robot team task -----------------------------------------
 
 def test_the_single_robot_transfer_seed_is_unchanged():
+    """The seeds of results epoch 2 (``hosekit.report.RESULTS_EPOCH``): a change that moves
+    them starts a new epoch, with every committed output regenerated."""
     from hosekit.sweeps import job_seed
 
-    # computed on main before TeamTransferRun; it moved once on purpose, when the task's GEDS
-    # solver changed (TaskSettings.dt 0.2 -> 0.5 s is in the seed; before: (2127987876,
-    # 2720766242, 1048559888, 164127612, 0))
     seed = job_seed(0, layered.TransferRun())
     assert seed.entropy == 0
-    assert seed.spawn_key == (2902479930, 3276312921, 3404820274, 764786133, 0)
+    assert seed.spawn_key == (110404402, 3310371790, 1638272892, 1761379856, 0)
     quick = layered.transfer_configs(layered.LAYERED_SIZES["quick"])[6]
     assert (quick.protocol, quick.cell_size, quick.task.reading) == \
         ("simple_then_trq", 0.2, "thesis")
-    # quick's own seed: it moved on purpose when quick's validation went from 400 to the
-    # thesis's 1,000 episodes (n_validation is in the seed), and when the GEDS solver changed
     assert quick.n_validation == 1000
-    assert job_seed(0, quick).spawn_key == (1923323676, 1343936558, 1385333281, 1476591852, 0)
+    assert job_seed(0, quick).spawn_key == (2725960404, 749711581, 1277090745, 1129472394, 0)
     team = layered.team_transfer_configs(layered.LAYERED_SIZES["smoke"])[0]
     assert job_seed(0, team).spawn_key != seed.spawn_key
 

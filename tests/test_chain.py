@@ -66,11 +66,11 @@ def test_the_chain_refuses_robots_off_its_own_points():
         TaskConfig(hose_model="spring")
 
 
-def test_the_model_choice_is_seed_neutral():
+def test_the_model_choice_is_in_the_seed():
+    """A run on the chain draws its own streams, as every other change of a task does."""
     assert TaskConfig().hose_model == "geds"
     simple = TaskConfig(hose_model="simple")
-    assert canonical(simple, seed=True) == canonical(TaskConfig(), seed=True)
-    assert canonical(simple) != canonical(TaskConfig())
+    assert canonical(simple, seed=True) != canonical(TaskConfig(), seed=True)
 
 
 def test_the_readings_map_onto_the_chain_stretch():

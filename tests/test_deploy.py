@@ -246,16 +246,17 @@ def test_self_crossing_is_a_failure_unless_switched_off():
 
 def test_the_task_solver_fields_reach_the_hose_and_are_checked():
     """The GEDS solver of the task is declared in TaskSettings: the environment's hose runs
-    it, EARLIER_SOLVER gives the earlier one back, and a bad field is named in the error."""
-    from hosekit.deploy.settings import EARLIER_SOLVER
+    it, another solver's fields give that one, and a bad field is named in the error."""
+    earlier_solver = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+                      "newton_stop": "update"}
 
     solver = HoseDeployEnv(TaskConfig()).hose.solver
     assert (solver.dt, solver.friction, solver.newton_tol, solver.n_quad, solver.newton_stop) \
         == (0.5, "implicit", 1e-4, 2, "predicted")
-    earlier = HoseDeployEnv(TaskConfig().replace(**EARLIER_SOLVER)).hose.solver
+    earlier = HoseDeployEnv(TaskConfig().replace(**earlier_solver)).hose.solver
     assert (earlier.dt, earlier.friction, earlier.newton_tol, earlier.n_quad,
             earlier.newton_stop) == (0.2, "lagged", 1e-8, 4, "update")
-    assert TaskConfig().solver_label != TaskConfig(**EARLIER_SOLVER).solver_label
+    assert TaskConfig().solver_label != TaskConfig(**earlier_solver).solver_label
     for field, value in (("friction", "wet"), ("newton_tol", -1.0), ("n_quad", 0),
                          ("newton_stop", "never"), ("dt", 0.0)):
         with pytest.raises(ValueError, match=field):

@@ -5,7 +5,7 @@ readings, 0.5 and 0.2 m cells, the pool of initial states on), of
 :class:`~hosekit.deploy.HoseTeamEnv` (2 robots) and of the simple hose model, compared with a
 reference recorded from the Python code before the kernels (``tests/data/deploy_episodes.npz``,
 written by ``python tests/test_deploy_compiled.py``; the GEDS solver of that time,
-:data:`~hosekit.deploy.settings.EARLIER_SOLVER`): observations, outcomes and reasons exactly,
+:data:`EARLIER`): observations, outcomes and reasons exactly,
 rewards to ``REWARD_RTOL``, robot positions and final hose control points within ``TOLERANCE``.
 
 The last bit of a float computed by NumPy depends on the host. On an AVX-512 host,
@@ -25,8 +25,12 @@ from hosekit.bspline import uniform_samples
 from hosekit.ch5.single import DeployRun
 from hosekit.deploy import HoseDeployEnv, HoseTeamEnv
 from hosekit.deploy.initial import random_polyline, rounded_centerline
-from hosekit.deploy.settings import EARLIER_SOLVER, TeamConfig
+from hosekit.deploy.settings import TeamConfig
 from hosekit.experiment.protocol import notebook_base
+
+EARLIER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+           "newton_stop": "update"}
+"""A second GEDS solver of the recorded reference: SolverParams' own defaults at a 0.2 s step."""
 
 REFERENCE = Path(__file__).parent / "data" / "deploy_episodes.npz"
 TOLERANCE = 1e-12
@@ -48,13 +52,13 @@ OUTCOMES = ("inconclusive", "goal", "failure")
 def _single(reading: str, state_model: str, cell_size: float, **fields):
     run, _ = notebook_base(DeployRun, reading, robot_max_force=0.0, youngs_modulus=0.0,
                            hose_length=0.0, max_strain=0.0, max_turn_deg=0.0)
-    task = run.task.replace(state_model=state_model, cell_size=cell_size, **EARLIER_SOLVER,
+    task = run.task.replace(state_model=state_model, cell_size=cell_size, **EARLIER,
                             **RECORDED_RULES, **fields)
     return lambda: HoseDeployEnv(task, hose_params=run.hose, state_pool=True)
 
 
 def _team(reading: str):
-    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2, **EARLIER_SOLVER,
+    return lambda: HoseTeamEnv(TeamConfig.for_reading(reading, n_robots=2, **EARLIER,
                                                       **RECORDED_RULES), state_pool=True)
 
 

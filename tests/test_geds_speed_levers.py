@@ -10,7 +10,11 @@ import pytest
 
 from hosekit.ch2 import validation
 from hosekit.geds import Hose, HoseParams, SimulationError, SolverParams
-from hosekit.geds.params import EARLIER_SOLVER, TASK_SOLVER
+from hosekit.geds.params import TASK_SOLVER
+
+EARLIER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
+           "newton_stop": "update"}
+"""A second GEDS solver for these tests: SolverParams' own defaults at a 0.2 s step."""
 
 PARAMS = HoseParams()
 REFERENCE = Path(__file__).parent / "data" / "geds_default_sequence.npz"
@@ -64,7 +68,7 @@ def test_the_levers_are_off_by_default():
     solver = SolverParams()
     assert (solver.newton_tol, solver.n_quad, solver.friction, solver.newton_stop) \
         == (1e-8, 4, "lagged", "update")
-    assert SolverParams(dt=0.2) == SolverParams(**EARLIER_SOLVER)
+    assert SolverParams(dt=0.2) == SolverParams(**EARLIER)
 
 
 def test_the_task_preset_is_the_tasks_default_solver():
@@ -73,8 +77,8 @@ def test_the_task_preset_is_the_tasks_default_solver():
 
     task = TaskSettings()
     assert {name: getattr(task, name) for name in TASK_SOLVER} == TASK_SOLVER
-    assert {name: getattr(task.replace(**EARLIER_SOLVER), name) for name in EARLIER_SOLVER} \
-        == EARLIER_SOLVER
+    assert {name: getattr(task.replace(**EARLIER), name) for name in EARLIER} \
+        == EARLIER
     solver = SolverParams(**TASK_SOLVER)
     assert (solver.dt, solver.friction, solver.newton_tol, solver.n_quad, solver.newton_stop) \
         == (0.5, "implicit", 1e-4, 2, "predicted")
@@ -166,7 +170,7 @@ if __name__ == "__main__":  # rewrite the reference from the default path of thi
 def test_newton_statistics_count_the_steps_without_changing_them():
     from hosekit.geds import dynamics
 
-    solver = SolverParams(**{**EARLIER_SOLVER, **TASK_SOLVER})
+    solver = SolverParams(**{**EARLIER, **TASK_SOLVER})
     plain, counted = (Hose.straight(PARAMS, solver, robot_knots=[1.0]) for _ in range(2))
     counted._work = dynamics.allocate_work(counted.n_control, counted.constraints.shape[0], 64)
     counted._move_cache = None

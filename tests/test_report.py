@@ -5,6 +5,8 @@ import pytest
 
 from hosekit import REPO_ROOT, check_profile
 from hosekit.report import (
+    EARLIER_EPOCH,
+    RESULTS_EPOCH,
     build_html_report,
     check_output_folders,
     is_wall_time,
@@ -26,9 +28,25 @@ def test_replication_rows_are_replaced_by_key(tmp_path):
                         replication_row("fig_2_12", "max_err_m", math.nan, 1e-3)], tmp_path)
     frame = pd.read_csv(tmp_path / "replication.csv")
     assert list(frame.columns) == ["item", "quantity", "thesis", "ours", "ci_low", "ci_high",
-                                   "n_seeds", "profile"]
+                                   "n_seeds", "profile", "epoch"]
     assert len(frame) == 2
     assert frame.loc[frame["item"] == "table_3_1", "ours"].item() == 81.0
+    assert set(frame["epoch"]) == {RESULTS_EPOCH}
+
+
+def test_a_row_not_run_again_keeps_its_earlier_epoch(tmp_path):
+    """Rows stored before rows carried an epoch are of the first; a row computed now carries
+    the current one, and replacing one row leaves the others' epochs."""
+    pd.DataFrame([{"item": "a", "quantity": "q", "thesis": 1, "ours": 2, "ci_low": 1,
+                   "ci_high": 3, "n_seeds": 3, "profile": "full"},
+                  {"item": "b", "quantity": "q", "thesis": 1, "ours": 2, "ci_low": 1,
+                   "ci_high": 3, "n_seeds": 3, "profile": "full"}]).to_csv(
+        tmp_path / "replication.csv", index=False)
+    update_replication([replication_row("b", "q", 1, 5.0, profile="full")], tmp_path)
+    frame = pd.read_csv(tmp_path / "replication.csv").set_index("item")
+    assert frame.loc["a", "epoch"] == EARLIER_EPOCH and frame.loc["a", "ours"] == 2
+    assert frame.loc["b", "epoch"] == RESULTS_EPOCH and frame.loc["b", "ours"] == 5.0
+    assert RESULTS_EPOCH > EARLIER_EPOCH
 
 
 def test_readme_block_is_rewritten(tmp_path):

@@ -37,8 +37,8 @@ def test_bad_arguments_are_named(source, n, name):
 
 
 def test_chapter_3_sweeps_keep_their_streams():
-    """Every sensitivity-sweep job of every profile keeps the seed it had when its results were
-    committed (the configurations as typed GrowthRun records: canonical text of a mapping)."""
+    """Every sensitivity-sweep job of every profile keeps the seed of the current results epoch
+    (the configurations as typed GrowthRun records)."""
     from hosekit.ch3 import experiments as ex
 
     digest = hashlib.sha256()
@@ -51,7 +51,7 @@ def test_chapter_3_sweeps_keep_their_streams():
                 for replicate in range(n_seeds):
                     digest.update(repr(job_seed(0, config, replicate).spawn_key).encode())
                     count += 1
-    assert (count, digest.hexdigest()[:16]) == (3336, "6d9b9e7860f3b817")
+    assert (count, digest.hexdigest()[:16]) == (3336, "1d030a1f5de560fd")
 
 
 def test_chapter_2_noise_seeds_are_unchanged():

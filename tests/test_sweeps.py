@@ -385,10 +385,10 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]
 
 
-def test_a_run_holding_the_agents_settings_keeps_the_flat_text_of_its_seed():
-    """LearningRun holds an AgentSettings; its α, γ, ε enter the seed text where the run's flat
-    fields of those names stood, other agent fields only when changed (a new variant, a new
-    text)."""
+def test_a_run_holding_the_agents_settings_reads_them_through():
+    """LearningRun holds an AgentSettings: its fields read through the run and change with
+    ``replace``, and the whole settings object enters the seed and cache texts, as every other
+    field does, at its default too (``call_budget``)."""
     import dataclasses
 
     from hosekit.agents import AgentSettings
@@ -397,29 +397,16 @@ def test_a_run_holding_the_agents_settings_keeps_the_flat_text_of_its_seed():
 
     run = LearningRun(task=TaskConfig())
     text = canonical(run)
-    assert "n_validation=1000,alpha=1.0,gamma=0.9,epsilon=0.2)" in text
-    assert "agent" not in text
+    assert "agent=AgentSettings(alpha=1.0," in text and "call_budget=0" in text
+    assert canonical(run, seed=True) == text
     assert run.replace(alpha=0.1).alpha == 0.1 and run.replace(alpha=0.1).agent.alpha == 0.1
-    assert "alpha=0.1," in canonical(run.replace(alpha=0.1))
-    other = canonical(run.replace(q_init=1.0))
-    assert other != text and other.endswith("epsilon=0.2,agent.q_init=1.0)")
+    assert "agent=AgentSettings(alpha=0.1," in canonical(run.replace(alpha=0.1))
+    assert canonical(run.replace(q_init=1.0)) != text
     assert run.settings() == dataclasses.replace(run.agent, max_steps=run.task.step_limit)
     with pytest.raises(ValueError, match="agent must be an AgentSettings"):
         LearningRun(task=TaskConfig(), agent={"alpha": 1.0})
     assert isinstance(run.agent, AgentSettings)
-
-
-def test_an_option_left_at_its_default_leaves_the_texts_unchanged():
-    """A field declared {"omit_default": True} (call_budget) is absent from the seed and cache
-    texts at its default, so the runs recorded before it existed keep their seeds and keys;
-    set, it enters both."""
-    from hosekit.deploy import TaskConfig
-    from hosekit.experiment import LearningRun
-
-    run = LearningRun(task=TaskConfig())
-    assert "call_budget" not in canonical(run) and "call_budget" not in canonical(run, seed=True)
     budgeted = run.replace(call_budget=500)
-    assert canonical(budgeted) == canonical(run)[:-1] + ",call_budget=500)"
     assert job_seed(0, budgeted).spawn_key != job_seed(0, run).spawn_key
     with pytest.raises(ValueError, match="call_budget"):
         run.replace(call_budget=-1)

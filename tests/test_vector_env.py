@@ -253,7 +253,7 @@ def test_a_deep_run_trains_on_a_native_batch_and_one_task_stays_the_default():
     from hosekit.sweeps import canonical
 
     assert DeepRun().n_envs == 1
-    assert "n_envs" not in canonical(DeepRun()) and "n_envs" in canonical(DeepRun(n_envs=4))
+    assert "n_envs=1)" in canonical(DeepRun()) and "n_envs=4)" in canonical(DeepRun(n_envs=4))
     with pytest.raises(ValueError, match="n_envs must divide PPO's rollout"):
         DeepRun(algorithm="ppo", n_envs=3)
     run = DeepRun(algorithm="ppo", n_envs=4, total_steps=600, test_every=600,

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
-from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -54,9 +53,6 @@ class GrowthRun:
     """One :func:`growth_job` configuration: a weak robot, the force bounds, the stiffnesses and
     models compared on one seed, and the labels its rows carry."""
 
-    canonical_mapping: ClassVar[bool] = True
-    """Seeds and cache keys read a run as the mapping of its fields
-    (:func:`hosekit.sweeps.canonical`), ``{'healthy_fmax': 5.0, 'labels': ..., ...}``."""
     weak_robot: int
     """Index of the weak robot from the rear (:data:`EXPERIMENT_WEAK_ROBOT`)."""
     weak_fmax: float

@@ -199,8 +199,9 @@ Table 5.3 runs' own)."""
 
 ONE_CHANGES = {"cell centres": {"robot_positions": "cell_centres"},
                "V lookahead": {"collision_flags": "lookahead"}}
-"""The Markov-gap study's one-change readings of the task (each a seed-neutral field of
-:class:`~hosekit.deploy.settings.TaskSettings`, so every run is paired with its base run)."""
+"""The Markov-gap study's one-change readings of the task (each a field of
+:class:`~hosekit.deploy.settings.TaskSettings`; a one-change run draws its own streams, and
+its rates carry their own intervals over seeds)."""
 
 
 def single_study(profile: str, base: single.DeployRun, n_seeds: int = 0):

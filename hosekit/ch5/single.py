@@ -61,7 +61,6 @@ class DeployRun(LearningRun):
     """One training run of chapter 5 (§5.3–5.7): the single-robot task, the hose, the
     algorithm, the training length and the test protocol."""
 
-    seed_name: ClassVar[str] = "ch5.DeployRun"
     task_class: ClassVar[type] = TaskConfig
 
     task: TaskConfig = None
@@ -73,9 +72,6 @@ class DeployRun(LearningRun):
     learning curve (a run whose curve nothing draws: validation only)."""
     mismatch_samples: int = 200
     """Cached (s, a) pairs re-simulated to measure TRQ's determinism, pairs; our choice."""
-    protocol: int = 3
-    """Revision of :func:`train_and_test`; it enters the sweep cache key, so raising it when
-    the protocol changes its results keeps stale cached results from being read."""
 
     def __post_init__(self):
         super().__post_init__()

@@ -87,7 +87,6 @@ class TeamRun(LearningRun):
     """One training run of §5.9: the team task, the hose, the algorithm, the training length
     and the test protocol."""
 
-    seed_name: ClassVar[str] = "ch5.TeamRun"
     task_class: ClassVar[type] = TeamConfig
 
     task: TeamConfig = None

@@ -25,7 +25,6 @@ import importlib.util
 import math
 import time
 from dataclasses import dataclass, field
-from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -100,7 +99,6 @@ class DeepRun:
     """One deep-RL training run: the task, the hose, the algorithm, what it sees, its budget
     of environment steps and its tests."""
 
-    seed_name: ClassVar[str] = "ch6.DeepRun"
 
     task: TaskConfig | TeamConfig = field(default_factory=TaskConfig)
     """The single-robot or team task (:mod:`hosekit.deploy.settings`)."""
@@ -118,7 +116,7 @@ class DeepRun:
     """Greedy test episodes per learning-curve point (0: no curve)."""
     n_validation: int = 1000
     """Fresh greedy validation episodes after training (thesis §5.3, §5.6: 1000)."""
-    n_envs: int = field(default=1, metadata={"omit_default": True})
+    n_envs: int = 1
     """Tasks trained on side by side (our option, off by default): 1 steps one environment
     (SB3 wraps it), more step a native vector environment of that many tasks
     (:mod:`hosekit.deploy.vector`, through :class:`hosekit.deploy.sb3.HoseSB3VecEnv`). Each

@@ -78,7 +78,6 @@ class TransferRun(LearningRun):
     simple-model pre-training and the GEDS training; ``algorithm`` and ``n_episodes`` are the
     GEDS phase's."""
 
-    seed_name: ClassVar[str] = "ch6.TransferRun"
     task_class: ClassVar[type] = TaskConfig
 
     task: TaskConfig = None
@@ -98,8 +97,6 @@ class TransferRun(LearningRun):
     """Simple-model training episodes between two learning-curve points (our choice)."""
     n_curve_tests: int = 100
     """Greedy GEDS test episodes per learning-curve point (thesis §5.3: 100)."""
-    revision: int = field(default=1, metadata={"seed": False})
-    """Revision of :func:`transfer_job` (enters the cache key, not the seed)."""
 
     def __post_init__(self):
         super().__post_init__()
@@ -138,7 +135,6 @@ class TeamTransferRun(TransferRun):
     the GEDS training and the GEDS tests share one state numbering, so a row of the
     pre-trained Q-table is the same state on GEDS."""
 
-    seed_name: ClassVar[str] = "ch6.TeamTransferRun"
     task_class: ClassVar[type] = TeamConfig
 
     task: TeamConfig = None
@@ -274,7 +270,6 @@ class AgreementRun(ComposedRun):
     configurations; at every step, the simple model is put into GEDS's configuration and both
     execute the same action."""
 
-    seed_name: ClassVar[str] = "ch6.AgreementRun"
 
     task: TaskConfig = None
     """The task (its ``hose_model`` is ignored: both models are run); None = its defaults."""

@@ -7,10 +7,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from hosekit import validate
-from hosekit.geds.params import EARLIER_SOLVER as EARLIER_SOLVER  # re-exported
 from hosekit.geds.params import FRICTION_LAWS, NEWTON_STOPS, TASK_SOLVER, HoseParams, SolverParams
 
 STATE_MODELS = {
@@ -121,11 +120,6 @@ REWARD_DISTANCE_READINGS = {
 sets. "centimetres" is the suite's default (our reading); "cells" and "cell_centres" are the two
 ways to read §5.6's discrete coordinates."""
 
-SEED_NEUTRAL = {"seed": False}
-"""Field metadata of a rule that must not move a run's random stream: it enters the sweep cache
-key but not the seed (:func:`hosekit.sweeps.canonical`)."""
-
-
 @dataclass(frozen=True)
 class TaskSettings:
     """What every hose-deployment task shares (thesis §5.2–5.3, §5.8): workspace, cells, the
@@ -148,21 +142,21 @@ class TaskSettings:
     (physical reading, our choice: a small mobile robot; dragging the whole 1 m hose takes
     about 1 N). ``math.inf``: no limit (thesis reading). Every robot's force is checked, the
     holding ones' too."""
-    max_strain: float = field(default=PHYSICAL_STRAIN_CAP, metadata=SEED_NEUTRAL)
+    max_strain: float = PHYSICAL_STRAIN_CAP
     """Largest axial strain of the hose the GEDS solver accepts during a move; a move that
     would exceed it is refused, and fails the episode if ``strain_cap_fails``
     (``SolverParams.max_strain``; physical reading 0.2, thesis reading
     :data:`THESIS_STRAIN_CAP`; ``math.inf``: no cap)."""
-    strain_cap_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
+    strain_cap_fails: bool = True
     """What a move refused at the strain cap (``max_strain``; on the simple model, a target
     beyond the chain's reach) does: True, it fails the episode (physical reading); False, the
     robots and the hose stay where they were, the step is spent and the episode goes on (thesis
     reading: §5.3's S_F holds no strain failure). A refused move's step carries the reason
     ``hosekit.deploy.base.STRAIN_REFUSED`` (or ``REACH_REFUSED``) in ``info``."""
-    self_crossing_fails: bool = field(default=True, metadata=SEED_NEUTRAL)
+    self_crossing_fails: bool = True
     """A hose that crosses itself ends the episode in S_F (our reading of §5.3's "non-feasible
     position", in both readings); False makes it a sensitivity row."""
-    hose_model: str = field(default="geds", metadata=SEED_NEUTRAL)
+    hose_model: str = "geds"
     """The hose simulated, one of :data:`HOSE_MODELS`: "geds" (chapter 2, the thesis's) or
     "simple" (our choice for chapter 6: the chain of :mod:`hosekit.chain`, for one robot and
     for the team, each robot holding the control point nearest its knot, the same state space
@@ -192,21 +186,21 @@ class TaskSettings:
     """Unit of the distances d(., .) in the reward functions of Tables 5.1, 5.4–5.5 when
     ``reward_distance`` is "unit", m (our reading: centimetres, so that the terms 100 - d/2 and
     d/10 matter in a 2 m workspace)."""
-    reward_distance: str = field(default="unit", metadata=SEED_NEUTRAL)
+    reward_distance: str = "unit"
     """How the reward formulas measure d(., .), one of :data:`REWARD_DISTANCES` (named readings:
     :data:`REWARD_DISTANCE_READINGS`); "unit" (in ``distance_unit``) is our default reading,
     "cells" and "cell_centres" read §5.6's "discrete coordinates"."""
-    collision_sign: float = field(default=1.0, metadata=SEED_NEUTRAL)
+    collision_sign: float = 1.0
     """Sign of the term o(Vr1, Vr2) = 5 Σ Vr1,i + 5 Σ Vr2,i of reward systems 210 and 220
     (Tables 5.4–5.5): +1 as printed (thesis text lines 5218, 5247: a predicted collision raises
     the reward), -1 the penalty reading (a predicted collision lowers it)."""
-    robot_positions: str = field(default="continuous", metadata=SEED_NEUTRAL)
+    robot_positions: str = "continuous"
     """Where a robot stands after a move, one of :data:`ROBOT_POSITIONS`: "continuous" (one
     cell from where it was, anywhere inside its cell: our reading) or "cell_centres" (the
     centre of the cell it moves into: §5.6's "all spatial variables are given in the
     corresponding discrete coordinates", thesis lines 4765-4767, read as the robots'
     positions; a one-change run of the Markov-gap study)."""
-    collision_flags: str = field(default="path", metadata=SEED_NEUTRAL)
+    collision_flags: str = "path"
     """What the state variable V says, one of :data:`COLLISION_FLAGS`: "path" (the robot's
     one-cell path meets the hose outside the clearances: our reading) or "lookahead" (the hose
     would cross itself after the move, simulated and undone: thesis lines 4993-4997 read

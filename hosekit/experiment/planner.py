@@ -31,7 +31,6 @@ import math
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import ClassVar
 
 import numpy as np
 
@@ -367,7 +366,6 @@ class CeilingRun(ComposedRun):
     """The ceiling of one task (§5.3, §5.6, §5.8) as a sweep job: the task's settings, the hose,
     and the planner's budget. Every value here is our choice; the thesis measures no ceiling."""
 
-    seed_name: ClassVar[str] = "deploy.CeilingRun"
 
     task: TaskConfig | TeamConfig = None
     """The task (:class:`~hosekit.deploy.settings.TaskConfig` for one robot,

@@ -6,9 +6,8 @@ seeds.
 fields; the task's and the hose's fields are read through it (``run.cell_size``) and changed with
 :meth:`LearningRun.replace` (``run.replace(cell_size=0.2, youngs_modulus=1e6)``), so every
 default lives once, in :mod:`hosekit.deploy.settings` or :class:`hosekit.geds.HoseParams`.
-Sweep seeds hash each class's declared ``seed_name`` (see :func:`hosekit.sweeps.canonical`), never
-its module path, so moving code never changes a result (the chapter 5 names the classes had when
-their results were first committed stay their seed names).
+Sweep seeds hash each class's qualified name (see :func:`hosekit.sweeps.canonical`), never its
+module path, so moving code never changes a result.
 """
 
 from __future__ import annotations
@@ -49,7 +48,6 @@ AGENT_FIELDS = frozenset(f.name for f in dataclasses.fields(AgentSettings)) - {"
 class LearningRun(ComposedRun):
     """One training run: the task, the hose, the algorithm and its training length."""
 
-    seed_name: ClassVar[str] = "ch5.LearningRun"
     task_class: ClassVar[type[TaskSettings]] = TaskSettings
 
     task: TaskSettings = None
@@ -62,15 +60,12 @@ class LearningRun(ComposedRun):
     """Training episodes; thesis Tables 5.2–5.3 use millions (our profiles: fewer)."""
     n_validation: int = 1000
     """Fresh greedy validation episodes after training; thesis §5.3, §5.6 (1000)."""
-    agent: AgentSettings = field(default=THESIS_AGENT,
-                                 metadata={"inline": ("alpha", "gamma", "epsilon")})
+    agent: AgentSettings = THESIS_AGENT
     """The agents' settings (:class:`hosekit.agents.AgentSettings`; default
     :data:`THESIS_AGENT`); their fields read through the run (``run.alpha``) and change with
     :meth:`replace` (``run.replace(alpha=0.1)``); the step limit is the task's
-    (:meth:`settings`). Its α, γ and ε enter the seeds as the run's own fields, in the place
-    the run's flat fields of the same names had (:func:`hosekit.sweeps.canonical`), so the
-    committed runs keep their random streams."""
-    call_budget: int = field(default=0, metadata={"omit_default": True})
+    (:meth:`settings`)."""
+    call_budget: int = 0
     """Simulator calls after which training stops before ``n_episodes`` (0: none; our option
     for comparisons at equal simulator budgets, not the thesis's protocol); see
     :func:`train_within`."""

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import ClassVar
 
 import numpy as np
 from gymnasium import spaces
@@ -549,7 +548,6 @@ class TabularCeilingRun(ComposedRun):
     """:func:`estimate_tabular_ceiling` of one task as a sweep job: the task's settings, the
     hose, and the sample and test sizes (our choices; the thesis estimates no ceiling)."""
 
-    seed_name: ClassVar[str] = "deploy.TabularCeilingRun"
 
     task: TaskConfig | TeamConfig = None
     """The task (:class:`TaskConfig` for one robot, :class:`TeamConfig` for a team); None =

@@ -146,12 +146,6 @@ the implicit friction law (the lagged one overstates the first step of a move fr
 it the robot's force), a Newton tolerance of 1e-4 m (shapes equal to those at 1e-8 m within
 0.01 mm), 2 Gauss points per span (the shape error against a fine reference no larger than at 4)
 and the predicted stop. ``benchmarks/bench_geds.py --levers`` measures this set against
-:data:`EARLIER_SOLVER`: 2.0x the speed per action, a median shape error of 10.4 mm against a
-dt = 0.002 s reference (11.3 mm with ``EARLIER_SOLVER``) and 10 N force verdicts equal to the
+SolverParams' own defaults at a 0.2 s step: 2.0x the speed per action, a median shape error of
+10.4 mm against a dt = 0.002 s reference (11.3 mm) and 10 N force verdicts equal to the
 reference's on 100 of 100 moves (93)."""
-
-EARLIER_SOLVER = {"dt": 0.2, "friction": "lagged", "newton_tol": 1e-8, "n_quad": 4,
-                  "newton_stop": "update"}
-"""SolverParams' own defaults at a 0.2 s step, the solver :data:`TASK_SOLVER` is measured
-against: ``TaskSettings.replace(**EARLIER_SOLVER)`` gives the task this solver (CHANGELOG.md
-names the results it gave); the tests compare the task's compiled paths under it."""
