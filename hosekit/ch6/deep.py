@@ -99,7 +99,6 @@ class DeepRun:
     """One deep-RL training run: the task, the hose, the algorithm, what it sees, its budget
     of environment steps and its tests."""
 
-
     task: TaskConfig | TeamConfig = field(default_factory=TaskConfig)
     """The single-robot or team task (:mod:`hosekit.deploy.settings`)."""
     hose: HoseParams = field(default_factory=HoseParams)

@@ -270,7 +270,6 @@ class AgreementRun(ComposedRun):
     configurations; at every step, the simple model is put into GEDS's configuration and both
     execute the same action."""
 
-
     task: TaskConfig = None
     """The task (its ``hose_model`` is ignored: both models are run); None = its defaults."""
     hose: HoseParams = field(default_factory=HoseParams)

@@ -366,7 +366,6 @@ class CeilingRun(ComposedRun):
     """The ceiling of one task (§5.3, §5.6, §5.8) as a sweep job: the task's settings, the hose,
     and the planner's budget. Every value here is our choice; the thesis measures no ceiling."""
 
-
     task: TaskConfig | TeamConfig = None
     """The task (:class:`~hosekit.deploy.settings.TaskConfig` for one robot,
     :class:`~hosekit.deploy.settings.TeamConfig` for a team); None = ``TaskConfig()``."""

@@ -548,7 +548,6 @@ class TabularCeilingRun(ComposedRun):
     """:func:`estimate_tabular_ceiling` of one task as a sweep job: the task's settings, the
     hose, and the sample and test sizes (our choices; the thesis estimates no ceiling)."""
 
-
     task: TaskConfig | TeamConfig = None
     """The task (:class:`TaskConfig` for one robot, :class:`TeamConfig` for a team); None =
     ``TaskConfig()``."""
