@@ -70,8 +70,9 @@ REFERENCE = re.compile(
 MEASURED = re.compile(r"(?<![\w.])\d[\d,.]*\s*(?:s|ms|min|minutes|h|hours|GiB|MB)\b")
 """A number with a unit of time or memory: a wall time or a machine's size, which ``data/``
 never holds (wall times go to ``timings.csv``, :func:`hosekit.report.is_wall_time`)."""
-NAMES = re.compile(r"`[^`]*`|\]\([^)]*\)|X\(\d\)|p_\d+|\b[A-Za-z_]+\d+\w*")
-"""Code, link targets and names with digits (X(1), p_4, ch5, v4) are not numbers."""
+NAMES = re.compile(r"`[^`]*`|\]\([^)]*\)|X\(\d\)|p_\d+|\b[A-Za-z_]+\d+\w*|Python \d+(?:\.\d+)*")
+"""Code, link targets, names with digits (X(1), p_4, ch5, v4) and a Python version are not
+numbers."""
 
 
 # --- (a) a changed data file changes the rendered commentary -----------------------------------
@@ -245,6 +246,7 @@ def test_the_scan_sees_a_typed_number(values):
     assert _typed("the literal model lowers e_pos by 31.5 % [−33.8, −29.2]", ours, thesis)
     assert not _typed("Figs. 2.8–2.12, §5.3, eq. 3.3, X(1), reward systems 10 and 210", ours,
                       thesis)
+    assert not _typed("a machine with Python 3.11", ours, thesis)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
