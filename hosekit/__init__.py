@@ -57,7 +57,8 @@ REPO_ROOT = _Path(__file__).resolve().parent.parent
 
 PROFILES = ("smoke", "quick", "full")
 """Run sizes shared by every notebook: ``smoke`` (seconds, for the tests), ``quick`` (the
-default: the whole suite in at most 15 minutes on 2 cores) and ``full`` (the thesis's scale)."""
+default, whose outputs are committed: about an hour for every notebook on 2 cores) and ``full``
+(the thesis's scale: separate resumable commands, hours to days)."""
 
 
 def code_digest() -> str:
