@@ -271,8 +271,8 @@ def deep_job(config: DeepRun, rng: np.random.Generator) -> dict:
 
 @dataclass(frozen=True)
 class DeepSize:
-    """The comparison's sizes at one profile (our choices: ``quick`` fits 15 minutes on two
-    cores)."""
+    """The comparison's sizes at one profile (our choices: ``quick`` runs the notebook in about
+    22 minutes on two cores)."""
 
     total_steps: int
     """Training budget of a single-robot network, environment steps (= simulator calls); the
