@@ -509,7 +509,8 @@ def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data",
     the markers :data:`HEADLINE_BEGIN` ... :data:`HEADLINE_END` (where README has them) from
     the functions ``prose`` (:func:`headline_markdown`), and the table between the replication
     markers from the CSV: the headline ``rows`` (:data:`HEADLINE_ROWS`; None: every row); and,
-    where it exists beside README, the block of ``docs/replication.md`` with the whole table."""
+    where it exists beside README, the blocks of ``docs/replication.md``: the whole table, and
+    the headline prose where it has the headline markers."""
     readme = Path(readme)
     if HEADLINE_BEGIN in readme.read_text():
         _rewrite_block(readme, headline_markdown(data_dir, prose), HEADLINE_BEGIN,
@@ -518,6 +519,9 @@ def update_readme(readme=REPO_ROOT / "README.md", data_dir=REPO_ROOT / "data",
     doc = readme.parent / "docs" / "replication.md"
     if doc.exists():
         _rewrite_block(doc, replication_markdown(data_dir))
+        if HEADLINE_BEGIN in doc.read_text():
+            _rewrite_block(doc, headline_markdown(data_dir, prose), HEADLINE_BEGIN,
+                           HEADLINE_END)
 
 
 # --- commentary rendered from the tables ------------------------------------------------------

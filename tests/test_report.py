@@ -74,6 +74,20 @@ def test_readme_shows_the_headline_rows_and_docs_the_whole_table(tmp_path):
     assert "| x | y | 1 | 2 |" in full and "| p | q | 3 | 4 |" in full
 
 
+def test_docs_headline_block_is_rendered_too(tmp_path):
+    from hosekit.report import HEADLINE_BEGIN, HEADLINE_END, headline_markdown
+
+    readme = tmp_path / "README.md"
+    readme.write_text("a\n<!-- replication:begin -->\n<!-- replication:end -->\n")
+    (tmp_path / "docs").mkdir()
+    doc = tmp_path / "docs" / "replication.md"
+    doc.write_text(f"in short\n{HEADLINE_BEGIN}\n- typed 55 %\n{HEADLINE_END}\n"
+                   "<!-- replication:begin -->\n<!-- replication:end -->\n")
+    update_readme(readme, tmp_path)
+    text = doc.read_text()
+    assert "typed 55 %" not in text and headline_markdown(tmp_path).strip() in text
+
+
 def test_every_headline_row_is_in_the_committed_table():
     from hosekit import REPO_ROOT
     from hosekit.report import HEADLINE_ROWS
